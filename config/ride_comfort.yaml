@@ -1,0 +1,61 @@
+# ride_comfort_ros: the one configuration truth.
+#
+# The nodes load this file as ROS 2 parameters (`--params-file`, or the launch files);
+# the `ride-comfort` command line loads the same file (`--config FILE` takes another one
+# of the same form). SI units throughout; speed is in km/h because it is set by people.
+#
+# The vehicle is the high-speed passenger car of Dumitriu, Table 2. Per-bogie and per-axle
+# conventions follow the paper: `secondary_vertical_stiffness` is 2k_zc (one bogie),
+# `primary_vertical_stiffness` is 4k_zb (one bogie, both axles), and so on.
+
+/**:
+  ros__parameters:
+    sample_rate: 500.0            # Hz, IMU sample rate (simulated, and expected by the estimator)
+    weighting: en12299            # W_b constant set: en12299 (as in the paper) or iso2631
+
+track_vehicle_sim:
+  ros__parameters:
+    # --- carbody (Table 2) ---
+    carbody_mass: 34000.0                 # kg, m_c
+    carbody_pitch_inertia: 1.96e+6        # kg*m^2, J_c
+    carbody_length: 26.4                  # m, L
+    bogie_pivot_distance: 19.0            # m, 2a_c
+    # Bending stiffness: give bending_frequency (Hz) OR EI (N*m^2), never both.
+    # 8.0 Hz is what Table 2's EI = 3.16e9 N*m^2 gives (eq. 3-4).
+    bending_frequency: 8.0                # Hz, first symmetric vertical bending mode
+    # zeta_mc = c_mc / (2 sqrt(k_mc m_mc)) with c_mc = 53.1 kN*s/m, k_mc = 89.0 MN/m, m_mc = 35.2 t;
+    # kept constant when the bending frequency varies (ERRATA: reproduces Fig. 4-6).
+    bending_damping_ratio: 0.0150         # 1, zeta_mc
+    # modal_mass (kg, m_mc) is not set: it defaults to rho * integral(X_c^2 dx) = 35.2e3 kg.
+    # --- bogie (Table 2) ---
+    bogie_mass: 3200.0                    # kg, m_b
+    bogie_pitch_inertia: 2050.0           # kg*m^2, J_b
+    bogie_wheelbase: 2.56                 # m, 2a_b
+    # --- traction rod between carbody and bogie ---
+    traction_height_carbody: 1.30         # m, h_c (below the carbody neutral axis)
+    traction_height_bogie: 0.20           # m, h_b (above the bogie centre of gravity)
+    traction_stiffness: 4.0e+6            # N/m, 2k_xc (one bogie)
+    traction_damping: 50000.0             # N*s/m, 2c_xc
+    # --- secondary suspension (one bogie) ---
+    secondary_vertical_stiffness: 1.2e+6  # N/m, 2k_zc
+    secondary_vertical_damping: 34300.0   # N*s/m, 2c_zc  (zeta_zc = 0.12, eq. 48)
+    secondary_pitch_stiffness: 256000.0   # N*m/rad, 2k_theta_c
+    secondary_pitch_damping: 2000.0       # N*m*s/rad, 2c_theta_c
+    # --- primary suspension (one bogie, both axles) ---
+    primary_vertical_stiffness: 4.4e+6    # N/m, 4k_zb
+    primary_vertical_damping: 52200.0     # N*s/m, 4c_zb  (zeta_zb = 0.22, eq. 48)
+    # --- the run ---
+    speed_kmh: 250.0                      # km/h
+    track_quality: low                    # ORE B176 level: low (A = 1.080e-6 rad*m) or high (4.032e-7)
+    seed: 0                               # seed of the track irregularity generator
+    duration: 0.0                         # s, 0 = unbounded
+    publish_clock: false                  # true: be the graph's clock source (/clock), faster than real time
+    rate_factor: 1.0                      # simulated seconds per wall-clock second (publish_clock only; 0 = as fast as possible)
+
+comfort_estimator:
+  ros__parameters:
+    imu_topics: [/carbody/centre/imu, /carbody/front/imu, /carbody/rear/imu]
+    point_names: [centre, front, rear]
+    block_duration: 5.0                   # s, EN 12299 rms block
+    evaluation_blocks: 60                 # blocks in one evaluation period (60 x 5 s = 5 min)
+    stale_timeout: 2.0                    # s of silence on a topic before its status is STALE

@@ -1,0 +1,366 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The parameter contract: names, units, rules, and loading of the one YAML truth.
+
+Values live in ``config/ride_comfort.yaml`` only; this module holds what each name
+means (unit, description, rule) so that the command line and the ROS nodes validate and
+describe them the same way. Parameter names are public: scripts and nodes use them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import yaml
+
+from .errors import ParameterError
+
+PACKAGE_NAME = 'ride_comfort_ros'
+CONFIG_FILE_NAME = 'ride_comfort.yaml'
+SIMULATOR_NODE = 'track_vehicle_sim'
+ESTIMATOR_NODE = 'comfort_estimator'
+ALL_NODES = '/**'
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """What a user-set quantity is: its name, unit, meaning and validity rule."""
+
+    name: str
+    unit: str
+    description: str
+    kind: str = 'float'            # float | int | str | bool | str_list
+    rule: str = 'positive'         # positive | non_negative | ratio | any
+    choices: tuple[str, ...] = ()
+    optional: bool = False         # may be absent from the config (derived or unused)
+
+    def check(self, value: Any, where: str) -> Any:
+        """Return ``value`` converted to this parameter's type, or raise ParameterError."""
+        label = f"{where}: parameter '{self.name}'"
+        if self.kind == 'float':
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                value = _parse_float(value, label)
+            value = float(value)
+            if not math.isfinite(value):
+                raise ParameterError(f'{label} = {value}: must be finite')
+            if self.rule == 'positive' and not value > 0.0:
+                raise ParameterError(f'{label} = {value:g}: must be positive ({self.unit})')
+            if self.rule == 'non_negative' and value < 0.0:
+                raise ParameterError(f'{label} = {value:g}: must be non-negative ({self.unit})')
+            if self.rule == 'ratio' and not 0.0 <= value < 1.0:
+                raise ParameterError(f'{label} = {value:g}: must be in [0, 1)')
+            return value
+        if self.kind == 'int':
+            if isinstance(value, str):
+                try:
+                    value = int(value, 0)
+                except ValueError:
+                    raise ParameterError(f'{label} = {value!r}: must be an integer') from None
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ParameterError(f'{label} = {value!r}: must be an integer')
+            if self.rule == 'non_negative' and value < 0:
+                raise ParameterError(f'{label} = {value}: must be non-negative')
+            if self.rule == 'positive' and value <= 0:
+                raise ParameterError(f'{label} = {value}: must be positive')
+            return value
+        if self.kind == 'bool':
+            if isinstance(value, str) and value.lower() in ('true', 'false'):
+                return value.lower() == 'true'
+            if not isinstance(value, bool):
+                raise ParameterError(f'{label} = {value!r}: must be true or false')
+            return value
+        if self.kind == 'str':
+            value = str(value)
+            if self.choices and value not in self.choices:
+                raise ParameterError(
+                    f"{label} = {value!r}: must be one of {', '.join(self.choices)}")
+            return value
+        if self.kind == 'str_list':
+            if isinstance(value, str):
+                value = [v for v in value.split(',') if v]
+            if not isinstance(value, (list, tuple)) or not value or \
+                    not all(isinstance(v, str) and v for v in value):
+                raise ParameterError(f'{label} = {value!r}: must be a non-empty list of strings')
+            return list(value)
+        raise AssertionError(self.kind)
+
+
+def _parse_float(value: Any, label: str) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f'{label} = {value!r}: must be a number') from None
+
+
+S = ParameterSpec
+
+# Table 2 of the paper, in the names of the public contract (SI units).
+VEHICLE_PARAMETERS: tuple[ParameterSpec, ...] = (
+    S('carbody_mass', 'kg', 'carbody mass m_c'),
+    S('carbody_pitch_inertia', 'kg*m^2', 'carbody pitch moment of inertia J_c'),
+    S('carbody_length', 'm', 'carbody (equivalent beam) length L'),
+    S('bogie_pivot_distance', 'm', 'distance between bogie pivots 2a_c'),
+    S('bending_frequency', 'Hz', 'first symmetric vertical bending frequency of the carbody '
+      '(give this or EI)', optional=True),
+    S('EI', 'N*m^2', 'carbody bending stiffness EI (give this or bending_frequency)',
+      optional=True),
+    S('bending_damping_ratio', '1', 'modal damping ratio zeta_mc of the bending mode',
+      rule='ratio'),
+    S('modal_mass', 'kg', 'modal mass m_mc of the bending mode '
+      '(default rho * integral of X_c^2)', optional=True),
+    S('bogie_mass', 'kg', 'bogie (suspended) mass m_b'),
+    S('bogie_pitch_inertia', 'kg*m^2', 'bogie pitch moment of inertia J_b'),
+    S('bogie_wheelbase', 'm', 'bogie wheelbase 2a_b'),
+    S('traction_height_carbody', 'm', 'height h_c of the traction rod below the carbody '
+      'neutral axis'),
+    S('traction_height_bogie', 'm', 'height h_b of the traction rod above the bogie centre '
+      'of gravity'),
+    S('traction_stiffness', 'N/m', 'longitudinal traction stiffness 2k_xc, one bogie'),
+    S('traction_damping', 'N*s/m', 'longitudinal traction damping 2c_xc, one bogie',
+      rule='non_negative'),
+    S('secondary_vertical_stiffness', 'N/m', 'secondary vertical stiffness 2k_zc, one bogie'),
+    S('secondary_vertical_damping', 'N*s/m', 'secondary vertical damping 2c_zc, one bogie',
+      rule='non_negative'),
+    S('secondary_pitch_stiffness', 'N*m/rad', 'secondary pitch stiffness 2k_theta_c, '
+      'one bogie'),
+    S('secondary_pitch_damping', 'N*m*s/rad', 'secondary pitch damping 2c_theta_c, one bogie',
+      rule='non_negative'),
+    S('primary_vertical_stiffness', 'N/m', 'primary vertical stiffness 4k_zb, one bogie '
+      '(both axles)'),
+    S('primary_vertical_damping', 'N*s/m', 'primary vertical damping 4c_zb, one bogie '
+      '(both axles)', rule='non_negative'),
+)
+
+TRACK_QUALITIES = ('low', 'high')
+WEIGHTINGS = ('en12299', 'iso2631')
+
+SHARED_PARAMETERS: tuple[ParameterSpec, ...] = (
+    S('sample_rate', 'Hz', 'IMU sample rate'),
+    S('weighting', '', 'W_b constant set', kind='str', choices=WEIGHTINGS),
+)
+
+RUN_PARAMETERS: tuple[ParameterSpec, ...] = (
+    S('speed_kmh', 'km/h', 'running speed'),
+    S('track_quality', '', 'ORE B176 track quality level', kind='str', choices=TRACK_QUALITIES),
+    S('track_roughness_A', 'rad*m', 'track roughness coefficient A of the ORE B176 PSD '
+      '(overrides track_quality)', optional=True),
+    S('seed', '', 'seed of the track irregularity generator', kind='int', rule='non_negative'),
+    S('duration', 's', 'simulated duration, 0 = unbounded', rule='non_negative'),
+    S('publish_clock', '', 'publish /clock and run faster than real time', kind='bool',
+      rule='any'),
+    S('rate_factor', '1', 'simulated seconds per wall-clock second with publish_clock, '
+      '0 = as fast as possible', rule='non_negative'),
+)
+
+ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
+    S('imu_topics', '', 'sensor_msgs/Imu topics, one per carbody point', kind='str_list',
+      rule='any'),
+    S('point_names', '', 'name of each carbody point, in the order of imu_topics',
+      kind='str_list', rule='any'),
+    S('block_duration', 's', 'EN 12299 rms block length'),
+    S('evaluation_blocks', '', 'blocks in one EN 12299 evaluation period', kind='int'),
+    S('stale_timeout', 's', 'silence on a topic before its diagnostics go STALE'),
+)
+
+SPECS: dict[str, ParameterSpec] = {
+    s.name: s for s in VEHICLE_PARAMETERS + SHARED_PARAMETERS + RUN_PARAMETERS
+    + ESTIMATOR_PARAMETERS}
+VEHICLE_NAMES = tuple(s.name for s in VEHICLE_PARAMETERS)
+SECTIONS = {
+    ALL_NODES: SHARED_PARAMETERS,
+    SIMULATOR_NODE: VEHICLE_PARAMETERS + RUN_PARAMETERS + SHARED_PARAMETERS,
+    ESTIMATOR_NODE: ESTIMATOR_PARAMETERS + SHARED_PARAMETERS,
+}
+
+
+@dataclass(frozen=True)
+class VehicleParameters:
+    """The vehicle of the paper's Table 2, in the public parameter names (SI units)."""
+
+    carbody_mass: float
+    carbody_pitch_inertia: float
+    carbody_length: float
+    bogie_pivot_distance: float
+    bending_damping_ratio: float
+    bogie_mass: float
+    bogie_pitch_inertia: float
+    bogie_wheelbase: float
+    traction_height_carbody: float
+    traction_height_bogie: float
+    traction_stiffness: float
+    traction_damping: float
+    secondary_vertical_stiffness: float
+    secondary_vertical_damping: float
+    secondary_pitch_stiffness: float
+    secondary_pitch_damping: float
+    primary_vertical_stiffness: float
+    primary_vertical_damping: float
+    bending_frequency: float | None = None
+    EI: float | None = None
+    modal_mass: float | None = None
+
+    def replace(self, where: str = 'override', /, **changes: Any) -> 'VehicleParameters':
+        """Return a copy with ``changes`` applied and validated (errors name ``where``).
+
+        Setting ``EI`` drops ``bending_frequency`` and vice versa: the two are alternative
+        specifications of one stiffness, so an override of one replaces the other.
+        """
+        if 'EI' in changes and 'bending_frequency' in changes:
+            raise ParameterError(
+                f"{where}: parameters 'EI' and 'bending_frequency' both set: give one or the other")
+        values = dataclasses.asdict(self)
+        if 'EI' in changes:
+            values['bending_frequency'] = None
+        if 'bending_frequency' in changes:
+            values['EI'] = None
+        values.update(changes)
+        return vehicle_from_mapping(
+            {k: v for k, v in values.items() if v is not None}, where)
+
+
+def vehicle_from_mapping(values: Mapping[str, Any], where: str) -> VehicleParameters:
+    """Validate a name → value mapping of vehicle parameters (one-line ParameterError)."""
+    unknown = sorted(set(values) - set(VEHICLE_NAMES))
+    if unknown:
+        raise ParameterError(f"{where}: unknown vehicle parameter '{unknown[0]}'")
+    checked: dict[str, Any] = {}
+    for spec in VEHICLE_PARAMETERS:
+        if spec.name in values and values[spec.name] is not None:
+            checked[spec.name] = spec.check(values[spec.name], where)
+        elif not spec.optional:
+            raise ParameterError(f"{where}: parameter '{spec.name}' is missing ({spec.unit})")
+    has_f, has_ei = 'bending_frequency' in checked, 'EI' in checked
+    if has_f == has_ei:
+        raise ParameterError(
+            f"{where}: give exactly one of 'bending_frequency' (Hz) and 'EI' (N*m^2)"
+            + (', not both' if has_f else ''))
+    _check_geometry(checked, where)
+    return VehicleParameters(**checked)
+
+
+def _check_geometry(v: Mapping[str, float], where: str) -> None:
+    if not v['bogie_pivot_distance'] < v['carbody_length']:
+        raise ParameterError(
+            f"{where}: parameter 'bogie_pivot_distance' = {v['bogie_pivot_distance']:g} m: "
+            f"bogie pivots must lie inside the carbody (carbody_length = "
+            f"{v['carbody_length']:g} m)")
+    if not v['bogie_wheelbase'] < v['bogie_pivot_distance']:
+        raise ParameterError(
+            f"{where}: parameter 'bogie_wheelbase' = {v['bogie_wheelbase']:g} m: must be "
+            f"smaller than bogie_pivot_distance = {v['bogie_pivot_distance']:g} m")
+
+
+@dataclass(frozen=True)
+class Config:
+    """A loaded configuration file: the vehicle, and every other section's checked values."""
+
+    vehicle: VehicleParameters
+    settings: Mapping[str, Any]   # run, shared and estimator values by name
+    path: Path
+
+    def __getitem__(self, name: str) -> Any:
+        return self.settings[name]
+
+    def get(self, name: str, default: Any = None) -> Any:
+        return self.settings.get(name, default)
+
+
+def default_config_path() -> Path:
+    """Path of the package's own config file, in a source tree, a pip or a colcon install."""
+    here = Path(__file__).resolve().parent
+    candidates = [here.parent / 'config' / CONFIG_FILE_NAME,
+                  Path(sys.prefix) / 'share' / PACKAGE_NAME / 'config' / CONFIG_FILE_NAME]
+    try:  # a colcon/ament install: the share directory is found through the ament index
+        from ament_index_python.packages import get_package_share_directory
+        candidates.append(
+            Path(get_package_share_directory(PACKAGE_NAME)) / 'config' / CONFIG_FILE_NAME)
+    except Exception:  # noqa: BLE001 - ament is optional; absence only removes a candidate
+        pass
+    for path in candidates:
+        if path.is_file():
+            return path
+    raise ParameterError(
+        f'package config {CONFIG_FILE_NAME} not found (looked in '
+        + ', '.join(str(p.parent) for p in candidates) + ')')
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """Load and validate a ``ros__parameters`` YAML file (default: the package's own)."""
+    path = Path(path) if path is not None else default_config_path()
+    try:
+        document = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f'config file {path}: not found') from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParameterError(f'config file {path}: cannot be read ({exc})') from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        at = f' at line {mark.line + 1}' if mark is not None else ''
+        raise ParameterError(f'config file {path}: not valid YAML{at}') from None
+    if not isinstance(document, dict):
+        raise ParameterError(f'config file {path}: expected a mapping of node sections')
+    merged: dict[str, Any] = {}
+    for section, body in document.items():
+        if section not in SECTIONS:
+            raise ParameterError(
+                f"config file {path}: unknown section '{section}' (expected "
+                + ', '.join(SECTIONS) + ')')
+        params = body.get('ros__parameters') if isinstance(body, dict) else None
+        if not isinstance(params, dict):
+            raise ParameterError(f"config file {path}: section '{section}' has no "
+                                 'ros__parameters mapping')
+        allowed = {s.name for s in SECTIONS[section]}
+        for name, value in params.items():
+            if name not in allowed:
+                raise ParameterError(
+                    f"config file {path}: unknown parameter '{name}' in section '{section}'")
+            merged[name] = value
+    vehicle = vehicle_from_mapping(
+        {k: v for k, v in merged.items() if k in VEHICLE_NAMES}, f'config file {path}')
+    settings = {}
+    for spec in SHARED_PARAMETERS + RUN_PARAMETERS + ESTIMATOR_PARAMETERS:
+        if spec.name in merged:
+            settings[spec.name] = spec.check(merged[spec.name], f'config file {path}')
+        elif not spec.optional:
+            raise ParameterError(
+                f"config file {path}: parameter '{spec.name}' is missing")
+    if len(settings['imu_topics']) != len(settings['point_names']):
+        raise ParameterError(
+            f"config file {path}: 'imu_topics' and 'point_names' differ in length")
+    return Config(vehicle=vehicle, settings=settings, path=path)
+
+
+def parse_assignments(items: Iterable[str], where: str = '--set') -> dict[str, list[str]]:
+    """Split ``NAME=V1,V2,...`` strings into name → list of raw value strings."""
+    out: dict[str, list[str]] = {}
+    for item in items:
+        name, sep, raw = item.partition('=')
+        name = name.strip()
+        if not sep or not name or not raw.strip():
+            raise ParameterError(f'{where} {item!r}: expected NAME=VALUE[,VALUE...]')
+        if name not in SPECS:
+            raise ParameterError(f"{where} {item!r}: unknown parameter '{name}'")
+        if name in out:
+            raise ParameterError(f"{where}: parameter '{name}' given twice")
+        out[name] = [v.strip() for v in raw.split(',')]
+        if not all(out[name]):
+            raise ParameterError(f'{where} {item!r}: empty value in the list')
+    return out

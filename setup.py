@@ -1,0 +1,56 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""ament_python package that also installs with plain pip on a machine without ROS."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'ride_comfort_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+    ],
+    python_requires='>=3.10',
+    install_requires=[
+        'setuptools',
+        'numpy>=1.26',
+        'scipy>=1.11',
+        'PyYAML>=6.0',
+        'matplotlib>=3.6',
+        'rosbags>=0.10.4',
+    ],
+    extras_require={'test': ['pytest>=7']},
+    zip_safe=True,
+    maintainer='ride_comfort_ros maintainers',
+    maintainer_email='maintainers@ride-comfort-ros.example',
+    description='Live railway ride comfort (EN 12299 N_MV) for ROS 2, with a ROS-free core.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'ride-comfort = ride_comfort_ros.cli:main',
+            'track_vehicle_sim = ride_comfort_ros.nodes.track_vehicle_sim:main',
+            'comfort_estimator = ride_comfort_ros.nodes.comfort_estimator:main',
+        ],
+    },
+)
