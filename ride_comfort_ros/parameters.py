@@ -225,7 +225,7 @@ class VehicleParameters:
         """
         if 'EI' in changes and 'bending_frequency' in changes:
             raise ParameterError(
-                f"{where}: parameters 'EI' and 'bending_frequency' both set: give one or the other")
+                f"{where}: parameters 'EI' and 'bending_frequency' both set: give one only")
         values = dataclasses.asdict(self)
         if 'EI' in changes:
             values['bending_frequency'] = None

@@ -66,8 +66,7 @@ class ModalResponse:
 
     def __init__(self, models: VehicleModel | Sequence[VehicleModel]):
         self.models = [models] if isinstance(models, VehicleModel) else list(models)
-        a, b_eta, b_deta = (np.stack(m) for m in zip(*(v.state_matrices
-                                                         for v in self.models)))
+        a, b_eta, b_deta = (np.stack(m) for m in zip(*(v.state_matrices for v in self.models)))
         poles, vectors = np.linalg.eig(a)                      # (n, 14), (n, 14, 14)
         inverse = np.linalg.inv(vectors)
         n_dof = self.models[0].mass.shape[0]
@@ -83,12 +82,20 @@ class ModalResponse:
 
         Shape (n_models, n_freq, points, axles) at ``frequency`` (Hz).
         """
-        s = 1j * 2.0 * math.pi * np.asarray(frequency, dtype=float)
-        modal = 1.0 / (s[None, :, None] - self.poles[:, None, :])          # (n, f, k)
+        omega = 2.0 * math.pi * np.asarray(frequency, dtype=float)
+        # 1 / (i w - p) in real arithmetic: several times faster than complex division
+        re = -self.poles.real[:, None, :]
+        im = omega[None, :, None] - self.poles.imag[:, None, :]
+        scale = 1.0 / (re * re + im * im)
+        modal = np.empty((2,) + im.shape, dtype=complex)               # [1, s] / (s - p)
+        modal[0].real, modal[0].imag = re * scale, -im * scale
+        modal[1].real, modal[1].imag = omega[None, :, None] * im * scale, \
+            omega[None, :, None] * re * scale
         n, k, p, a = self._res_eta.shape
-        flat = (modal @ self._res_eta.reshape(n, k, p * a)
-                + (modal * s[None, :, None]) @ self._res_deta.reshape(n, k, p * a))
-        return flat.reshape(n, len(s), p, a)
+        residues = np.concatenate([self._res_eta.reshape(n, k, p * a),
+                                   self._res_deta.reshape(n, k, p * a)], axis=1)
+        flat = np.concatenate([modal[0], modal[1]], axis=2) @ residues
+        return flat.reshape(n, len(omega), p, a)
 
 
 def axle_delays(frequency: np.ndarray, speeds: np.ndarray,

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from scipy.linalg import eigh
 
 from .mode_shape import BendingModeShape
 from .parameters import VehicleParameters
@@ -186,9 +187,28 @@ class VehicleModel:
 
     def undamped_frequencies(self) -> np.ndarray:
         """Coupled undamped natural frequencies (Hz), ascending."""
-        from scipy.linalg import eigh
-        eigenvalues = eigh(self.stiffness, self.mass, eigvals_only=True)
-        return np.sqrt(eigenvalues) / (2.0 * np.pi)
+        return np.array([f for f, _, _ in self.natural_modes()])
+
+    def natural_modes(self) -> list[tuple[float, str, float]]:
+        """Coupled undamped modes: (frequency Hz, dominant motion, its kinetic-energy share).
+
+        The dominant motion is the group of coordinates (see MODE_GROUPS) holding the
+        largest share of the mode's kinetic energy ``phi_i M_ii phi_i``.
+        """
+        eigenvalues, vectors = eigh(self.stiffness, self.mass)
+        modes = []
+        for value, phi in zip(eigenvalues, vectors.T):
+            energy = np.diag(self.mass) * phi ** 2
+            shares = {name: energy[list(dofs)].sum() / energy.sum()
+                      for name, dofs in MODE_GROUPS.items()}
+            name = max(shares, key=shares.get)
+            modes.append((float(np.sqrt(value) / (2.0 * np.pi)), name, float(shares[name])))
+        return modes
+
+
+MODE_GROUPS = {'carbody bounce': (Z_C,), 'carbody pitch': (TH_C,),
+               'carbody bending': (T_C,), 'bogie bounce': (Z_B1, Z_B2),
+               'bogie pitch': (TH_B1, TH_B2)}
 
 
 def _row(entries: dict[int, float]) -> np.ndarray:

@@ -1,0 +1,250 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The paper's Figures 2-7 (PNG) and Tables 3-6 (Markdown + CSV), ours beside the paper's."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from . import paper, study
+from .comfort import COMFORT_CLASSES
+from .errors import ParameterError
+from .parameters import Config
+from .spectral import predict
+from .track import KMH, roughness_for
+from .vehicle import (POINT_NAMES, VehicleModel, primary_damping_ratio,
+                      secondary_damping_ratio)
+
+POINT_TITLES = {'centre': 'carbody centre', 'front': 'above the front bogie',
+                'rear': 'above the rear bogie'}
+PSD_SPEEDS_KMH = (100.0, 150.0, 200.0, 250.0, 300.0)
+FIG4_SPEEDS_KMH = tuple(float(v) for v in range(150, 301, 5))
+FIG567_BENDING = (6.0, 8.0, 10.0, 12.0, 14.0)
+TRACTION_MN = tuple(np.round(np.concatenate([[0.1], np.arange(0.5, 10.01, 0.5)]), 2))
+SECONDARY_RATIOS = tuple(np.linspace(0.02, 0.5, 40))
+PRIMARY_RATIOS = tuple(np.linspace(0.05, 0.5, 40))
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use('Agg')   # files only; no display is needed or wanted
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _panels(title: str):
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True, constrained_layout=True)
+    fig.suptitle(title)
+    for ax, point in zip(axes, POINT_NAMES):
+        ax.set_title(POINT_TITLES[point])
+        ax.grid(True, which='both', alpha=0.3)
+    return fig, axes
+
+
+def _comfort_bands(ax) -> None:
+    lower = 0.0
+    colours = ('#d9f0d3', '#f0f7d0', '#fff3cc', '#fde0c5', '#f9c9c9')
+    for (upper, name), colour in zip(COMFORT_CLASSES, colours):
+        ax.axhspan(lower, min(upper, 1e3), color=colour, alpha=0.6, lw=0, zorder=0)
+        lower = upper
+
+
+def _save(fig, path: Path) -> Path:
+    fig.savefig(path, dpi=130)
+    _pyplot().close(fig)
+    return path
+
+
+def _label(config: Config, weighting: str) -> str:
+    return (f"track {config['track_quality']}, {weighting} weighting, "
+            'N_MV of eq. (47)')
+
+
+def figure_psd(config: Config, out: Path, weighting: str, weighted: bool) -> Path:
+    """Fig. 2 (acceleration PSD) or Fig. 3 (W_ab-weighted PSD) at the three points."""
+    roughness = roughness_for(config['track_quality'])
+    result = predict(VehicleModel(config.vehicle), np.asarray(PSD_SPEEDS_KMH) * KMH,
+                     roughness, weighting, keep_psd=True)
+    psd = result.weighted_psd if weighted else result.acceleration_psd
+    number = 3 if weighted else 2
+    what = f'W_ab-weighted ({weighting}) acceleration' if weighted else 'Acceleration'
+    fig, axes = _panels(f"Fig. {number}. {what} power spectral density, track "
+                        f"{config['track_quality']}")
+    band = result.frequency <= 20.0
+    for j, speed in enumerate(PSD_SPEEDS_KMH):
+        for ax, p in zip(axes, range(len(POINT_NAMES))):
+            ax.semilogy(result.frequency[band], psd[0, j, band, p], lw=1.0,
+                        label=f'{speed:g} km/h')
+    for ax in axes:
+        ax.set_xlabel('frequency [Hz]')
+        ax.set_xlim(0, 20)
+        ax.set_ylim(1e-7, None)
+    axes[0].set_ylabel(('weighted ' if weighted else '') + 'PSD [(m/s²)²/Hz]')
+    axes[0].legend()
+    name = 'fig3_weighted_acceleration_psd.png' if weighted else 'fig2_acceleration_psd.png'
+    return _save(fig, out / name)
+
+
+def figure_sweep(out: Path, name: str, title: str, x: Sequence[float], n_mv: np.ndarray,
+                 bending: Sequence[float], xlabel: str,
+                 paper_points: dict[str, list[tuple[float, float]]] | None = None) -> Path:
+    """N_MV against a swept value, one line per bending frequency, paper values as marks."""
+    fig, axes = _panels(title)
+    for p, (ax, point) in enumerate(zip(axes, POINT_NAMES)):
+        _comfort_bands(ax)
+        for b, fb in enumerate(bending):
+            ax.plot(x, n_mv[b, :, p], lw=1.4, label=f'{fb:g} Hz')
+        if paper_points:
+            px, py = zip(*paper_points[point])
+            ax.plot(px, py, 'kx', ms=7, mew=1.5, label='paper')
+        ax.set_xlabel(xlabel)
+        ax.set_xlim(min(x), max(x))
+    axes[0].set_ylim(0.0, max(3.0, float(np.nanmax(n_mv)) * 1.05))
+    axes[0].set_ylabel('comfort index N_MV')
+    axes[0].legend(title='bending frequency', fontsize=8, ncol=2)
+    return _save(fig, out / name)
+
+
+def _write_table(out: Path, stem: str, title: str, header: list[str],
+                 rows: list[list]) -> list[Path]:
+    md = out / f'{stem}.md'
+    text = [f'# {title}', '', '| ' + ' | '.join(header) + ' |',
+            '|' + '---|' * len(header)]
+    text += ['| ' + ' | '.join(_fmt(c) for c in row) + ' |' for row in rows]
+    md.write_text('\n'.join(text) + '\n')
+    path_csv = out / f'{stem}.csv'
+    with path_csv.open('w', newline='') as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        writer.writerows([[_fmt(c) for c in row] for row in rows])
+    return [md, path_csv]
+
+
+def _p(value: float) -> str:
+    """A paper value as the paper prints it (two decimals)."""
+    return f'{value:.2f}'
+
+
+def _fmt(value) -> str:
+    if isinstance(value, float):
+        return '' if math.isnan(value) else f'{value:.3f}'
+    return str(value)
+
+
+def write_all(config: Config, out: str | Path, weighting: str = 'en12299') -> list[Path]:
+    """Write every figure and table into ``out``; returns the paths written."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f'--out {out}: cannot create directory ({exc.strerror})') from None
+    base = config.vehicle
+    roughness = roughness_for(config['track_quality'])
+    speed = paper.STUDY_SPEED_KMH
+    label = _label(config, weighting)
+    written = [figure_psd(config, out, weighting, weighted=False),
+               figure_psd(config, out, weighting, weighted=True)]
+
+    fig4 = study.speed_sweep(base, study.BENDING_FREQUENCIES, FIG4_SPEEDS_KMH, roughness,
+                             weighting)
+    quotes = {p: [(paper.FIG4_SPEED_KMH, paper.FIG4_QUOTES[fb][i]) for fb in paper.FIG4_QUOTES]
+              for i, p in enumerate(POINT_NAMES)}
+    written.append(figure_sweep(out, 'fig4_speed.png', f'Fig. 4. N_MV against speed ({label})',
+                                FIG4_SPEEDS_KMH, fig4, study.BENDING_FREQUENCIES,
+                                'speed [km/h]', quotes))
+
+    k_xc = np.asarray(TRACTION_MN) * 1e6
+    fig5 = study.traction_sweep(base, FIG567_BENDING, 2.0 * k_xc, speed, roughness, weighting)
+    t4 = {p: [(k / 1e6, paper.TABLE4[i][j]) for j, k in enumerate(paper.TABLE4_KXC)]
+          for i, p in enumerate(POINT_NAMES)}
+    written.append(figure_sweep(out, 'fig5_traction_stiffness.png',
+                                f'Fig. 5. N_MV against traction stiffness k_xc at {speed:g} km/h '
+                                f'({label})', TRACTION_MN, fig5, FIG567_BENDING,
+                                'k_xc = traction_stiffness / 2 [MN/m]', t4))
+
+    fig6 = study.secondary_damping_sweep(base, FIG567_BENDING, SECONDARY_RATIOS, speed,
+                                         roughness, weighting)
+    t5 = {p: [paper.TABLE5[fb][i] for fb in paper.TABLE5] for i, p in enumerate(POINT_NAMES)}
+    written.append(figure_sweep(out, 'fig6_secondary_damping.png',
+                                f'Fig. 6. N_MV against secondary damping ratio at {speed:g} km/h '
+                                f'({label}); x = Table 5 optima', SECONDARY_RATIOS, fig6,
+                                FIG567_BENDING, 'secondary damping ratio ζ_zc', t5))
+
+    fig7 = study.primary_damping_sweep(base, study.BENDING_FREQUENCIES, PRIMARY_RATIOS, speed,
+                                       roughness, weighting)
+    t6 = {p: list(zip(paper.TABLE6_ZETA, paper.TABLE6[i])) for i, p in enumerate(POINT_NAMES)}
+    written.append(figure_sweep(out, 'fig7_primary_damping.png',
+                                f'Fig. 7. N_MV against primary damping ratio at {speed:g} km/h '
+                                f'({label}); x = Table 6 (8 Hz)', PRIMARY_RATIOS, fig7,
+                                study.BENDING_FREQUENCIES, 'primary damping ratio ζ_zb', t6))
+
+    written += _tables(config, out, roughness, weighting)
+    return written
+
+
+def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list[Path]:
+    base = config.vehicle
+    speed = paper.STUDY_SPEED_KMH
+    written = []
+    modes = VehicleModel(base).natural_modes()
+    rows = []
+    for name, value in paper.TABLE3.items():
+        coupled = [f for f, mode, _ in modes if mode == name]
+        rows.append([name, _p(value), ', '.join(f'{f:.3f}' for f in coupled)])
+    written += _write_table(out, 'table3_natural_frequencies',
+                            "Table 3. Natural frequencies [Hz]: the paper's approximate values "
+                            'and the coupled undamped eigenfrequencies of the 7-DOF model',
+                            ['vibration mode', 'paper', 'coupled 7-DOF (ours)'], rows)
+
+    t4 = study.traction_sweep(base, [8.0], 2.0 * np.asarray(paper.TABLE4_KXC), speed,
+                              roughness, weighting)[0]
+    rows = [[f'{k / 1e6:g}'] + [x for i in range(3) for x in (t4[j, i], _p(paper.TABLE4[i][j]))]
+            for j, k in enumerate(paper.TABLE4_KXC)]
+    header = ['k_xc [MN/m]'] + [f'{p} {w}' for p in POINT_NAMES for w in ('ours', 'paper')]
+    written += _write_table(out, 'table4_traction_stiffness',
+                            f'Table 4. N_MV against k_xc (traction_stiffness = 2 k_xc), 8 Hz '
+                            f'bending, {speed:g} km/h, {weighting}; paper columns relabelled '
+                            'per ERRATA', header, rows)
+
+    rows = []
+    for fb, expected in paper.TABLE5.items():
+        best = study.optimal_secondary_damping(base, fb, speed, roughness, weighting)
+        rows.append([f'{fb:g} Hz'] + [
+            x for i in range(3)
+            for x in (best[i, 0], _p(expected[i][0]), best[i, 1], _p(expected[i][1]))])
+    header = ['bending'] + [f'{p} {q} {w}' for p in POINT_NAMES
+                            for q in ('zeta_zc', 'N_MV min') for w in ('ours', 'paper')]
+    written += _write_table(out, 'table5_optimal_secondary_damping',
+                            f'Table 5. Secondary damping ratio minimising N_MV, {speed:g} km/h, '
+                            f'{weighting} (ours: bounded Brent search)', header,
+                            rows)
+
+    t6 = study.primary_damping_sweep(base, [8.0], paper.TABLE6_ZETA, speed, roughness,
+                                     weighting)[0]
+    rows = [[f'{z:g}'] + [x for i in range(3) for x in (t6[j, i], _p(paper.TABLE6[i][j]))]
+            for j, z in enumerate(paper.TABLE6_ZETA)]
+    header = ['zeta_zb'] + [f'{p} {w}' for p in POINT_NAMES for w in ('ours', 'paper')]
+    written += _write_table(out, 'table6_primary_damping',
+                            f'Table 6. N_MV against primary damping ratio, 8 Hz bending, '
+                            f'{speed:g} km/h, {weighting}. Table 2: zeta_zc = '
+                            f'{secondary_damping_ratio(base):.3f}, zeta_zb = '
+                            f'{primary_damping_ratio(base):.3f}', header, rows)
+    return written

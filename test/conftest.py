@@ -1,0 +1,42 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Shared fixtures: the paper's vehicle and track, loaded from the package config."""
+
+import pytest
+
+from ride_comfort_ros.parameters import load_config
+from ride_comfort_ros.track import ROUGHNESS_A
+from ride_comfort_ros.vehicle import VehicleModel
+
+
+@pytest.fixture(scope='session')
+def config():
+    return load_config()
+
+
+@pytest.fixture(scope='session')
+def vehicle(config):
+    return config.vehicle
+
+
+@pytest.fixture(scope='session')
+def model(vehicle):
+    return VehicleModel(vehicle)
+
+
+@pytest.fixture(scope='session')
+def low_track():
+    """Section 7 uses the low-level track (ERRATA)."""
+    return ROUGHNESS_A['low']

@@ -1,0 +1,112 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The parameter contract: the YAML truth holds Table 2; bad values are one-line errors."""
+
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ride_comfort_ros.errors import ParameterError
+from ride_comfort_ros.parameters import (ESTIMATOR_NODE, SIMULATOR_NODE, VEHICLE_PARAMETERS,
+                                         default_config_path, load_config)
+
+TABLE2 = {  # the paper's Table 2 in the contract's names (per-bogie conventions)
+    'carbody_mass': 34.0e3, 'carbody_pitch_inertia': 1.96e6, 'bogie_mass': 3.20e3,
+    'bogie_pitch_inertia': 2.05e3, 'carbody_length': 26.4, 'bogie_pivot_distance': 19.0,
+    'bogie_wheelbase': 2.56, 'traction_height_carbody': 1.30, 'traction_height_bogie': 0.20,
+    'secondary_vertical_stiffness': 1.20e6, 'traction_stiffness': 4.00e6,
+    'secondary_pitch_stiffness': 256e3, 'secondary_vertical_damping': 34.3e3,
+    'traction_damping': 50.0e3, 'secondary_pitch_damping': 2.00e3,
+    'primary_vertical_stiffness': 4.40e6, 'primary_vertical_damping': 52.2e3,
+    'bending_frequency': 8.0}
+
+
+def test_package_config_holds_table2(vehicle):
+    for name, value in TABLE2.items():
+        assert getattr(vehicle, name) == value, name
+    # zeta_mc from c_mc = 53.1 kN s/m, k_mc = 89.0 MN/m, m_mc = 35.2 t (Table 2)
+    assert vehicle.bending_damping_ratio == pytest.approx(
+        53.1e3 / (2 * math.sqrt(89.0e6 * 35.2e3)), abs=5e-5)
+    assert vehicle.EI is None and vehicle.modal_mass is None
+
+
+def _write(tmp_path: Path, mutate) -> Path:
+    document = yaml.safe_load(default_config_path().read_text())
+    mutate(document[SIMULATOR_NODE]['ros__parameters'], document)
+    path = tmp_path / 'c.yaml'
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+@pytest.mark.parametrize('name,value,message', [
+    ('carbody_mass', -1.0, "'carbody_mass' = -1: must be positive"),
+    ('bogie_mass', float('nan'), "'bogie_mass' = nan: must be finite"),
+    ('traction_damping', -5.0, "'traction_damping' = -5: must be non-negative"),
+    ('secondary_vertical_stiffness', 'stiff', "'secondary_vertical_stiffness' = 'stiff': "
+     'must be a number'),
+    ('bending_damping_ratio', 1.5, "'bending_damping_ratio' = 1.5: must be in [0, 1)"),
+    ('bogie_pivot_distance', 30.0, 'bogie pivots must lie inside the carbody'),
+    ('bogie_wheelbase', 19.5, "'bogie_wheelbase' = 19.5 m: must be smaller than"),
+    ('EI', 3.16e9, "give exactly one of 'bending_frequency'"),
+    ('wheel_radius', 0.46, "unknown parameter 'wheel_radius' in section 'track_vehicle_sim'"),
+])
+def test_bad_value_names_key_and_rule(tmp_path, name, value, message):
+    path = _write(tmp_path, lambda p, d: p.__setitem__(name, value))
+    with pytest.raises(ParameterError) as info:
+        load_config(path)
+    text = str(info.value)
+    assert message in text and str(path) in text and '\n' not in text
+
+
+@pytest.mark.parametrize('name', [s.name for s in VEHICLE_PARAMETERS if not s.optional]
+                         + ['bending_frequency'])
+def test_missing_required_key(tmp_path, name):
+    # bending_frequency is optional only when EI replaces it
+    path = _write(tmp_path, lambda p, d: p.pop(name))
+    with pytest.raises(ParameterError, match=f"'{name}'"):
+        load_config(path)
+
+
+def test_ei_instead_of_frequency(tmp_path):
+    def swap(p, d):
+        p.pop('bending_frequency')
+        p['EI'] = 3.16e9
+    vehicle = load_config(_write(tmp_path, swap)).vehicle
+    assert vehicle.EI == 3.16e9 and vehicle.bending_frequency is None
+
+
+def test_estimator_lists_must_match(tmp_path):
+    path = _write(tmp_path, lambda p, d: d[ESTIMATOR_NODE]['ros__parameters'].__setitem__(
+        'point_names', ['centre']))
+    with pytest.raises(ParameterError, match="'imu_topics' and 'point_names'"):
+        load_config(path)
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(ParameterError, match='not found'):
+        load_config(tmp_path / 'missing.yaml')
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('track_vehicle_sim: [unclosed\n')
+    with pytest.raises(ParameterError, match='not valid YAML at line'):
+        load_config(bad)
+
+
+def test_override_replaces_the_alternative(vehicle):
+    stiff = vehicle.replace(EI=6.0e9)
+    assert stiff.bending_frequency is None and stiff.EI == 6.0e9
+    with pytest.raises(ParameterError, match='both set'):
+        vehicle.replace(EI=6.0e9, bending_frequency=9.0)

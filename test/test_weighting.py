@@ -1,0 +1,68 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""W_a W_b: the analogue formulas of eq. (45)-(46) and the ISO 8041-1 Annex B values."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ride_comfort_ros.errors import ParameterError
+from ride_comfort_ros.weighting import sections_response, wb_sections, weighting_magnitude
+
+
+def eq45_46(f):
+    """The paper's eq. (45) and (46) typed in directly, with Q_3 = 0.8 (ERRATA item 8)."""
+    s = 2j * math.pi * np.asarray(f)
+    tp = 2 * math.pi
+    f1, f2, q1 = 0.4, 100.0, 0.71
+    f3, f4, f5, f6, q2, q3, q4, k = 16.0, 16.0, 2.5, 4.0, 0.63, 0.8, 0.8, 0.4
+    h_a = s ** 2 * (tp * f2) ** 2 / ((s ** 2 + tp * f1 / q1 * s + (tp * f1) ** 2)
+                                     * (s ** 2 + tp * f2 / q1 * s + (tp * f2) ** 2))
+    h_b = ((s + tp * f3) * (s ** 2 + tp * f5 / q3 * s + (tp * f5) ** 2) * tp * k * f4 ** 2
+           * f6 ** 2) / ((s ** 2 + tp * f4 / q2 * s + (tp * f4) ** 2)
+                         * (s ** 2 + tp * f6 / q4 * s + (tp * f6) ** 2) * f3 * f5 ** 2)
+    return h_a * h_b
+
+
+def test_en12299_sections_equal_eq45_46():
+    f = np.geomspace(0.05, 400.0, 500)
+    np.testing.assert_allclose(weighting_magnitude(f, 'en12299'), np.abs(eq45_46(f)),
+                               rtol=1e-12)
+
+
+# ISO 8041-1 Annex B magnitudes of W_b (ERRATA lists them; the formula gives 4 digits)
+ISO_8041_WB = [(1.0, 0.3853), (3.981, 0.8850), (6.310, 1.054), (10.0, 0.9745),
+               (15.85, 0.8144), (100.0, 0.1154)]
+
+
+@pytest.mark.parametrize('frequency,magnitude', ISO_8041_WB)
+def test_iso_wb_against_iso8041_annex_b(frequency, magnitude):
+    # W_b with band limiting, as an ISO 8041 meter applies it; 4 printed digits -> 6e-4 rel
+    w = weighting_magnitude(np.array([frequency]), 'iso2631')[0]
+    assert w == pytest.approx(magnitude, rel=6e-4)
+
+
+def test_en_differs_from_iso_as_documented():
+    # ERRATA: the EN set differs from the ISO set by -7.5 % at 4 Hz and +13 % at 16 Hz
+    ratio = np.abs(sections_response(wb_sections('en12299'), [4.0, 16.0])
+                   / sections_response(wb_sections('iso2631'), [4.0, 16.0]))
+    assert ratio[0] - 1 == pytest.approx(-0.075, abs=0.005)
+    assert ratio[1] - 1 == pytest.approx(0.13, abs=0.005)
+
+
+def test_unknown_weighting_is_a_parameter_error():
+    with pytest.raises(ParameterError, match='weighting'):
+        weighting_magnitude(np.array([1.0]), 'iso9999')
