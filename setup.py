@@ -45,7 +45,6 @@ setup(
     maintainer_email='maintainers@ride-comfort-ros.example',
     description='Live railway ride comfort (EN 12299 N_MV) for ROS 2, with a ROS-free core.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'ride-comfort = ride_comfort_ros.cli:main',

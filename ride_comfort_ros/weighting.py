@@ -105,3 +105,77 @@ def sections_response(sections: Sequence[AnalogSection], frequency: np.ndarray) 
 def weighting_magnitude(frequency: np.ndarray, name: str = 'en12299') -> np.ndarray:
     """|W_ab(f)| of the named set at ``frequency`` (Hz)."""
     return np.abs(sections_response(weighting_sections(name), frequency))
+
+
+COMFORT_BAND = (0.5, 30.0)     # Hz: where the digital W_ab must follow the analogue one
+
+
+def _bilinear(b: np.ndarray, a: np.ndarray, sample_rate: float,
+              prewarp: float) -> np.ndarray:
+    """One section through the bilinear transform made exact at ``prewarp`` (rad/s)."""
+    from scipy import signal
+    k = prewarp / math.tan(prewarp / (2.0 * sample_rate))   # s = k (z - 1) / (z + 1)
+    bz, az = signal.bilinear(b, a, fs=k / 2.0)
+    return np.concatenate([bz, az]) / az[0]
+
+
+def digital_sos(name: str, sample_rate: float) -> np.ndarray:
+    """W_ab as digital second-order sections (scipy ``sos`` array, shape (4, 6)).
+
+    Each analogue section goes through ``scipy.signal.bilinear`` prewarped at the frequency
+    that minimises its largest magnitude error over the comfort band (a 1-D search that
+    scipy does not offer; a fixed prewarp at the section's own pole leaves 0.8 % at 30 Hz
+    and 500 Hz, the search 0.3 %). See the tests for the figures at 200 and 500 Hz.
+    """
+    from scipy import signal
+    band = np.linspace(*COMFORT_BAND, 300)
+    candidates = TWO_PI * np.geomspace(0.3, 0.45 * sample_rate, 80)
+    rows = []
+    for b, a in weighting_sections(name):
+        analogue = np.abs(sections_response([(b, a)], band))
+
+        def worst(row: np.ndarray) -> float:
+            _, h = signal.sosfreqz(row[None, :], worN=band, fs=sample_rate)
+            return float(np.max(np.abs(np.abs(h) / analogue - 1.0)))
+        rows.append(min((_bilinear(b, a, sample_rate, w) for w in candidates), key=worst))
+    return np.array(rows)
+
+
+_SOS_CACHE: dict[tuple[str, float], np.ndarray] = {}
+
+
+def cached_digital_sos(name: str, sample_rate: float) -> np.ndarray:
+    """``digital_sos`` computed once per (set, rate): the prewarp search takes ~0.2 s."""
+    key = (name, float(sample_rate))
+    if key not in _SOS_CACHE:
+        _SOS_CACHE[key] = digital_sos(name, sample_rate)
+    return _SOS_CACHE[key].copy()
+
+
+class WeightingFilter:
+    """Causal streaming W_ab filter (never filtfilt: that would square the weighting).
+
+    ``step(x) -> y`` over chunks with persistent state. The state starts at the steady
+    state of the first sample, so a constant offset (gravity on a real accelerometer) gives
+    no start-up transient: W_ab has no DC gain. ``reset`` does the same after a gap.
+    """
+
+    def __init__(self, name: str, sample_rate: float):
+        from scipy import signal
+        self.sos = cached_digital_sos(name, sample_rate)
+        self._steady = signal.sosfilt_zi(self.sos)      # state for a unit constant input
+        self._state: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Forget the state; the next sample initialises it again."""
+        self._state = None
+
+    def step(self, x: np.ndarray) -> np.ndarray:
+        from scipy import signal
+        x = np.asarray(x, dtype=float)
+        if x.size == 0:
+            return x.copy()
+        if self._state is None:
+            self._state = self._steady * x[0]
+        y, self._state = signal.sosfilt(self.sos, x, zi=self._state)
+        return y

@@ -1,0 +1,72 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What /diagnostics says about a point, as plain data (the node and the bag writer wrap it).
+
+Level from the Table 1 class of the EN 12299 value: OK for very good / good, WARN for
+acceptable, ERROR for poor / very poor, STALE when data stops (diagnostic_msgs levels).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .comfort import comfort_class
+from .estimator import ComfortUpdate
+
+OK, WARN, ERROR, STALE = 0, 1, 2, 3          # diagnostic_msgs/DiagnosticStatus levels
+LEVEL_OF_CLASS = {'very good': OK, 'good': OK, 'acceptable': WARN, 'poor': ERROR,
+                  'very poor': ERROR}
+HARDWARE_ID_PREFIX = 'ride_comfort/'
+
+
+@dataclass(frozen=True)
+class PointStatus:
+    """One DiagnosticStatus, ROS-free."""
+
+    level: int
+    name: str
+    message: str
+    hardware_id: str
+    values: tuple[tuple[str, str], ...]
+
+
+def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
+                 problem: str = '') -> PointStatus:
+    """Status of ``point`` after ``update`` (None: no block yet)."""
+    name = f'ride_comfort: {point}'
+    hardware_id = HARDWARE_ID_PREFIX + point
+    if update is None or stale:
+        why = 'no data' if update is None else 'data stopped'
+        return PointStatus(STALE, name, why + (f'; {problem}' if problem else ''),
+                           hardware_id, ())
+    n_mv = update.n_mv_en12299
+    cls = comfort_class(n_mv)
+    level = LEVEL_OF_CLASS.get(cls, OK)
+    message = (f'N_MV {n_mv:.2f} ({cls})' if math.isfinite(n_mv) else 'no valid block yet')
+    if update.warming_up:
+        message += f', warming up ({update.valid_blocks} blocks)'
+    if problem:
+        message += f'; {problem}'
+    values = (('n_mv_en12299', f'{n_mv:.4f}'),
+              ('n_mv_gaussian', f'{update.n_mv_gaussian:.4f}'),
+              ('comfort_class_en12299', cls),
+              ('comfort_class_gaussian', comfort_class(update.n_mv_gaussian)),
+              ('block_rms_weighted', f'{update.block_rms:.5f}'),
+              ('warming_up', str(update.warming_up).lower()),
+              ('valid_blocks', str(update.valid_blocks)),
+              ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}'))
+    return PointStatus(level, name, message, hardware_id, values)

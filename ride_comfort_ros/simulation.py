@@ -1,0 +1,91 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The running vehicle: seeded track under four axles, discretised vehicle, carbody motion.
+
+``TrackVehicleSimulation.step(n)`` returns the next ``n`` samples with sample-exact stamps;
+the offline ``simulate`` command and the ``track_vehicle_sim`` node both drive this class.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .parameters import VehicleParameters
+from .state_space import CarbodyOutputs, DiscreteVehicle
+from .track import KMH, AxleTrackInput, TrackProfile
+from .vehicle import VehicleModel
+
+NS = 1_000_000_000
+PREROLL = 20.0   # s run before the first sample: ~18 time constants of the slowest mode
+
+
+@dataclass(frozen=True)
+class SimulationChunk:
+    """``n`` consecutive samples of the run."""
+
+    stamps_ns: np.ndarray          # (n,) int64, header stamps
+    irregularity: np.ndarray       # (n, 4) m, under axles 1..4
+    irregularity_rate: np.ndarray  # (n, 4) m/s
+    carbody: CarbodyOutputs        # (n, points) each
+
+
+class TrackVehicleSimulation:
+    """Streaming run of the vehicle over random track; speed and roughness changeable.
+
+    The vehicle starts at rest ``PREROLL`` seconds before the first returned sample, so the
+    returned record is stationary (the track itself starts stationary).
+    """
+
+    def __init__(self, vehicle: VehicleParameters, speed_kmh: float, roughness: float,
+                 seed: int, sample_rate: float, start_ns: int = 0):
+        self.model = VehicleModel(vehicle)
+        self.vehicle = DiscreteVehicle(self.model, sample_rate)
+        self.sample_rate = float(sample_rate)
+        speed = speed_kmh * KMH
+        start = -speed * PREROLL + float(self.model.axle_positions.min())
+        profile = TrackProfile(1.0, seed, start=start - 1.0)
+        self.track = AxleTrackInput(profile, self.model.axle_positions, sample_rate, speed,
+                                    roughness, start_position=-speed * PREROLL)
+        self.start_ns = int(start_ns)
+        self._period_ns = NS / self.sample_rate
+        self.samples = 0
+        preroll = int(round(PREROLL * sample_rate))
+        for done in range(0, preroll, 1000):
+            self._advance(min(1000, preroll - done))
+
+    @property
+    def speed_kmh(self) -> float:
+        return self.track.speed / KMH
+
+    def set_speed(self, speed_kmh: float) -> None:
+        self.track.set_speed(speed_kmh * KMH)
+
+    def set_roughness(self, roughness: float) -> None:
+        self.track.set_roughness(roughness)
+
+    def _advance(self, n: int) -> tuple[np.ndarray, np.ndarray, CarbodyOutputs]:
+        eta, eta_dot = self.track.step(n)
+        return eta, eta_dot, self.vehicle.step(eta, eta_dot)
+
+    def step(self, n: int) -> SimulationChunk:
+        """The next ``n`` samples."""
+        k = np.arange(self.samples, self.samples + n, dtype=np.float64)
+        stamps = self.start_ns + np.round(k * self._period_ns).astype(np.int64)
+        eta, eta_dot, carbody = self._advance(n)
+        self.samples += n
+        return SimulationChunk(stamps, eta, eta_dot, carbody)

@@ -1,0 +1,70 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Topic names, message types and frame ids: the package's ROS interface, in one place.
+
+The offline command line writes bags with exactly these, and the nodes publish them.
+
+* ``/carbody/<point>/imu`` (sensor_msgs/msg/Imu), frame ``carbody_<point>``: REP 145
+  specific force (z up, +9.80665 m/s^2 at rest), pitch rate on y; no orientation.
+* ``/track/irregularity`` (sensor_msgs/msg/JointState): ``name`` = axle_1..axle_4 (axle 1
+  leads), ``position`` = vertical irregularity under the axle (m, up positive),
+  ``velocity`` = its time derivative (m/s); ``effort`` empty.
+* ``/comfort/n_mv`` (sensor_msgs/msg/JointState), stamped with the end of the latest block:
+  for every point, ``name`` entries ``<point>/n_mv_en12299``, ``<point>/n_mv_gaussian``,
+  ``<point>/warming_up`` (1 while the 5-min window is incomplete, else 0) and
+  ``<point>/block_rms`` (W_ab-weighted rms of the last 5-s block, m/s^2; NaN if excluded),
+  values in ``position``.
+* ``/comfort/<point>/n_mv`` (std_msgs/msg/Float64): the EN 12299 value alone, for plotting.
+* ``/comfort/predicted_n_mv`` (sensor_msgs/msg/JointState, transient local): the spectral
+  model's eq. (47) value, names ``<point>/n_mv_gaussian``.
+* ``/diagnostics`` (diagnostic_msgs/msg/DiagnosticArray): one status per point.
+"""
+
+from __future__ import annotations
+
+GRAVITY = 9.80665            # m/s^2, standard gravity (specific force at rest, REP 145)
+
+IMU_TYPE = 'sensor_msgs/msg/Imu'
+JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
+FLOAT64_TYPE = 'std_msgs/msg/Float64'
+DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
+
+TRACK_TOPIC = '/track/irregularity'
+COMFORT_TOPIC = '/comfort/n_mv'
+PREDICTED_TOPIC = '/comfort/predicted_n_mv'
+DIAGNOSTICS_TOPIC = '/diagnostics'
+AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
+COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms')
+
+
+def imu_topic(point: str) -> str:
+    """IMU topic of a carbody point."""
+    return f'/carbody/{point}/imu'
+
+
+def frame_id(point: str) -> str:
+    """Frame id of a carbody point's IMU."""
+    return f'carbody_{point}'
+
+
+def point_comfort_topic(point: str) -> str:
+    """Plain-number EN 12299 N_MV topic of a point."""
+    return f'/comfort/{point}/n_mv'
+
+
+def comfort_names(points) -> list[str]:
+    """JointState names of /comfort/n_mv, point-major."""
+    return [f'{p}/{f}' for p in points for f in COMFORT_FIELDS]
