@@ -25,6 +25,7 @@ import argparse
 import itertools
 import json
 import sys
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
@@ -141,6 +142,110 @@ def cmd_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_settings(config: Config, args: argparse.Namespace, allowed: Sequence[str]):
+    """Vehicle with --set applied (single values only) and the run's roughness."""
+    assignments = parse_assignments(args.set)
+    grid = _grid(assignments, allowed)
+    if len(grid) > 1:
+        raise ParameterError('--set: a simulation takes single values, not lists')
+    point = grid[0] if grid else {}
+    changes = {k: v for k, v in point.items() if k in VEHICLE_NAMES}
+    vehicle = config.vehicle.replace('--set', **changes) if changes else config.vehicle
+    roughness, label = _roughness(config, args.track, point)
+    return vehicle, roughness, label
+
+
+def _positive(value: float | None, name: str, default: float) -> float:
+    value = default if value is None else value
+    if not (np.isfinite(value) and value > 0):
+        raise ParameterError(f'{name} {value:g}: must be a positive number')
+    return float(value)
+
+
+def _print_summary(title: str, summary: dict, points: Sequence[str]) -> None:
+    from .comfort import comfort_class
+    print(title)
+    for key, label in (('n_mv_en12299', 'EN 12299 (6 x P95 of 5-s rms)'),
+                       ('n_mv_gaussian', 'eq. 47 (6 x 1.645 x rms)'),
+                       ('predicted', 'spectral prediction, eq. 47')):
+        if key in summary:
+            cells = [f"{p} {summary[key][p]:.3f} ({comfort_class(summary[key][p])})"
+                     for p in points if p in summary[key]]
+            print(f'  {label:32s} ' + '   '.join(cells))
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Track -> vehicle -> IMU -> estimator, recorded to a rosbag2 MCAP bag."""
+    from .pipeline import simulate
+    config = load_config(args.config)
+    vehicle, roughness, label = _run_settings(config, args, VEHICLE_NAMES
+                                              + ('track_roughness_A',))
+    speed = _speeds(args.speed)
+    if len(speed) != 1:
+        raise ParameterError('--speed: a simulation takes one speed')
+    duration = _positive(args.duration, '--duration', 0.0)
+    sample_rate = _positive(args.sample_rate, '--sample-rate', config['sample_rate'])
+    seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
+    weighting = args.weighting or config['weighting']
+    try:
+        record = simulate(vehicle, speed[0], duration, roughness, seed, sample_rate,
+                          Path(args.out), weighting, config['block_duration'],
+                          config['evaluation_blocks'])
+    except KeyboardInterrupt:
+        print(f'\n{PROG}: interrupted; bag {args.out} closed with what was recorded',
+              file=sys.stderr)
+        return 130
+    _print_summary(f'{args.out}: {duration:g} s at {speed[0]:g} km/h, track {label}, '
+                   f'seed {seed}, {sample_rate:g} Hz, weighting {weighting}',
+                   record.summary, record.points)
+    for w in record.warnings:
+        print(f'warning: {w}', file=sys.stderr)
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    """Evaluate a recorded bag (simulated or measured) with the estimator."""
+    from .pipeline import replay
+    config = load_config(args.config)
+    topics = SPECS['imu_topics'].check(args.topics, '--topics') if args.topics \
+        else config['imu_topics']
+    points = SPECS['point_names'].check(args.points, '--points') if args.points \
+        else config['point_names'][:len(topics)]
+    if len(points) != len(topics):
+        raise ParameterError(f'--points: {len(points)} names for {len(topics)} topics')
+    sample_rate = _positive(args.sample_rate, '--sample-rate', config['sample_rate'])
+    weighting = args.weighting or config['weighting']
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ParameterError(f'--out {out}: cannot create directory ({exc.strerror})') \
+                from None
+        if (out / 'comfort_bag').exists():
+            raise ParameterError(f'--out {out}: {out / "comfort_bag"} exists already')
+    record = replay(Path(args.bag), topics, points, sample_rate, weighting,
+                    config['block_duration'], config['evaluation_blocks'],
+                    out / 'comfort_bag' if out else None)
+    if out is not None:
+        from .figures import write_rolling
+        for path in write_rolling(record, out):
+            print(path, file=sys.stderr if args.json else sys.stdout)
+    if args.json:
+        print(json.dumps({'n_mv_en12299': record.summary['n_mv_en12299'],
+                          'n_mv_gaussian': record.summary['n_mv_gaussian'],
+                          'valid_blocks': record.summary['valid_blocks'],
+                          'messages': record.counts, 'weighting': weighting,
+                          'truncated': record.truncated, 'warnings': record.warnings}))
+    else:
+        _print_summary(f'{args.bag}: ' + ', '.join(f'{t} {n} msgs' for t, n in
+                                                    record.counts.items()),
+                       record.summary, record.points)
+        for w in record.warnings:
+            print(f'warning: {w}')
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG, description='Railway ride comfort (EN 12299 N_MV) of a flexible-carbody '
@@ -163,6 +268,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--json', action='store_true', help='one JSON object per grid point')
     common(p)
     p.set_defaults(func=cmd_predict)
+
+    p = sub.add_parser('simulate', help='simulate a run and record it to a rosbag2 MCAP bag')
+    p.add_argument('--speed', required=True, metavar='KMH', help='speed in km/h')
+    p.add_argument('--duration', required=True, type=float, metavar='S',
+                   help='simulated duration in seconds')
+    p.add_argument('--seed', type=int, metavar='N', help='track seed (default from config)')
+    p.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
+                   help='override a vehicle parameter (or track_roughness_A); repeatable')
+    p.add_argument('--track', choices=('low', 'high'), help='ORE B176 track quality level')
+    p.add_argument('--sample-rate', type=float, metavar='HZ',
+                   help='IMU sample rate (default from config: 500)')
+    p.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
+    common(p)
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser('replay', help='evaluate a recorded bag (directory or .mcap file)')
+    p.add_argument('bag', metavar='BAG', help='rosbag2 directory or .mcap file')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.add_argument('--out', metavar='DIR', help='write CSV, PNG and an MCAP of the comfort '
+                   'topics here')
+    p.add_argument('--topics', metavar='T1,T2,...', help='sensor_msgs/Imu topics (default '
+                   'from config: the three carbody IMUs)')
+    p.add_argument('--points', metavar='P1,P2,...', help='point name of each topic')
+    p.add_argument('--sample-rate', type=float, metavar='HZ',
+                   help='expected IMU sample rate (default from config: 500)')
+    common(p)
+    p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser('figures', help="regenerate the paper's Figures 2-7 and Tables 3-6")
     p.add_argument('--out', required=True, metavar='DIR', help='output directory')

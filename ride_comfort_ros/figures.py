@@ -248,3 +248,41 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
                             f'{secondary_damping_ratio(base):.3f}, zeta_zb = '
                             f'{primary_damping_ratio(base):.3f}', header, rows)
     return written
+
+
+def write_rolling(record, out: Path) -> list[Path]:
+    """Rolling series of a replay: CSV, and a PNG of N_MV against time with Table 1 bands."""
+    out = Path(out)
+    path_csv = out / 'comfort_series.csv'
+    with path_csv.open('w', newline='') as handle:
+        writer = csv.writer(handle)
+        writer.writerow(['stamp_s', 'point', 'block_rms_weighted', 'n_mv_en12299',
+                         'n_mv_gaussian', 'warming_up', 'valid_blocks', 'class_en12299'])
+        for u in record.updates:
+            writer.writerow([f'{u.stamp_ns / 1e9:.3f}', u.point, f'{u.block_rms:.6f}',
+                             f'{u.n_mv_en12299:.4f}', f'{u.n_mv_gaussian:.4f}',
+                             int(u.warming_up), u.valid_blocks, u.class_en12299])
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(record.points), 1, figsize=(11, 2.8 * len(record.points)),
+                             sharex=True, constrained_layout=True, squeeze=False)
+    t0 = min((u.stamp_ns for u in record.updates), default=0)
+    for ax, point in zip(axes[:, 0], record.points):
+        series = [u for u in record.updates if u.point == point]
+        t = np.array([(u.stamp_ns - t0) / 1e9 for u in series])
+        en = np.array([u.n_mv_en12299 for u in series])
+        ga = np.array([u.n_mv_gaussian for u in series])
+        warm = np.array([u.warming_up for u in series], dtype=bool)
+        _comfort_bands(ax)
+        ax.plot(t, en, lw=1.5, label='EN 12299 (6 × P95 of 5-s rms, last 5 min)')
+        ax.plot(t, ga, lw=1.0, ls='--', label='eq. (47) (6 × 1.645 × rms, same window)')
+        if warm.any():
+            ax.axvspan(0, t[warm].max() if len(t) else 0, color='grey', alpha=0.15,
+                       label='warming up (< 5 min)')
+        ax.set_title(POINT_TITLES.get(point, point))
+        ax.set_ylabel('N_MV')
+        finite = np.concatenate([en[np.isfinite(en)], ga[np.isfinite(ga)], [1.0]])
+        ax.set_ylim(0, max(2.5, finite.max() * 1.15))
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8, loc='upper right')
+    axes[-1, 0].set_xlabel('time since first block end [s]')
+    return [path_csv, _save(fig, out / 'comfort_series.png')]
