@@ -119,6 +119,7 @@ class PointEstimator:
         self._settle_until = 0
         self._block: _Block | None = None
         self._excluded: set[int] = set()      # indices of blocks excluded before they open
+        self._dropped = np.zeros(0, np.int64)  # stamps of dropped non-finite samples (recent)
         self._window: deque[float] = deque(maxlen=self.evaluation_blocks)   # valid block rms
         self.history: list[float] = []        # every valid block rms (whole-record summary)
         self._incident: dict[str, bool] = {}  # kind -> currently active
@@ -154,9 +155,12 @@ class PointEstimator:
         bounds = [0, *gaps.tolist(), len(stamps)]
         for start, stop in zip(bounds[:-1], bounds[1:]):
             if start in gaps:
-                self._report(incidents, 'gap', int(previous[start]),
-                             f'no samples for {step[start] / NS:.3f} s '
-                             f'(until t = {stamps[start] / NS:.6f} s)')
+                # a hole left by dropped NaN samples is that incident, not a second one
+                i = np.searchsorted(self._dropped, previous[start], side='right')
+                if not (i < len(self._dropped) and self._dropped[i] < stamps[start]):
+                    self._report(incidents, 'gap', int(previous[start]),
+                                 f'no samples for {step[start] / NS:.3f} s '
+                                 f'(until t = {stamps[start] / NS:.6f} s)')
                 self._exclude_stamp(int(previous[start]))   # the block the gap leaves
                 self.filter.reset()
                 self._settle_until = int(stamps[start]) + int(SETTLE_TIME * NS)
@@ -180,6 +184,7 @@ class PointEstimator:
             self._exclude_stamp(int(stamps[first]))
         else:
             self._clear('non_finite')
+        self._dropped = np.sort(np.concatenate([self._dropped[-1:], stamps[~finite]]))
         start = self._last_stamp if self._last_stamp is not None else np.iinfo(np.int64).min
         running = np.maximum.accumulate(np.concatenate([[start], stamps]))[:-1]
         late = stamps <= running

@@ -66,3 +66,50 @@ def test_en_differs_from_iso_as_documented():
 def test_unknown_weighting_is_a_parameter_error():
     with pytest.raises(ParameterError, match='weighting'):
         weighting_magnitude(np.array([1.0]), 'iso9999')
+
+
+# --- the digital filter (issue 3) -------------------------------------------------------
+
+from scipy import signal  # noqa: E402
+
+from ride_comfort_ros.weighting import WeightingFilter, digital_sos  # noqa: E402
+
+
+def digital_error(name, fs):
+    f = np.linspace(0.5, 30.0, 2000)
+    _, h = signal.sosfreqz(digital_sos(name, fs), worN=f, fs=fs)
+    return float(np.max(np.abs(np.abs(h) / weighting_magnitude(f, name) - 1)))
+
+
+@pytest.mark.parametrize('name', ['en12299', 'iso2631'])
+def test_digital_within_1_percent_at_500_hz(name):
+    # bilinear sections, each prewarped where its error over the band is smallest: 0.33 %
+    assert digital_error(name, 500.0) < 0.01
+
+
+@pytest.mark.parametrize('name', ['en12299', 'iso2631'])
+def test_digital_at_200_hz(name):
+    # the same design at 200 Hz: 2.0 % (EN) / 1.8 % (ISO), stated in the README
+    assert digital_error(name, 200.0) < 0.025
+
+
+def test_gravity_gives_no_transient():
+    # a real accelerometer at rest reads +9.80665 m/s^2 from its first sample on
+    out = WeightingFilter('en12299', 500.0).step(np.full(2500, 9.80665))
+    assert np.max(np.abs(out)) < 1e-12
+
+
+def test_streaming_equals_one_pass():
+    x = 9.80665 + np.random.default_rng(3).normal(size=7000)
+    whole = WeightingFilter('en12299', 500.0).step(x)
+    f = WeightingFilter('en12299', 500.0)
+    parts = np.concatenate([f.step(x[a:b]) for a, b in [(0, 1), (1, 999), (999, 7000)]])
+    np.testing.assert_allclose(parts, whole, rtol=0, atol=1e-13)
+
+
+def test_filter_is_causal():
+    # an impulse at sample 1000 leaves samples before it untouched (filtfilt would not)
+    x = np.zeros(3000)
+    x[1000] = 1.0
+    y = WeightingFilter('en12299', 500.0).step(x)
+    assert np.all(y[:1000] == 0.0) and np.abs(y[1000:]).max() > 0.0

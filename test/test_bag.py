@@ -1,0 +1,204 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Bags: batch CDR equals rosbags' own bytes; simulate writes what replay reads."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+
+from ride_comfort_ros.bag import typestore
+from ride_comfort_ros.cli import main
+from ride_comfort_ros.imu import ImuSamples
+from ride_comfort_ros.messages import ImuEncoder, TrackEncoder, imu_template
+from ride_comfort_ros.topics import GRAVITY
+
+NS = 10 ** 9
+TOPICS = {'/carbody/centre/imu': 'sensor_msgs/msg/Imu',
+          '/carbody/front/imu': 'sensor_msgs/msg/Imu',
+          '/carbody/rear/imu': 'sensor_msgs/msg/Imu',
+          '/track/irregularity': 'sensor_msgs/msg/JointState',
+          '/comfort/n_mv': 'sensor_msgs/msg/JointState',
+          '/comfort/predicted_n_mv': 'sensor_msgs/msg/JointState',
+          '/comfort/centre/n_mv': 'std_msgs/msg/Float64',
+          '/comfort/front/n_mv': 'std_msgs/msg/Float64',
+          '/comfort/rear/n_mv': 'std_msgs/msg/Float64',
+          '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+
+
+def test_imu_rows_are_rosbags_bytes():
+    rng = np.random.default_rng(0)
+    stamps = np.array([0, 1, 1_700_000_000_999_999_999, 2 ** 40])
+    samples = ImuSamples(rng.normal(size=(4, 3)), rng.normal(size=(4, 3)))
+    rows = ImuEncoder('front').encode(stamps, samples)
+    Vector3 = typestore().types['geometry_msgs/msg/Vector3']
+    for i, stamp in enumerate(stamps):
+        msg = imu_template('carbody_front')
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp // NS), int(stamp % NS)
+        msg.linear_acceleration = Vector3(*samples.linear_acceleration[i])
+        msg.angular_velocity = Vector3(*samples.angular_velocity[i])
+        assert rows[i].tobytes() == bytes(typestore().serialize_cdr(msg, 'sensor_msgs/msg/Imu'))
+
+
+def test_track_rows_are_rosbags_bytes():
+    eta, rate = np.arange(8.0).reshape(2, 4) * 1e-3, np.arange(8.0).reshape(2, 4)
+    rows = TrackEncoder().encode(np.array([5, 6 * NS]), eta, rate)
+    msg = typestore().deserialize_cdr(rows[1].tobytes(), 'sensor_msgs/msg/JointState')
+    assert msg.name == ['axle_1', 'axle_2', 'axle_3', 'axle_4'] and msg.header.stamp.sec == 6
+    np.testing.assert_array_equal(msg.position, eta[1])
+    np.testing.assert_array_equal(msg.velocity, rate[1])
+    assert len(msg.effort) == 0
+
+
+@pytest.fixture(scope='module')
+def simulated(tmp_path_factory):
+    bag = tmp_path_factory.mktemp('sim') / 'run'
+    assert main(['simulate', '--speed', '250', '--duration', '70', '--seed', '4',
+                 '--out', str(bag)]) == 0
+    return bag
+
+
+def test_bag_layout_and_metadata(simulated):
+    meta = yaml.safe_load((simulated / 'metadata.yaml').read_text())
+    info = meta['rosbag2_bagfile_information']
+    assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
+    assert info['relative_file_paths'][0].endswith('.mcap')
+    topics = {t['topic_metadata']['name']: t for t in info['topics_with_message_count']}
+    assert {name: t['topic_metadata']['type'] for name, t in topics.items()} == TOPICS
+    assert all(t['topic_metadata']['serialization_format'] == 'cdr' for t in topics.values())
+    assert topics['/carbody/centre/imu']['message_count'] == 70 * 500
+    assert topics['/track/irregularity']['message_count'] == 70 * 500
+    qos = topics['/comfort/predicted_n_mv']['topic_metadata']['offered_qos_profiles']
+    assert 'transient_local' in str(qos)
+    assert 'best_effort' in str(topics['/carbody/rear/imu']['topic_metadata'][
+        'offered_qos_profiles'])
+
+
+def test_imu_messages_follow_rep145(simulated):
+    with Reader(simulated) as reader:
+        conns = [c for c in reader.connections if c.topic == '/carbody/centre/imu']
+        msgs = [(t, typestore().deserialize_cdr(d, c.msgtype))
+                for c, t, d in reader.messages(connections=conns)]
+    stamps = np.array([m.header.stamp.sec * NS + m.header.stamp.nanosec for _, m in msgs])
+    assert np.all(np.diff(stamps) == 2_000_000)                # sample-exact, 500 Hz
+    assert all(t == s for (t, _), s in zip(msgs, stamps))      # bag time = header stamp
+    z = np.array([m.linear_acceleration.z for _, m in msgs])
+    assert abs(z.mean() - GRAVITY) < 0.01 and 0.05 < z.std() < 1.0   # specific force, z up
+    m = msgs[0][1]
+    assert m.header.frame_id == 'carbody_centre'
+    assert m.orientation_covariance[0] == -1.0                  # orientation not provided
+    assert np.all(m.linear_acceleration_covariance == 0.0)      # provided, covariance unknown
+
+
+def test_comfort_topics(simulated):
+    with Reader(simulated) as reader:
+        conns = [c for c in reader.connections if c.topic in ('/comfort/n_mv',
+                                                              '/diagnostics')]
+        msgs = [(c.topic, typestore().deserialize_cdr(d, c.msgtype))
+                for c, _, d in reader.messages(connections=conns)]
+    comfort = [m for t, m in msgs if t == '/comfort/n_mv']
+    assert len(comfort) == 13        # 14 blocks in 70 s, the last one still open at the end
+    last = comfort[-1]
+    values = dict(zip(last.name, last.position))
+    assert set(values) == {f'{p}/{f}' for p in ('centre', 'front', 'rear')
+                           for f in ('n_mv_en12299', 'n_mv_gaussian', 'warming_up',
+                                     'block_rms')}
+    assert values['centre/warming_up'] == 1.0 and 0.5 < values['centre/n_mv_en12299'] < 4
+    diag = [m for t, m in msgs if t == '/diagnostics'][-1]
+    assert [s.hardware_id for s in diag.status] == ['ride_comfort/centre',
+                                                    'ride_comfort/front', 'ride_comfort/rear']
+    assert all(s.level in (0, 1, 2) for s in diag.status)
+
+
+def test_replay_reproduces_simulated_estimate(simulated, capsys):
+    assert main(['replay', str(simulated), '--json']) == 0
+    capsys.readouterr()
+    assert main(['replay', str(next(simulated.glob('*.mcap'))), '--json']) == 0
+    single = json.loads(capsys.readouterr().out)
+    assert single['messages'] == {t: 35000 for t in list(TOPICS)[:3]}
+    assert single['warnings'] == [] and single['truncated'] is False
+    assert all(math.isfinite(v) for v in single['n_mv_en12299'].values())
+    with Reader(simulated) as reader:
+        conns = [c for c in reader.connections if c.topic == '/comfort/n_mv']
+        last = [typestore().deserialize_cdr(d, c.msgtype)
+                for c, _, d in reader.messages(connections=conns)][-1]
+    recorded = dict(zip(last.name, last.position))
+    # same estimator on the same samples; the bag's last block is the replay's last block
+    assert single['n_mv_gaussian']['front'] == pytest.approx(
+        recorded['front/n_mv_gaussian'], rel=1e-12)
+
+
+def test_replay_out_dir(simulated, tmp_path, capsys):
+    assert main(['replay', str(simulated), '--out', str(tmp_path)]) == 0
+    lines = (tmp_path / 'comfort_series.csv').read_text().splitlines()
+    assert lines[0].startswith('stamp_s,point,') and len(lines) == 1 + 3 * 13
+    assert (tmp_path / 'comfort_series.png').stat().st_size > 20_000
+    with Reader(tmp_path / 'comfort_bag') as reader:
+        assert {c.topic for c in reader.connections} >= {'/comfort/n_mv', '/diagnostics'}
+
+
+def test_truncated_bag_gives_warned_partial_result(simulated, tmp_path, capsys):
+    source = next(simulated.glob('*.mcap'))
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(source.read_bytes()[:source.stat().st_size // 2])
+    assert main(['replay', str(cut), '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out['truncated'] is True
+    assert any('truncated' in w and 'cut.mcap' in w for w in out['warnings'])
+    assert 10000 < out['messages']['/carbody/centre/imu'] < 35000
+
+
+@pytest.mark.parametrize('argv,message', [
+    (['replay', '/nonexistent/bag'], 'no such file or directory'),
+    (['replay', '{bag}', '--topics', '/a/imu'], 'none of the IMU topics /a/imu'),
+    (['replay', '{bag}', '--topics', '/track/irregularity'], 'not sensor_msgs/msg/Imu'),
+    (['simulate', '--speed', '250', '--duration', '1', '--out', '{bag}'], 'exists already'),
+    (['simulate', '--speed', '250', '--duration', '-1', '--out', '{tmp}/x'], 'positive'),
+    (['simulate', '--speed', '250', '--duration', '1', '--sample-rate', '50', '--out',
+      '{tmp}/y'], 'too low for the vehicle model'),
+])
+def test_bad_input_exits_2_without_traceback(simulated, tmp_path, argv, message):
+    argv = [a.format(bag=simulated, tmp=tmp_path) for a in argv]
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', *argv],
+                          capture_output=True, text=True)
+    assert done.returncode == 2, done.stderr
+    assert message in done.stderr and 'Traceback' not in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / 'y').exists()
+
+
+def test_interrupted_simulation_keeps_a_readable_bag(tmp_path):
+    bag = tmp_path / 'long'
+    proc = subprocess.Popen([sys.executable, '-m', 'ride_comfort_ros.cli', 'simulate',
+                             '--speed', '250', '--duration', '100000', '--out', str(bag)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not list(bag.glob('*.mcap')) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and 'Traceback' not in err and 'closed' in err
+    with Reader(bag) as reader:
+        assert reader.message_count > 1000
+    assert os.path.getsize(bag / 'metadata.yaml') > 0

@@ -1,0 +1,65 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""One model, two methods: the time-domain run agrees with the spectral prediction."""
+
+import numpy as np
+import pytest
+
+from ride_comfort_ros.estimator import ComfortMonitor
+from ride_comfort_ros.imu import imu_samples
+from ride_comfort_ros.simulation import TrackVehicleSimulation
+from ride_comfort_ros.spectral import predict
+from ride_comfort_ros.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel
+
+SEEDS = (0, 1, 2)
+
+
+def run(vehicle, seed, minutes=20, speed_kmh=250.0, fs=500.0):
+    sim = TrackVehicleSimulation(vehicle, speed_kmh, ROUGHNESS_A['low'], seed, fs,
+                                 start_ns=10 ** 12)
+    monitor = ComfortMonitor(list(POINT_NAMES), fs)
+    for _ in range(int(minutes * 60)):
+        chunk = sim.step(int(fs))
+        for i, point in enumerate(POINT_NAMES):
+            monitor.step(point, chunk.stamps_ns,
+                         imu_samples(chunk.carbody, i).linear_acceleration[:, 2])
+    return {k: np.array([monitor.estimators[p].record_summary()[k] for p in POINT_NAMES])
+            for k in ('n_mv_gaussian', 'n_mv_en12299')}
+
+
+@pytest.fixture(scope='module')
+def runs(vehicle):
+    return [run(vehicle, seed) for seed in SEEDS]
+
+
+def test_20_minutes_at_250_kmh_match_predict(vehicle, runs):
+    # Per 20-min run the weighted rms scatters by ~1 % between seeds (measured: 0.985-1.009
+    # of the prediction); the mean of 3 seeds has ~0.6 %. The discretisation biases are
+    # < 0.5 % (FOH input 0.13 % below 10 Hz, digital W_ab 0.33 %). 3 %: the issue's bound,
+    # about 5 standard errors.
+    predicted = predict(VehicleModel(vehicle), 250 * KMH, ROUGHNESS_A['low']).n_mv[0, 0]
+    simulated = np.mean([r['n_mv_gaussian'] for r in runs], axis=0)
+    np.testing.assert_allclose(simulated, predicted, rtol=0.03)
+    for r in runs:   # every single seed too, at 3 standard errors of one run
+        np.testing.assert_allclose(r['n_mv_gaussian'], predicted, rtol=0.03)
+
+
+def test_en12299_is_markedly_smaller_than_gaussian(runs):
+    # ERRATA: for stationary random data the 95th percentile of 5-s block rms values is far
+    # below 1.645 x the rms (measured ~0.75); bounds 0.6-0.9 leave room for seed scatter
+    for r in runs:
+        ratio = r['n_mv_en12299'] / r['n_mv_gaussian']
+        assert np.all((ratio > 0.6) & (ratio < 0.9))
