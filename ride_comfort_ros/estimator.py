@@ -284,3 +284,32 @@ class ComfortMonitor:
     def step(self, point: str, stamps_ns: np.ndarray, acceleration: np.ndarray
              ) -> tuple[list[ComfortUpdate], list[DataIncident]]:
         return self.estimators[point].step(stamps_ns, acceleration)
+
+
+class BlockCollator:
+    """Groups per-point updates by block, so one comfort message carries every point.
+
+    A block is released when every point has reported it, or when a later block has
+    started (a silent point must not hold the others back); a released message carries
+    each point's latest update.
+    """
+
+    def __init__(self, points: list[str]):
+        self.points = list(points)
+        self._latest: dict[str, ComfortUpdate] = {}
+        self._pending: dict[int, dict[str, ComfortUpdate]] = {}
+
+    def add(self, updates: list[ComfortUpdate]) -> list[tuple[int, list[ComfortUpdate]]]:
+        for u in updates:
+            self._pending.setdefault(u.stamp_ns, {})[u.point] = u
+        newest = max(self._pending, default=None)
+        ready = [s for s in sorted(self._pending)
+                 if len(self._pending[s]) == len(self.points) or s != newest]
+        return [self._release(s) for s in ready]
+
+    def flush(self) -> list[tuple[int, list[ComfortUpdate]]]:
+        return [self._release(s) for s in sorted(self._pending)]
+
+    def _release(self, stamp: int) -> tuple[int, list[ComfortUpdate]]:
+        self._latest.update(self._pending.pop(stamp))
+        return stamp, [self._latest[p] for p in self.points if p in self._latest]

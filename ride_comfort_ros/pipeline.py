@@ -32,9 +32,9 @@ import numpy as np
 from .bag import BagMessages, BagWriter, iter_batches, open_bag, typestore
 from .diagnostics import point_status
 from .errors import BagError
-from .estimator import ComfortMonitor, ComfortUpdate, DataIncident
+from .estimator import BlockCollator, ComfortMonitor, ComfortUpdate, DataIncident
 from .imu import imu_samples
-from .messages import (IMU_FIELDS, ImuEncoder, TrackEncoder, comfort_message,
+from .messages import (ImuEncoder, TrackEncoder, comfort_message,
                        diagnostics_message, float64_message, imu_codec, joined_stamps,
                        predicted_message)
 from .parameters import VehicleParameters
@@ -73,32 +73,23 @@ class ComfortOutputs:
         writer.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE)
         for p in self.points:
             writer.add_topic(point_comfort_topic(p), FLOAT64_TYPE)
-        self._latest: dict[str, ComfortUpdate] = {}
-        self._pending: dict[int, dict[str, ComfortUpdate]] = {}
+        self.collator = BlockCollator(self.points)
 
     def add(self, updates: Sequence[ComfortUpdate]) -> None:
-        """Write one /comfort/n_mv per block once every point has reported that block."""
         for u in updates:
-            self._pending.setdefault(u.stamp_ns, {})[u.point] = u
             self.writer.write(point_comfort_topic(u.point), u.stamp_ns,
                               float64_message(u.n_mv_en12299))
-        for stamp in sorted(self._pending):
-            block = self._pending[stamp]
-            if len(block) < len(self.points) and stamp == max(self._pending):
-                break
-            self._publish(stamp, block)
-            del self._pending[stamp]
+        self._write(self.collator.add(list(updates)))
 
     def flush(self) -> None:
-        for stamp in sorted(self._pending):
-            self._publish(stamp, self._pending.pop(stamp))
+        self._write(self.collator.flush())
 
-    def _publish(self, stamp: int, block: dict[str, ComfortUpdate]) -> None:
-        self._latest.update(block)
-        updates = [self._latest[p] for p in self.points if p in self._latest]
-        self.writer.write(COMFORT_TOPIC, stamp, comfort_message(stamp, updates))
-        self.writer.write(DIAGNOSTICS_TOPIC, stamp, diagnostics_message(
-            stamp, [point_status(p, self._latest.get(p)) for p in self.points]))
+    def _write(self, blocks: list[tuple[int, list[ComfortUpdate]]]) -> None:
+        for stamp, latest in blocks:
+            self.writer.write(COMFORT_TOPIC, stamp, comfort_message(stamp, latest))
+            by_point = {u.point: u for u in latest}
+            self.writer.write(DIAGNOSTICS_TOPIC, stamp, diagnostics_message(
+                stamp, [point_status(p, by_point.get(p)) for p in self.points]))
 
 
 def _progress(done: float, total: float, width: int = 40) -> None:

@@ -1,0 +1,57 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Re-evaluate a recorded (simulated or measured) bag live.
+
+    ros2 launch ride_comfort_ros replay.launch.py bag:=/path/to/bag
+
+Plays the bag with ``--clock`` and runs the estimator with ``use_sim_time``, so the
+comfort topics carry the recording's time. Arguments: bag (required), config (parameter
+file, default the package's), rate (playback rate). The launch ends with the playback.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess,
+                            RegisterEventHandler)
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+
+def generate_launch_description():
+    config = os.path.join(get_package_share_directory('ride_comfort_ros'), 'config',
+                          'ride_comfort.yaml')
+    arg = LaunchConfiguration
+    player = ExecuteProcess(
+        cmd=['ros2', 'bag', 'play', arg('bag'), '--clock', '--rate', arg('rate')],
+        output='screen')
+    estimator = Node(
+        package='ride_comfort_ros', executable='comfort_estimator', name='comfort_estimator',
+        namespace='',
+        output='screen', emulate_tty=True,
+        parameters=[arg('config'), {'use_sim_time': True}])
+    return LaunchDescription([
+        DeclareLaunchArgument('bag', description='rosbag2 directory or .mcap file to play'),
+        DeclareLaunchArgument('config', default_value=config, description='parameter file'),
+        DeclareLaunchArgument('rate', default_value='1.0', description='playback rate'),
+        estimator,
+        player,
+        RegisterEventHandler(OnProcessExit(target_action=player, on_exit=[
+            EmitEvent(event=Shutdown(reason='playback finished'))])),
+    ])

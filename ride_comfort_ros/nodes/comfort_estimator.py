@@ -1,0 +1,160 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``comfort_estimator``: rolling N_MV of carbody IMU topics (live drivers, the simulator, or
+``ros2 bag play``), by header stamps.
+
+Subscribes to ``imu_topics`` (best effort, sensor-data QoS); publishes ``/comfort/n_mv``
+(sensor_msgs/JointState, see ``topics.py``), ``/comfort/<point>/n_mv`` (std_msgs/Float64)
+and ``/diagnostics`` (one DiagnosticStatus per point, 1 Hz, STALE when a topic goes silent).
+Data problems are logged once per incident with topic and stamp, and never stop the node.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64
+
+from . import conversions, ros_parameters
+from ..diagnostics import point_status
+from ..errors import ParameterError, RideComfortError
+from ..estimator import BlockCollator, ComfortMonitor, ComfortUpdate
+from ..parameters import ESTIMATOR_NODE, ESTIMATOR_PARAMETERS, SHARED_PARAMETERS, load_config
+from ..topics import COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
+
+NS = 1_000_000_000
+DRAIN_PERIOD = 0.1          # s, wall time between estimator updates
+DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
+# best effort like qos_profile_sensor_data, but deep enough for bursts of samples
+SENSOR_QOS = QoSProfile(depth=500, reliability=qos_profile_sensor_data.reliability,
+                        durability=qos_profile_sensor_data.durability)
+
+
+class ComfortEstimator(Node):
+    """Estimator node; raises RideComfortError at start-up for a bad parameter."""
+
+    def __init__(self, **kwargs):
+        super().__init__(ESTIMATOR_NODE, **kwargs)
+        config = load_config()
+        names = [s.name for s in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS]
+        ros_parameters.declare(self, config.settings, names)
+        given = ros_parameters.values(self, names)
+        where = f'node {self.get_name()}'
+        p = {spec.name: spec.check(given[spec.name], where)
+             for spec in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS}
+        topics, points = p['imu_topics'], p['point_names']
+        if len(topics) != len(points):
+            raise ParameterError(f"{where}: 'imu_topics' has {len(topics)} entries, "
+                                 f"'point_names' {len(points)}")
+        self.points = list(points)
+        self.stale_timeout = p['stale_timeout']
+        self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
+                                      p['block_duration'], p['evaluation_blocks'])
+        self.collator = BlockCollator(self.points)
+        self._buffers = {pt: ([], []) for pt in self.points}
+        self._latest: dict[str, ComfortUpdate] = {}
+        self._problem: dict[str, str] = dict.fromkeys(self.points, '')
+        self._last_arrival: dict[str, float | None] = dict.fromkeys(self.points)
+        self._silent: dict[str, bool] = dict.fromkeys(self.points, False)
+        self._topics = dict(zip(self.points, topics))
+        for topic, point in zip(topics, self.points):
+            self.create_subscription(Imu, topic, self._receiver(point), SENSOR_QOS)
+        self._comfort = self.create_publisher(JointState, COMFORT_TOPIC, 10)
+        self._per_point = {pt: self.create_publisher(Float64, point_comfort_topic(pt), 10)
+                           for pt in self.points}
+        self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        # wall-clock timers: they keep running when a played bag (sim time) stops
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(DRAIN_PERIOD, self._drain, clock=steady)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=steady)
+        self.get_logger().info(
+            f"N_MV of {', '.join(topics)} at {p['sample_rate']:g} Hz, {p['weighting']}")
+
+    def _receiver(self, point: str):
+        stamps, values = self._buffers[point]
+
+        def receive(msg: Imu) -> None:
+            stamps.append(msg.header.stamp.sec * NS + msg.header.stamp.nanosec)
+            values.append(msg.linear_acceleration.z)
+            self._last_arrival[point] = time.monotonic()
+        return receive
+
+    def _drain(self) -> None:
+        updates: list[ComfortUpdate] = []
+        for point, (stamps, values) in self._buffers.items():
+            if not stamps:
+                continue
+            t, x = np.array(stamps, dtype=np.int64), np.array(values, dtype=float)
+            stamps.clear()
+            values.clear()
+            new, incidents = self.monitor.step(point, t, x)
+            for incident in incidents:
+                self._problem[point] = f'{incident.kind} at {incident.stamp_ns / NS:.3f} s'
+                self.get_logger().warning(f'{self._topics[point]}: {incident}')
+            updates += new
+        for u in updates:
+            self._latest[u.point] = u
+            self._per_point[u.point].publish(Float64(data=float(u.n_mv_en12299)))
+        for stamp_ns, latest in self.collator.add(updates):
+            self._comfort.publish(conversions.comfort_message(stamp_ns, latest))
+
+    def _publish_diagnostics(self) -> None:
+        now = time.monotonic()
+        statuses = []
+        for point in self.points:
+            arrival = self._last_arrival[point]
+            stale = arrival is None or now - arrival > self.stale_timeout
+            if stale and arrival is not None and not self._silent[point]:
+                self.get_logger().warning(f'{self._topics[point]}: no message for '
+                                          f'{self.stale_timeout:g} s')
+            self._silent[point] = stale
+            statuses.append(point_status(point, self._latest.get(point), stale,
+                                         self._problem[point]))
+        self._diagnostics.publish(conversions.diagnostics_message(
+            self.get_clock().now().nanoseconds, statuses))
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ComfortEstimator()
+        rclpy.spin(node)
+    except RideComfortError as exc:
+        rclpy.logging.get_logger(ESTIMATOR_NODE).fatal(str(exc))
+        return 2
+    except KeyboardInterrupt:
+        pass
+    except ExternalShutdownException:
+        return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,86 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+ROS parameters from the package's parameter contract (``parameters.py``).
+
+Defaults are the values of the package's ``config/ride_comfort.yaml`` (the one truth);
+a ``--params-file`` or launch overrides them. Every parameter gets a descriptor with its
+description, unit and range; only the ones listed as dynamic may change at run time.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Iterable
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from ..parameters import SPECS, ParameterSpec
+
+LARGEST = 1.0e15
+_TYPES = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER,
+          'str': Parameter.Type.STRING, 'bool': Parameter.Type.BOOL,
+          'str_list': Parameter.Type.STRING_ARRAY}
+
+
+def descriptor(spec: ParameterSpec, dynamic: bool) -> ParameterDescriptor:
+    """Descriptor with description, unit, rule and range of one parameter."""
+    unit = f' [{spec.unit}]' if spec.unit else ''
+    d = ParameterDescriptor(name=spec.name, type=_TYPES[spec.kind].value,
+                            description=spec.description + unit, read_only=not dynamic)
+    if spec.choices:
+        d.additional_constraints = 'one of: ' + ', '.join(spec.choices)
+    elif spec.kind == 'float' and spec.rule in ('positive', 'non_negative', 'ratio'):
+        top = 1.0 if spec.rule == 'ratio' else LARGEST
+        d.floating_point_range = [FloatingPointRange(from_value=0.0, to_value=top, step=0.0)]
+        d.additional_constraints = {'positive': 'finite, > 0', 'non_negative': 'finite, >= 0',
+                                    'ratio': '0 <= value < 1'}[spec.rule]
+    elif spec.kind == 'int' and spec.rule in ('positive', 'non_negative'):
+        d.integer_range = [IntegerRange(from_value=1 if spec.rule == 'positive' else 0,
+                                        to_value=2 ** 31 - 1, step=1)]
+    return d
+
+
+def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
+            dynamic: Iterable[str] = ()) -> None:
+    """Declare ``names`` with the package defaults; absent defaults stay unset (typed)."""
+    dynamic = set(dynamic)
+    for name in names:
+        spec = SPECS[name]
+        value = defaults.get(name)
+        if value is None:
+            node.declare_parameter(name, _TYPES[spec.kind], descriptor(spec, name in dynamic))
+        else:
+            node.declare_parameter(name, value, descriptor(spec, name in dynamic))
+
+
+def values(node: Node, names: Iterable[str]) -> dict[str, Any]:
+    """Current values of ``names``; unset ones are left out."""
+    out = {}
+    for name in names:
+        try:
+            value = node.get_parameter(name).value
+        except ParameterUninitializedException:   # declared by type only, never given
+            continue
+        out[name] = list(value) if isinstance(value, (list, tuple)) else value
+    return out
+
+
+def is_finite_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and \
+        math.isfinite(value)

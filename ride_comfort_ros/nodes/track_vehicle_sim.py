@@ -1,0 +1,201 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``track_vehicle_sim``: the vehicle running over random track, as carbody IMUs.
+
+Publishes ``/carbody/<point>/imu`` (sensor_msgs/Imu) and ``/track/irregularity``
+(sensor_msgs/JointState) with sample-exact stamps from the node clock, in bursts of
+``BURST`` samples; ``/comfort/predicted_n_mv`` (latched) is the spectral model's value for
+the current speed and track. With ``publish_clock`` it is the graph's clock source and runs
+``rate_factor`` times faster than real time (0: as fast as it can). ``speed_kmh`` and
+``track_quality`` (or ``track_roughness_A``) may change at run time.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rcl_interfaces.msg import SetParametersResult
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+from . import conversions, ros_parameters
+from ..errors import RideComfortError
+from ..imu import imu_samples
+from ..parameters import (RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE, TRACK_QUALITIES,
+                          VEHICLE_NAMES, load_config, vehicle_from_mapping)
+from ..simulation import TrackVehicleSimulation
+from ..spectral import predict
+from ..topics import PREDICTED_TOPIC, TRACK_TOPIC, frame_id, imu_topic
+from ..track import KMH, roughness_for
+from ..vehicle import POINT_NAMES
+
+BURST = 10                  # samples per publication burst (50 Hz at 500 Hz)
+MAX_BURST_SECONDS = 0.1     # catch-up limit per timer tick, simulated seconds
+DYNAMIC = ('speed_kmh', 'track_quality', 'track_roughness_A')
+SENSOR_QOS = QoSProfile(depth=100, reliability=qos_profile_sensor_data.reliability,
+                        durability=qos_profile_sensor_data.durability)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class TrackVehicleSim(Node):
+    """Simulator node; raises RideComfortError at start-up for a bad parameter."""
+
+    def __init__(self, **kwargs):
+        super().__init__(SIMULATOR_NODE, **kwargs)
+        config = load_config()
+        defaults = {**config.settings, **{k: getattr(config.vehicle, k)
+                                          for k in VEHICLE_NAMES}}
+        names = VEHICLE_NAMES + tuple(s.name for s in RUN_PARAMETERS + SHARED_PARAMETERS)
+        # bending_frequency and EI are alternatives: both start unset, the package value
+        # of bending_frequency applies only when neither is given
+        ros_parameters.declare(self, {k: v for k, v in defaults.items()
+                                      if k not in ('bending_frequency', 'EI')}, names, DYNAMIC)
+        given = ros_parameters.values(self, names)
+        if 'bending_frequency' not in given and 'EI' not in given:
+            given['bending_frequency'] = defaults['bending_frequency']
+        where = f'node {self.get_name()}'
+        self.vehicle = vehicle_from_mapping({k: v for k, v in given.items()
+                                             if k in VEHICLE_NAMES}, where)
+        run = {spec.name: spec.check(given[spec.name], where)
+               for spec in RUN_PARAMETERS + SHARED_PARAMETERS if spec.name in given}
+        self.run = run
+        self.sample_rate = run['sample_rate']
+        self.sim = TrackVehicleSimulation(self.vehicle, run['speed_kmh'], self._roughness(run),
+                                          run['seed'], self.sample_rate,
+                                          start_ns=self.get_clock().now().nanoseconds)
+        self.total = int(round(run['duration'] * self.sample_rate)) if run['duration'] else 0
+        self.finished = False
+        self._imu = [self.create_publisher(Imu, imu_topic(p), SENSOR_QOS) for p in POINT_NAMES]
+        self._track = self.create_publisher(JointState, TRACK_TOPIC, SENSOR_QOS)
+        self._predicted = self.create_publisher(JointState, PREDICTED_TOPIC, LATCHED_QOS)
+        self._clock_publisher = self.create_publisher(Clock, '/clock', 10) if run['publish_clock'] \
+            else None
+        self._wall_start = time.monotonic()
+        self.add_on_set_parameters_callback(self._check_change)
+        self.add_post_set_parameters_callback(self._apply_change)
+        self._publish_prediction()
+        # bursts stay BURST samples long at any rate: one tick per burst of simulated time
+        speed_up = max(run['rate_factor'], 1.0) if run['publish_clock'] else 1.0
+        self.create_timer(BURST / (self.sample_rate * speed_up) if run['rate_factor'] or
+                          not run['publish_clock'] else 0.001, self._tick)
+        self.get_logger().info(
+            f"running at {run['speed_kmh']:g} km/h on {self._track_label(run)} track, seed "
+            f"{run['seed']}, {self.sample_rate:g} Hz"
+            + (f", /clock at {run['rate_factor']:g}x" if self._clock_publisher else ', real time'))
+
+    @staticmethod
+    def _roughness(run: dict) -> float:
+        return run.get('track_roughness_A') or roughness_for(run['track_quality'])
+
+    @staticmethod
+    def _track_label(run: dict) -> str:
+        a = run.get('track_roughness_A')
+        return f'A = {a:g} rad*m' if a else run['track_quality']
+
+    def _check_change(self, parameters) -> SetParametersResult:
+        for p in parameters:
+            if p.name == 'speed_kmh' and not (ros_parameters.is_finite_number(p.value)
+                                              and p.value > 0):
+                return SetParametersResult(successful=False,
+                                           reason='speed_kmh must be a positive number (km/h)')
+            if p.name == 'track_quality' and p.value not in TRACK_QUALITIES:
+                return SetParametersResult(successful=False, reason='track_quality must be '
+                                           + ' or '.join(TRACK_QUALITIES))
+            if p.name == 'track_roughness_A' and not (
+                    ros_parameters.is_finite_number(p.value) and p.value > 0):
+                return SetParametersResult(successful=False,
+                                           reason='track_roughness_A must be positive (rad*m)')
+        return SetParametersResult(successful=True)
+
+    def _apply_change(self, parameters) -> None:
+        changed = {p.name: p.value for p in parameters if p.name in DYNAMIC}
+        if not changed:
+            return
+        self.run.update(changed)
+        if 'track_quality' in changed:
+            self.run.pop('track_roughness_A', None)
+        if 'speed_kmh' in changed:
+            self.sim.set_speed(float(changed['speed_kmh']))
+        if 'track_quality' in changed or 'track_roughness_A' in changed:
+            self.sim.set_roughness(self._roughness(self.run))
+        self.get_logger().info(f"now {self.run['speed_kmh']:g} km/h on "
+                               f'{self._track_label(self.run)} track')
+        self._publish_prediction()
+
+    def _publish_prediction(self) -> None:
+        n_mv = predict(self.sim.model, self.run['speed_kmh'] * KMH, self._roughness(self.run),
+                       self.run['weighting']).n_mv[0, 0]
+        self._predicted.publish(conversions.predicted_message(
+            self.get_clock().now().nanoseconds, POINT_NAMES, n_mv))
+
+    def _tick(self) -> None:
+        if self.finished:
+            return
+        elapsed = time.monotonic() - self._wall_start
+        rate = self.run['rate_factor'] if self._clock_publisher else 1.0
+        limit = int(MAX_BURST_SECONDS * self.sample_rate)
+        due = limit if rate == 0 else min(
+            int(elapsed * rate * self.sample_rate) - self.sim.samples, limit)
+        if self.total:
+            due = min(due, self.total - self.sim.samples)
+        if due > 0:
+            self._publish(self.sim.step(due))
+        if self.total and self.sim.samples >= self.total:
+            self.finished = True
+            self.get_logger().info(f"duration {self.run['duration']:g} s reached")
+
+    def _publish(self, chunk) -> None:
+        stamps = chunk.stamps_ns.tolist()
+        for i, publisher in enumerate(self._imu):
+            for msg in conversions.imu_messages(stamps, imu_samples(chunk.carbody, i),
+                                                frame_id(POINT_NAMES[i])):
+                publisher.publish(msg)
+        for msg in conversions.track_messages(stamps, chunk.irregularity,
+                                              chunk.irregularity_rate):
+            self._track.publish(msg)
+        if self._clock_publisher:
+            self._clock_publisher.publish(Clock(clock=conversions.stamp(stamps[-1])))
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = TrackVehicleSim()
+        while rclpy.ok() and not node.finished:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except RideComfortError as exc:
+        rclpy.logging.get_logger(SIMULATOR_NODE).fatal(str(exc))
+        return 2
+    except KeyboardInterrupt:
+        pass
+    except ExternalShutdownException:
+        return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
