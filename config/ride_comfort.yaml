@@ -50,7 +50,7 @@ track_vehicle_sim:
     seed: 0                               # seed of the track irregularity generator
     duration: 0.0                         # s, 0 = unbounded
     publish_clock: false                  # true: be the graph's clock source (/clock), faster than real time
-    rate_factor: 1.0                      # simulated seconds per wall-clock second (publish_clock only; 0 = as fast as possible)
+    rate_factor: 4.0                      # simulated s per wall-clock s with publish_clock (0 = as fast as possible)
 
 comfort_estimator:
   ros__parameters:

@@ -18,8 +18,9 @@ Re-evaluate a recorded (simulated or measured) bag live.
     ros2 launch ride_comfort_ros replay.launch.py bag:=/path/to/bag
 
 Plays the bag with ``--clock`` and runs the estimator with ``use_sim_time``, so the
-comfort topics carry the recording's time. Arguments: bag (required), config (parameter
-file, default the package's), rate (playback rate). The launch ends with the playback.
+comfort topics carry the recording's time; the recording's own /clock, /comfort/* and
+/diagnostics are not played. Arguments: bag (required), config (parameter file, default
+the package's), rate (playback rate). The launch ends with the playback.
 """
 
 import os
@@ -39,7 +40,10 @@ def generate_launch_description():
                           'ride_comfort.yaml')
     arg = LaunchConfiguration
     player = ExecuteProcess(
-        cmd=['ros2', 'bag', 'play', arg('bag'), '--clock', '--rate', arg('rate')],
+        # the recording's own /clock and comfort outputs would clash with the live ones;
+        # the delay lets discovery match the estimator before the first sample
+        cmd=['ros2', 'bag', 'play', arg('bag'), '--clock', '--rate', arg('rate'),
+             '--delay', '2.0', '--exclude-regex', '^/clock$|^/comfort/|^/diagnostics$'],
         output='screen')
     estimator = Node(
         package='ride_comfort_ros', executable='comfort_estimator', name='comfort_estimator',

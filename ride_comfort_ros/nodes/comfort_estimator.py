@@ -28,9 +28,7 @@ import sys
 import time
 
 import numpy as np
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from diagnostic_msgs.msg import DiagnosticArray
@@ -38,6 +36,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from . import conversions, ros_parameters
+from .runner import run
 from ..diagnostics import point_status
 from ..errors import ParameterError, RideComfortError
 from ..estimator import BlockCollator, ComfortMonitor, ComfortUpdate
@@ -137,23 +136,7 @@ class ComfortEstimator(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ComfortEstimator()
-        rclpy.spin(node)
-    except RideComfortError as exc:
-        rclpy.logging.get_logger(ESTIMATOR_NODE).fatal(str(exc))
-        return 2
-    except KeyboardInterrupt:
-        pass
-    except ExternalShutdownException:
-        return 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run(ESTIMATOR_NODE, ComfortEstimator, args)
 
 
 if __name__ == '__main__':

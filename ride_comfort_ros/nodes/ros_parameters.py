@@ -26,10 +26,12 @@ import math
 from typing import Any, Iterable
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.exceptions import ParameterUninitializedException
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterUninitializedException)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from ..errors import ParameterError
 from ..parameters import SPECS, ParameterSpec
 
 LARGEST = 1.0e15
@@ -63,10 +65,14 @@ def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
     for name in names:
         spec = SPECS[name]
         value = defaults.get(name)
-        if value is None:
-            node.declare_parameter(name, _TYPES[spec.kind], descriptor(spec, name in dynamic))
-        else:
-            node.declare_parameter(name, value, descriptor(spec, name in dynamic))
+        try:
+            node.declare_parameter(name, _TYPES[spec.kind] if value is None else value,
+                                   descriptor(spec, name in dynamic))
+        except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
+            # a given value outside the descriptor's range or of the wrong type
+            reason = str(exc).splitlines()[0]
+            raise ParameterError(f"node {node.get_name()}: parameter '{name}': {reason}") \
+                from None
 
 
 def values(node: Node, names: Iterable[str]) -> dict[str, Any]:

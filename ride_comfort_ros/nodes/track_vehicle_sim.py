@@ -28,8 +28,6 @@ from __future__ import annotations
 import sys
 import time
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rcl_interfaces.msg import SetParametersResult
@@ -37,6 +35,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from . import conversions, ros_parameters
+from .runner import run
 from ..errors import RideComfortError
 from ..imu import imu_samples
 from ..parameters import (RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE, TRACK_QUALITIES,
@@ -177,24 +176,7 @@ class TrackVehicleSim(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = TrackVehicleSim()
-        while rclpy.ok() and not node.finished:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except RideComfortError as exc:
-        rclpy.logging.get_logger(SIMULATOR_NODE).fatal(str(exc))
-        return 2
-    except KeyboardInterrupt:
-        pass
-    except ExternalShutdownException:
-        return 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run(SIMULATOR_NODE, TrackVehicleSim, args)
 
 
 if __name__ == '__main__':

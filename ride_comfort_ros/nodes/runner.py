@@ -1,0 +1,56 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The ``main`` of both nodes: init, build, spin; Ctrl-C is a normal stop."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from ..errors import RideComfortError
+
+EXIT_OK, EXIT_SHUTDOWN, EXIT_BAD_PARAMETER = 0, 1, 2
+
+
+def run(name: str, factory: Callable[[], Node], args=None) -> int:
+    """Run a node until Ctrl-C, external shutdown, or its ``finished`` flag turns true.
+
+    A bad parameter (RideComfortError at start-up) is one FATAL log line and exit code 2.
+    """
+    rclpy.init(args=args)
+    node = None
+    code = EXIT_OK
+    try:
+        node = factory()
+        while rclpy.ok() and not getattr(node, 'finished', False):
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except RideComfortError as exc:
+        rclpy.logging.get_logger(name).fatal(str(exc))
+        code = EXIT_BAD_PARAMETER
+    except KeyboardInterrupt:
+        pass
+    except ExternalShutdownException:
+        code = EXIT_SHUTDOWN
+    finally:
+        try:   # a second Ctrl-C while closing must not turn into a traceback
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        except KeyboardInterrupt:
+            pass
+    return code

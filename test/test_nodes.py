@@ -1,0 +1,228 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The nodes with rclpy, in one process: publish into the estimator, check what comes out.
+
+Skipped where rclpy is not importable (no ROS 2 install, as on the CI machine). DDS is kept
+on loopback and on a domain of its own before rclpy starts.
+"""
+
+import math
+import os
+import random
+import time
+
+import pytest
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ['RMW_IMPLEMENTATION'] = 'rmw_cyclonedds_cpp'
+os.environ['CYCLONEDDS_URI'] = (
+    '<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces>'
+    '<AllowMulticast>false</AllowMulticast></General><Discovery>'
+    '<ParticipantIndex>auto</ParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers>'
+    '</Discovery></Domain></CycloneDDS>')
+
+rclpy = pytest.importorskip('rclpy', reason='rclpy not importable: no ROS 2 install here')
+
+import numpy as np  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import Imu, JointState  # noqa: E402
+
+from ride_comfort_ros.errors import ParameterError  # noqa: E402
+from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator  # noqa: E402
+from ride_comfort_ros.nodes.track_vehicle_sim import TrackVehicleSim  # noqa: E402
+from ride_comfort_ros.weighting import weighting_magnitude  # noqa: E402
+
+NS = 10 ** 9
+G = 9.80665
+POINTS = ('centre', 'front', 'rear')
+
+
+@pytest.fixture
+def context():
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx, domain_id=random.randint(100, 200))
+    yield ctx
+    rclpy.shutdown(context=ctx)
+
+
+def spin_until(executor, condition, timeout=30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not condition():
+        executor.spin_once(timeout_sec=0.05)
+    return condition()
+
+
+class Probe:
+    """A node that publishes IMU samples and records what the package publishes."""
+
+    def __init__(self, context):
+        self.node = rclpy.create_node('probe', context=context)
+        qos = QoSProfile(depth=500, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.imu = {p: self.node.create_publisher(Imu, f'/carbody/{p}/imu', qos) for p in POINTS}
+        self.comfort, self.diagnostics, self.predicted, self.track = [], [], [], []
+        self.node.create_subscription(JointState, '/comfort/n_mv', self.comfort.append, 10)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics',
+                                      self.diagnostics.append, 10)
+        self.node.create_subscription(JointState, '/track/irregularity', self.track.append, qos)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.node.create_subscription(JointState, '/comfort/predicted_n_mv',
+                                      self.predicted.append, latched)
+
+    def publish(self, point, stamp_ns, z):
+        msg = Imu()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp_ns // NS), int(stamp_ns % NS)
+        msg.header.frame_id = f'carbody_{point}'
+        msg.linear_acceleration.z = float(z)
+        self.imu[point].publish(msg)
+
+
+def estimator_node(context, **overrides):
+    params = [Parameter(k, value=v) for k, v in {
+        'block_duration': 1.0, 'evaluation_blocks': 5, 'stale_timeout': 0.5,
+        **overrides}.items()]
+    return ComfortEstimator(context=context, parameter_overrides=params)
+
+
+def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None):
+    """Publish sinusoids (0.4 m/s^2 at 4 Hz on gravity) as fast as the estimator takes them."""
+    fs = 500
+    t = start + np.arange(int(seconds * fs)) * 2_000_000
+    z = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - start) / NS)
+    for i in range(0, len(t), 25):
+        for k in range(i, min(i + 25, len(t))):
+            if skip is not None and skip[0] <= t[k] < skip[1]:
+                continue
+            for p in points:
+                probe.publish(p, t[k], z[k])
+        for _ in range(90):        # one callback per spin_once: take every sample sent
+            executor.spin_once(timeout_sec=0.0)
+
+
+def test_estimator_publishes_rolling_n_mv(context):
+    estimator, probe = estimator_node(context), Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: estimator.count_publishers('/carbody/centre/imu') >= 1
+                      and probe.node.count_subscribers('/carbody/centre/imu') >= 1)
+    spin_until(executor, lambda: False, timeout=1.0)   # let DDS finish matching endpoints
+    stream(executor, probe, 12.0)
+
+    def complete():
+        return any(dict(zip(m.name, m.position)).get('rear/warming_up') == 0.0
+                   for m in probe.comfort)
+    assert spin_until(executor, complete)
+    last = dict(zip(probe.comfort[-1].name, probe.comfort[-1].position))
+    expected = 6 * 0.4 / math.sqrt(2) * weighting_magnitude(np.array([4.0]))[0]
+    for p in POINTS:       # sinusoid: 1 % as in test_estimator (digital filter, blocks)
+        assert last[f'{p}/n_mv_en12299'] == pytest.approx(expected, rel=0.01)
+        assert last[f'{p}/n_mv_gaussian'] == pytest.approx(1.6448536 * expected, rel=0.01)
+    assert probe.comfort[-1].header.stamp.sec >= 1010          # header stamps, not wall time
+    assert spin_until(executor, lambda: len(probe.diagnostics) > 0)
+    statuses = {s.hardware_id: s for s in probe.diagnostics[-1].status}
+    assert set(statuses) == {f'ride_comfort/{p}' for p in POINTS}
+    # N_MV ~1.1 is "good" (Table 1): OK; once data stops for stale_timeout: STALE
+    assert spin_until(executor, lambda: all(
+        s.level == bytes([3]) for s in probe.diagnostics[-1].status), timeout=10)
+    executor.shutdown()
+    estimator.destroy_node()
+
+
+def test_data_problem_is_reported_and_other_points_go_on(context):
+    estimator, probe = estimator_node(context), Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: probe.node.count_subscribers('/carbody/rear/imu') >= 1)
+    stream(executor, probe, 4.0, points=('centre', 'rear'), skip=(1002 * NS, 1002 * NS + 1))
+    stream(executor, probe, 2.0, points=('centre',), start=1004 * NS)
+    assert spin_until(executor, lambda: len(probe.diagnostics) > 0)
+    assert spin_until(executor, lambda: len(probe.comfort) >= 3)
+    values = dict(zip(probe.comfort[-1].name, probe.comfort[-1].position))
+    assert values['centre/block_rms'] > 0
+    executor.shutdown()
+    estimator.destroy_node()
+
+
+def test_estimator_rejects_bad_parameters(context):
+    with pytest.raises(ParameterError, match="'imu_topics' has 2 entries"):
+        estimator_node(context, imu_topics=['/a', '/b'])
+    with pytest.raises(ParameterError, match="'weighting'"):
+        estimator_node(context, weighting='none')
+
+
+def sim_node(context, **overrides):
+    params = [Parameter(k, value=v) for k, v in {
+        'publish_clock': True, 'rate_factor': 0.0, 'duration': 3.0, **overrides}.items()]
+    return TrackVehicleSim(context=context, parameter_overrides=params)
+
+
+def test_simulator_publishes_sample_exact_imu_and_latched_prediction(context):
+    sim, probe = sim_node(context), Probe(context)
+    received = []
+    qos = QoSProfile(depth=2000, reliability=ReliabilityPolicy.BEST_EFFORT)
+    probe.node.create_subscription(Imu, '/carbody/front/imu', received.append, qos)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: probe.node.count_publishers('/carbody/front/imu') >= 1)
+    executor.add_node(sim)
+    assert spin_until(executor, lambda: sim.finished and len(received) > 500)
+    spin_until(executor, lambda: False, timeout=0.5)
+    stamps = np.array([m.header.stamp.sec * NS + m.header.stamp.nanosec for m in received])
+    steps = np.diff(stamps)
+    assert np.all(steps % 2_000_000 == 0) and np.median(steps) == 2_000_000
+    z = np.array([m.linear_acceleration.z for m in received])
+    assert abs(z.mean() - G) < 0.05
+    assert received[0].header.frame_id == 'carbody_front'
+    assert received[0].orientation_covariance[0] == -1.0
+    assert probe.predicted and 1.0 < probe.predicted[-1].position[0] < 3.0
+    assert probe.track and list(probe.track[0].name) == ['axle_1', 'axle_2', 'axle_3',
+                                                         'axle_4']
+    executor.shutdown()
+    sim.destroy_node()
+
+
+def test_simulator_parameters_at_run_time(context):
+    sim = sim_node(context, duration=0.0, publish_clock=False)
+    before = sim.sim.speed_kmh
+    assert sim.set_parameters([Parameter('speed_kmh', value=200.0)])[0].successful
+    assert sim.sim.speed_kmh == 200.0 != before
+    bad = sim.set_parameters([Parameter('speed_kmh', value=-3.0)])[0]
+    assert not bad.successful and 'out of range' in bad.reason       # the descriptor's range
+    bad = sim.set_parameters([Parameter('speed_kmh', value=0.0)])[0]
+    assert not bad.successful and 'positive' in bad.reason           # the node's own rule
+    assert not sim.set_parameters([Parameter('carbody_mass', value=1.0)])[0].successful
+    assert sim.set_parameters([Parameter('track_quality', value='high')])[0].successful
+    assert not sim.set_parameters([Parameter('track_quality', value='mud')])[0].successful
+    sim.destroy_node()
+
+
+def test_simulator_rejects_bad_parameters(context):
+    with pytest.raises(ParameterError, match="parameter 'carbody_mass': .*range"):
+        sim_node(context, carbody_mass=-1.0)                # outside the descriptor's range
+    with pytest.raises(ParameterError, match="'carbody_mass' = 0: must be positive"):
+        sim_node(context, carbody_mass=0.0)                 # inside the range, breaks the rule
+    with pytest.raises(ParameterError, match="parameter 'seed'"):
+        sim_node(context, seed='seven')                     # wrong type
+    with pytest.raises(ParameterError, match='give exactly one'):
+        sim_node(context, EI=3.16e9, bending_frequency=8.0)
+    node = sim_node(context, EI=3.16e9)             # EI alone replaces bending_frequency
+    assert node.vehicle.EI == 3.16e9 and node.vehicle.bending_frequency is None
+    node.destroy_node()
