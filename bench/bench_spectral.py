@@ -25,7 +25,6 @@ under 1 s; >= 100x faster per point. Run: python bench/bench_spectral.py
 import time
 
 import numpy as np
-
 from ride_comfort_ros import study
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.spectral import frequency_grid, gaussian_n_mv, reference_predict

@@ -28,23 +28,22 @@ Run: python bench/bench_time_domain.py [--minutes M]   (default 10 simulated min
 """
 
 import argparse
+from pathlib import Path
 import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
-from rosbags.rosbag2 import Reader
-from scipy import signal
-
 from ride_comfort_ros.bag import iter_batches, open_bag, typestore
 from ride_comfort_ros.estimator import ComfortMonitor
 from ride_comfort_ros.imu import imu_samples
-from ride_comfort_ros.messages import ImuEncoder, imu_template
+from ride_comfort_ros.messages import imu_template, ImuEncoder
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.pipeline import replay, simulate
 from ride_comfort_ros.simulation import TrackVehicleSimulation
 from ride_comfort_ros.track import ROUGHNESS_A
 from ride_comfort_ros.vehicle import POINT_NAMES
+from rosbags.rosbag2 import Reader
+from scipy import signal
 
 FS = 500.0
 A = ROUGHNESS_A['low']

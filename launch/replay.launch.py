@@ -17,45 +17,51 @@ Re-evaluate a recorded (simulated or measured) bag live.
 
     ros2 launch ride_comfort_ros replay.launch.py bag:=/path/to/bag
 
-Plays the bag with ``--clock`` and runs the estimator with ``use_sim_time``, so the
-comfort topics carry the recording's time; the recording's own /clock, /comfort/* and
-/diagnostics are not played. Arguments: bag (required), config (parameter file, default
-the package's), rate (playback rate). The launch ends with the playback.
+Plays the bag's IMU topics (``imu_topics`` of the parameter file) with ``--clock`` and runs
+the estimator with ``use_sim_time``, so the comfort topics carry the recording's time.
+Only the IMU topics are played: a recording's own /clock and comfort outputs would clash
+with the live ones. Arguments: bag (required), config (parameter file, default the
+package's), rate (playback rate). The launch ends with the playback.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess,
+from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction,
                             RegisterEventHandler)
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+import yaml
+
+PACKAGE = 'ride_comfort_ros'
+
+
+def _actions(context):
+    config = LaunchConfiguration('config').perform(context)
+    with open(config) as handle:
+        topics = (yaml.safe_load(handle) or {}).get('comfort_estimator', {}).get(
+            'ros__parameters', {}).get('imu_topics', [])
+    estimator = Node(package=PACKAGE, executable='comfort_estimator',
+                     name='comfort_estimator', namespace='', output='screen',
+                     emulate_tty=True, parameters=[config, {'use_sim_time': True}])
+    # the delay lets discovery match the estimator before the first sample is played
+    player = ExecuteProcess(
+        cmd=['ros2', 'bag', 'play', LaunchConfiguration('bag').perform(context), '--clock',
+             '--rate', LaunchConfiguration('rate').perform(context), '--delay', '2.0',
+             '--topics', *topics],
+        output='screen')
+    return [estimator, player, RegisterEventHandler(OnProcessExit(
+        target_action=player, on_exit=[EmitEvent(event=Shutdown(reason='playback finished'))]))]
 
 
 def generate_launch_description():
-    config = os.path.join(get_package_share_directory('ride_comfort_ros'), 'config',
-                          'ride_comfort.yaml')
-    arg = LaunchConfiguration
-    player = ExecuteProcess(
-        # the recording's own /clock and comfort outputs would clash with the live ones;
-        # the delay lets discovery match the estimator before the first sample
-        cmd=['ros2', 'bag', 'play', arg('bag'), '--clock', '--rate', arg('rate'),
-             '--delay', '2.0', '--exclude-regex', '^/clock$|^/comfort/|^/diagnostics$'],
-        output='screen')
-    estimator = Node(
-        package='ride_comfort_ros', executable='comfort_estimator', name='comfort_estimator',
-        namespace='',
-        output='screen', emulate_tty=True,
-        parameters=[arg('config'), {'use_sim_time': True}])
+    config = os.path.join(get_package_share_directory(PACKAGE), 'config', 'ride_comfort.yaml')
     return LaunchDescription([
         DeclareLaunchArgument('bag', description='rosbag2 directory or .mcap file to play'),
         DeclareLaunchArgument('config', default_value=config, description='parameter file'),
         DeclareLaunchArgument('rate', default_value='1.0', description='playback rate'),
-        estimator,
-        player,
-        RegisterEventHandler(OnProcessExit(target_action=player, on_exit=[
-            EmitEvent(event=Shutdown(reason='playback finished'))])),
+        OpaqueFunction(function=_actions),
     ])

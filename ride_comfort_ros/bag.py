@@ -27,9 +27,9 @@ rosbag2 bags in MCAP storage: writing with rosbags, reading with the mcap librar
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass, field
 from pathlib import Path
+import struct
 from typing import Any, Iterator, Sequence
 
 import numpy as np
@@ -41,17 +41,17 @@ _TYPESTORE = None
 
 
 def typestore() -> Any:
-    """The rosbags type store of ROS 2 Jazzy (built once)."""
+    """Return the rosbags type store of ROS 2 Jazzy (built once)."""
     global _TYPESTORE
     if _TYPESTORE is None:
-        from rosbags.typesys import Stores, get_typestore
+        from rosbags.typesys import get_typestore, Stores
         _TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
     return _TYPESTORE
 
 
 def _qos(reliable: bool, transient_local: bool = False, depth: int = 10) -> Any:
-    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
-                                    QosReliability, QosTime)
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
+                                    QosTime)
     zero = QosTime(0, 0)
     return Qos(QosHistory.KEEP_LAST, depth,
                QosReliability.RELIABLE if reliable else QosReliability.BEST_EFFORT,
@@ -123,7 +123,7 @@ class BagMessages:
 
 
 def bag_files(path: str | Path) -> tuple[Path, list[Path], list[str]]:
-    """The .mcap files of a bag directory or a single .mcap path, plus warnings."""
+    """Find the .mcap files of a bag directory or a single .mcap path, plus warnings."""
     path = Path(path)
     warnings: list[str] = []
     if not path.exists():
@@ -161,7 +161,8 @@ _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE = 0x03, 0x04, 0x05
 
 def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
                  ) -> Iterator[tuple[str, list[bytes], list[int]]]:
-    """(topic, cdr payloads, log times) per MCAP chunk, in file order.
+    """
+    (topic, cdr payloads, log times) per MCAP chunk, in file order.
 
     The mcap library reads the file record by record (no summary needed) and decompresses
     each chunk; the message records inside a chunk are then split here with one
@@ -173,7 +174,7 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
     """
     from mcap.exceptions import McapError
     from mcap.records import Channel, Chunk, Message, Schema
-    from mcap.stream_reader import StreamReader, get_chunk_data_stream
+    from mcap.stream_reader import get_chunk_data_stream, StreamReader
     wanted = set(topics) if topics is not None else None
     for file in bag.files:
         channels: dict[int, str] = {}
@@ -193,8 +194,8 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
                     if isinstance(record, Chunk):
                         stream, size = get_chunk_data_stream(record)
                         data = stream.read(size)
-                        for topic, payloads, times in _split_chunk(data, channels, schemas,
-                                                                    add_channel, wanted):
+                        groups = _split_chunk(data, channels, schemas, add_channel, wanted)
+                        for topic, payloads, times in groups:
                             last = times[-1]
                             yield topic, payloads, times
                     elif isinstance(record, Message):
@@ -217,12 +218,14 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
 
 def _indexed_chunks(handle, channels: dict[int, str], schemas: dict[int, str],
                     bag: BagMessages):
-    """Chunks of a complete (summarised) file, read straight from the chunk index.
+    """
+    Chunks of a complete (summarised) file, read straight from the chunk index.
 
     Skips the per-chunk message indexes, which the sequential reader would parse record by
     record; None when the file has no usable summary (then it is read sequentially).
     """
     from io import BytesIO
+
     from mcap.data_stream import ReadDataStream
     from mcap.exceptions import McapError
     from mcap.reader import make_reader
@@ -252,9 +255,10 @@ def _indexed_chunks(handle, channels: dict[int, str], schemas: dict[int, str],
 
 def _split_chunk(data: bytes, channels: dict[int, str], schemas: dict[int, str],
                  add_channel, wanted: set[str] | None):
+    from io import BytesIO
+
     from mcap.data_stream import ReadDataStream
     from mcap.records import Channel, Schema
-    from io import BytesIO
     by_channel: dict[int, tuple[list[bytes], list[int]]] = {}
     view = memoryview(data)
     end = len(data)

@@ -38,7 +38,7 @@ _SENTINEL = {'f8': np.frombuffer(b'\x11' * 8, '<f8')[0],
 
 
 def replace_path(message: Any, path: str, value: Any) -> Any:
-    """A copy of a rosbags message with the dotted field ``path`` set to ``value``."""
+    """Copy a rosbags message with the dotted field ``path`` set to ``value``."""
     head, _, rest = path.partition('.')
     if rest:
         value = replace_path(getattr(message, head), rest, value)
@@ -46,7 +46,8 @@ def replace_path(message: Any, path: str, value: Any) -> Any:
 
 
 class FixedLayoutCodec:
-    """Encode/decode batches of one message type whose byte layout does not vary.
+    """
+    Encode/decode batches of one message type whose byte layout does not vary.
 
     ``fields`` maps a dotted path to its numpy dtype code and element count, e.g.
     ``{'header.stamp.sec': ('i4', 1), 'linear_acceleration.z': ('f8', 1),

@@ -24,14 +24,14 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
-import sys
 from pathlib import Path
+import sys
 from typing import Any, Sequence
 
 import numpy as np
 
 from .errors import ParameterError, RideComfortError
-from .parameters import SPECS, VEHICLE_NAMES, Config, load_config, parse_assignments
+from .parameters import Config, load_config, parse_assignments, SPECS, VEHICLE_NAMES
 from .spectral import predict
 from .track import KMH, roughness_for
 from .vehicle import POINT_NAMES, VehicleModel
@@ -134,7 +134,7 @@ def _print_table(rows: list[dict], varied: list[str]) -> None:
 
 
 def cmd_figures(args: argparse.Namespace) -> int:
-    """The paper's Figures 2-7 (PNG) and Tables 3-6 (Markdown and CSV)."""
+    """Write the paper's Figures 2-7 (PNG) and Tables 3-6 (Markdown and CSV)."""
     from .figures import write_all
     config = load_config(args.config)
     for path in write_all(config, args.out, weighting=args.weighting or config['weighting']):
@@ -223,7 +223,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
             raise ParameterError(f'--out {out}: cannot create directory ({exc.strerror})') \
                 from None
         if (out / 'comfort_bag').exists():
-            raise ParameterError(f'--out {out}: {out / "comfort_bag"} exists already')
+            raise ParameterError(f"--out {out}: {out / 'comfort_bag'} exists already")
     record = replay(Path(args.bag), topics, points, sample_rate, weighting,
                     config['block_duration'], config['evaluation_blocks'],
                     out / 'comfort_bag' if out else None)
@@ -238,9 +238,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
                           'messages': record.counts, 'weighting': weighting,
                           'truncated': record.truncated, 'warnings': record.warnings}))
     else:
-        _print_summary(f'{args.bag}: ' + ', '.join(f'{t} {n} msgs' for t, n in
-                                                    record.counts.items()),
-                       record.summary, record.points)
+        counts = ', '.join(f'{t} {n} msgs' for t, n in record.counts.items())
+        _print_summary(f'{args.bag}: {counts}', record.summary, record.points)
         for w in record.warnings:
             print(f'warning: {w}')
     return 0

@@ -21,8 +21,8 @@ acceptable, ERROR for poor / very poor, STALE when data stops (diagnostic_msgs l
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 from .comfort import comfort_class
 from .estimator import ComfortUpdate

@@ -29,9 +29,9 @@ Rolling comfort index from a stream of stamped vertical accelerations, one carbo
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
 
@@ -100,7 +100,8 @@ class _Block:
 
 
 class PointEstimator:
-    """Streaming estimator for one point: ``step(stamps_ns, acceleration) -> (updates, incidents)``.
+    """
+    Streaming estimator for one point: ``step(stamps_ns, acceleration) -> (updates, incidents)``.
 
     ``acceleration`` is the vertical specific force in m/s^2 (gravity included or not: the
     filter removes any constant). Stamps are int nanoseconds (header stamps).
@@ -287,7 +288,8 @@ class ComfortMonitor:
 
 
 class BlockCollator:
-    """Groups per-point updates by block, so one comfort message carries every point.
+    """
+    Groups per-point updates by block, so one comfort message carries every point.
 
     A block is released when every point has reported it, or when a later block has
     started (a silent point must not hold the others back); a released message carries

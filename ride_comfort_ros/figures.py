@@ -29,8 +29,7 @@ from .errors import ParameterError
 from .parameters import Config
 from .spectral import predict
 from .track import KMH, roughness_for
-from .vehicle import (POINT_NAMES, VehicleModel, primary_damping_ratio,
-                      secondary_damping_ratio)
+from .vehicle import POINT_NAMES, primary_damping_ratio, secondary_damping_ratio, VehicleModel
 
 POINT_TITLES = {'centre': 'carbody centre', 'front': 'above the front bogie',
                 'rear': 'above the rear bogie'}
@@ -139,7 +138,7 @@ def _write_table(out: Path, stem: str, title: str, header: list[str],
 
 
 def _p(value: float) -> str:
-    """A paper value as the paper prints it (two decimals)."""
+    """Format a paper value as the paper prints it (two decimals)."""
     return f'{value:.2f}'
 
 
@@ -251,7 +250,7 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
 
 
 def write_rolling(record, out: Path) -> list[Path]:
-    """Rolling series of a replay: CSV, and a PNG of N_MV against time with Table 1 bands."""
+    """Write the rolling series of a replay: CSV, and a PNG of N_MV with Table 1 bands."""
     out = Path(out)
     path_csv = out / 'comfort_series.csv'
     with path_csv.open('w', newline='') as handle:

@@ -45,7 +45,7 @@ class ImuSamples:
 
 
 def imu_samples(outputs: CarbodyOutputs, point: int) -> ImuSamples:
-    """Readings of carbody point ``point`` (index into POINT_NAMES)."""
+    """Read the IMU of carbody point ``point`` (index into POINT_NAMES)."""
     a_z = outputs.acceleration[:, point]
     phi = outputs.rotation[:, point]
     n = len(a_z)

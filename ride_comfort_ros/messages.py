@@ -30,8 +30,8 @@ from .bag import typestore
 from .cdr import FixedLayoutCodec
 from .diagnostics import PointStatus
 from .estimator import ComfortUpdate
-from .imu import NOT_PROVIDED, UNKNOWN, ImuSamples
-from .topics import AXLE_NAMES, COMFORT_FIELDS, IMU_TYPE, JOINT_STATE_TYPE, frame_id
+from .imu import ImuSamples, NOT_PROVIDED, UNKNOWN
+from .topics import AXLE_NAMES, COMFORT_FIELDS, frame_id, IMU_TYPE, JOINT_STATE_TYPE
 
 NS = 1_000_000_000
 IMU_FIELDS = {'header.stamp.sec': ('i4', 1), 'header.stamp.nanosec': ('u4', 1),
@@ -54,7 +54,7 @@ def header(stamp_ns: int, frame: str = '') -> Any:
 
 
 def imu_template(frame: str) -> Any:
-    """An Imu with the package's conventions: no orientation, unknown covariances."""
+    """Build an Imu with the package's conventions: no orientation, unknown covariances."""
     _, _, quaternion, vector = _types()
     imu = typestore().types[IMU_TYPE]
     zero = vector(x=0.0, y=0.0, z=0.0)

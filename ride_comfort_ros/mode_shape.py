@@ -43,7 +43,7 @@ class BendingModeShape:
 
     @property
     def beta(self) -> float:
-        """Wavenumber beta (1/m) of the first bending mode."""
+        """Return the wavenumber of the first bending mode, in 1/m."""
         return first_free_free_root() / self.length
 
     @property

@@ -23,10 +23,10 @@ describe them the same way. Parameter names are public: scripts and nodes use th
 from __future__ import annotations
 
 import dataclasses
-import math
-import sys
 from dataclasses import dataclass
+import math
 from pathlib import Path
+import sys
 from typing import Any, Iterable, Mapping
 
 import yaml
@@ -218,7 +218,8 @@ class VehicleParameters:
     modal_mass: float | None = None
 
     def replace(self, where: str = 'override', /, **changes: Any) -> 'VehicleParameters':
-        """Return a copy with ``changes`` applied and validated (errors name ``where``).
+        """
+        Return a copy with ``changes`` applied and validated (errors name ``where``).
 
         Setting ``EI`` drops ``bending_frequency`` and vice versa: the two are alternative
         specifications of one stiffness, so an override of one replaces the other.

@@ -21,10 +21,10 @@ closes the bag on any exit: an error or Ctrl-C keeps everything written so far.
 
 from __future__ import annotations
 
-import math
-import sys
 from dataclasses import dataclass, field
+import math
 from pathlib import Path
+import sys
 from typing import Callable, Sequence
 
 import numpy as np
@@ -34,15 +34,13 @@ from .diagnostics import point_status
 from .errors import BagError
 from .estimator import BlockCollator, ComfortMonitor, ComfortUpdate, DataIncident
 from .imu import imu_samples
-from .messages import (ImuEncoder, TrackEncoder, comfort_message,
-                       diagnostics_message, float64_message, imu_codec, joined_stamps,
-                       predicted_message)
+from .messages import (comfort_message, diagnostics_message, float64_message, imu_codec,
+                       ImuEncoder, joined_stamps, predicted_message, TrackEncoder)
 from .parameters import VehicleParameters
 from .simulation import TrackVehicleSimulation
 from .spectral import predict
-from .topics import (COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
-                     IMU_TYPE, JOINT_STATE_TYPE, PREDICTED_TOPIC, TRACK_TOPIC, imu_topic,
-                     point_comfort_topic)
+from .topics import (COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE, imu_topic,
+                     IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC, TRACK_TOPIC)
 from .track import KMH
 from .vehicle import POINT_NAMES
 
@@ -131,8 +129,8 @@ def simulate(vehicle: VehicleParameters, speed_kmh: float, duration: float,
             c = sim.step(n)
             for i, p in enumerate(points):
                 samples = imu_samples(c.carbody, i)
-                writer.write_rows(imu_topic(p), c.stamps_ns, encoders[i].encode(c.stamps_ns,
-                                                                               samples))
+                rows = encoders[i].encode(c.stamps_ns, samples)
+                writer.write_rows(imu_topic(p), c.stamps_ns, rows)
                 updates, incidents = monitor.step(p, c.stamps_ns,
                                                   samples.linear_acceleration[:, 2])
                 record.updates += updates

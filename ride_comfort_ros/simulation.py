@@ -27,7 +27,7 @@ import numpy as np
 
 from .parameters import VehicleParameters
 from .state_space import CarbodyOutputs, DiscreteVehicle
-from .track import KMH, AxleTrackInput, TrackProfile
+from .track import AxleTrackInput, KMH, TrackProfile
 from .vehicle import VehicleModel
 
 NS = 1_000_000_000
@@ -45,7 +45,8 @@ class SimulationChunk:
 
 
 class TrackVehicleSimulation:
-    """Streaming run of the vehicle over random track; speed and roughness changeable.
+    """
+    Streaming run of the vehicle over random track; speed and roughness changeable.
 
     The vehicle starts at rest ``PREROLL`` seconds before the first returned sample, so the
     returned record is stationary (the track itself starts stationary).
@@ -83,7 +84,7 @@ class TrackVehicleSimulation:
         return eta, eta_dot, self.vehicle.step(eta, eta_dot)
 
     def step(self, n: int) -> SimulationChunk:
-        """The next ``n`` samples."""
+        """Simulate the next ``n`` samples."""
         k = np.arange(self.samples, self.samples + n, dtype=np.float64)
         stamps = self.start_ns + np.round(k * self._period_ns).astype(np.int64)
         eta, eta_dot, carbody = self._advance(n)

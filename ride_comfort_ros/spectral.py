@@ -24,8 +24,8 @@ the per-axle responses, which are computed once per vehicle.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Sequence
 
 import numpy as np
@@ -59,7 +59,8 @@ def gaussian_n_mv(a_rms_weighted: np.ndarray | float) -> np.ndarray | float:
 
 
 class ModalResponse:
-    """Per-axle displacement responses of the carbody points for a stack of vehicles.
+    """
+    Per-axle displacement responses of the carbody points for a stack of vehicles.
 
     The eigendecomposition is the only speed-independent work; it is done here, once.
     """
@@ -78,7 +79,8 @@ class ModalResponse:
         self.axle_positions = np.stack([v.axle_positions for v in self.models])   # (n, axles)
 
     def axle_response(self, frequency: np.ndarray) -> np.ndarray:
-        """Displacement of each point per unit irregularity under each axle (m/m).
+        """
+        Displacement of each point per unit irregularity under each axle (m/m).
 
         Shape (n_models, n_freq, points, axles) at ``frequency`` (Hz).
         """
@@ -100,7 +102,8 @@ class ModalResponse:
 
 def axle_delays(frequency: np.ndarray, speeds: np.ndarray,
                 axle_positions: np.ndarray) -> np.ndarray:
-    """exp(i w s_j / V): the leading axle sees the track first (eq. 25).
+    """
+    exp(i w s_j / V): the leading axle sees the track first (eq. 25).
 
     Shape (n_models, n_speed, n_freq, axles); ``speeds`` in m/s, ``axle_positions``
     (n_models, axles) in m ahead of the carbody centre.
@@ -113,7 +116,8 @@ def axle_delays(frequency: np.ndarray, speeds: np.ndarray,
 
 @dataclass(frozen=True)
 class SpectralResult:
-    """Comfort over a (vehicle, speed) grid; arrays indexed (vehicle, speed, [freq,] point).
+    """
+    Comfort over a (vehicle, speed) grid; arrays indexed (vehicle, speed, [freq,] point).
 
     Points are in ``POINT_NAMES`` order. The PSDs are one-sided in Hz
     (``a_rms^2 = int psd df``) and only kept when asked for (``keep_psd=True``).
@@ -136,7 +140,8 @@ class SpectralResult:
 def predict(models: VehicleModel | Sequence[VehicleModel] | ModalResponse,
             speeds: np.ndarray | float, roughness: float, weighting: str = 'en12299',
             frequency: np.ndarray | None = None, keep_psd: bool = False) -> SpectralResult:
-    """Carbody acceleration spectra and N_MV for every vehicle at every speed (m/s).
+    """
+    Carbody acceleration spectra and N_MV for every vehicle at every speed (m/s).
 
     Eq. (32)-(47): H_ac = w^2 H_c, G_ac = G |H_ac|^2, a^2 = (1/pi) int_0^inf G_ac dw,
     on track of roughness A (rad*m).
@@ -167,9 +172,9 @@ def predict(models: VehicleModel | Sequence[VehicleModel] | ModalResponse,
         * (omega ** 4)[:, None]                                              # (f, v)
     w2 = (weighting_magnitude(f, weighting) ** 2)[:, None]
     dx = trapezoid_weights(f)[:, None]
-    result = dict(
-        a_rms=np.sqrt(np.einsum('nfpv,fv->nvp', power, spectrum * dx)),
-        a_rms_weighted=np.sqrt(np.einsum('nfpv,fv->nvp', power, spectrum * w2 * dx)))
+    result = {
+        'a_rms': np.sqrt(np.einsum('nfpv,fv->nvp', power, spectrum * dx)),
+        'a_rms_weighted': np.sqrt(np.einsum('nfpv,fv->nvp', power, spectrum * w2 * dx))}
     if keep_psd:
         psd = np.einsum('nfpv,fv->nvfp', power, spectrum)
         result.update(acceleration_psd=psd, weighted_psd=psd * w2.T[None, :, :, None])
@@ -188,7 +193,8 @@ def trapezoid_weights(x: np.ndarray) -> np.ndarray:
 def reference_predict(model: VehicleModel, speed: float, roughness: float,
                       weighting: str = 'en12299',
                       frequency: np.ndarray | None = None) -> np.ndarray:
-    """Weighted a_rms at the points by a plain per-frequency ``numpy.linalg.solve`` (eq. 29).
+    """
+    Weighted a_rms at the points by a plain per-frequency ``numpy.linalg.solve`` (eq. 29).
 
     The straightforward method, kept as the benchmark baseline and as an independent check
     of the modal method: (-w^2 M + i w C + K) P = (R + i w P_in) eta for each frequency.

@@ -28,8 +28,8 @@ between chunks (same numbers however the run is chunked, up to rounding).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from scipy import signal

@@ -66,5 +66,5 @@ def point_comfort_topic(point: str) -> str:
 
 
 def comfort_names(points) -> list[str]:
-    """JointState names of /comfort/n_mv, point-major."""
+    """Return the names of /comfort/n_mv (a JointState), point-major."""
     return [f'{p}/{f}' for p in points for f in COMFORT_FIELDS]

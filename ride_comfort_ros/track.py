@@ -63,7 +63,8 @@ KMH = 1.0 / 3.6   # m/s per km/h: speed is in km/h only at the user interface
 
 
 def shaping_filter(roughness: float) -> tuple[np.ndarray, np.ndarray]:
-    """State-space shaping filter of eq. (35) in space: ``dX/dx = F X + G w(x)``.
+    """
+    State-space shaping filter of eq. (35) in space: ``dX/dx = F X + G w(x)``.
 
     ``X = [eta, d eta/dx]``; ``w`` is unit white noise in distance (two-sided PSD 1). The
     transfer function ``Omega_c sqrt(A) / ((i Omega + Omega_r)(i Omega + Omega_c))`` gives
@@ -75,7 +76,8 @@ def shaping_filter(roughness: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 class TrackProfile:
-    """A seeded random vertical profile of the track, generated ahead on a spatial grid.
+    """
+    A seeded random vertical profile of the track, generated ahead on a spatial grid.
 
     The profile is a Gauss-Markov process in distance, sampled exactly on a grid of step
     ``grid_step`` (m) with the transition ``X_{n+1} = Phi X_n + w_n`` (``Phi = e^{F dx}``,
@@ -165,7 +167,8 @@ class TrackProfile:
 
 
 class AxleTrackInput:
-    """The irregularity under each axle, sampled in time as the vehicle runs (streaming).
+    """
+    The irregularity under each axle, sampled in time as the vehicle runs (streaming).
 
     ``axle_positions`` (m ahead of the carbody centre, axle 1 first) read one TrackProfile,
     so axle j sees exactly what axle 1 saw ``(s_1 - s_j) / V`` seconds earlier. The speed
@@ -197,7 +200,7 @@ class AxleTrackInput:
 
     @property
     def position(self) -> float:
-        """Carbody centre position (m) at the next sample."""
+        """Return where the carbody centre is at the next sample, in m."""
         return self._segment_position + (self._sample - self._segment_start) \
             * self.speed / self.sample_rate
 

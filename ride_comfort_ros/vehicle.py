@@ -29,9 +29,9 @@ The spectral prediction and the time-domain simulator both import these matrices
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
+import math
 
 import numpy as np
 from scipy.linalg import eigh
@@ -72,7 +72,7 @@ class BendingModal:
 
     @property
     def frequency(self) -> float:
-        """Uncoupled bending frequency (Hz)."""
+        """Return the uncoupled bending mode frequency, in Hz."""
         return math.sqrt(self.stiffness / self.mass) / (2.0 * math.pi)
 
 
@@ -98,7 +98,8 @@ def bending_modal(params: VehicleParameters) -> BendingModal:
 
 
 class VehicleModel:
-    """Matrices of eq. (23) and the carbody output points, from one parameter set.
+    """
+    Matrices of eq. (23) and the carbody output points, from one parameter set.
 
     ``mass``, ``damping``, ``stiffness``: (7, 7). ``track_stiffness`` R and
     ``track_damping`` P: (7, 4), acting on the irregularity under axles 1..4 (m, m/s).
@@ -173,7 +174,8 @@ class VehicleModel:
 
     @cached_property
     def state_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """First-order form ``x' = A x + B_eta eta + B_deta eta'`` with ``x = [p, p']``.
+        """
+        First-order form ``x' = A x + B_eta eta + B_deta eta'`` with ``x = [p, p']``.
 
         Returns ``(A, B_eta, B_deta)`` of shapes (14, 14), (14, 4), (14, 4).
         """
@@ -190,7 +192,8 @@ class VehicleModel:
         return np.array([f for f, _, _ in self.natural_modes()])
 
     def natural_modes(self) -> list[tuple[float, str, float]]:
-        """Coupled undamped modes: (frequency Hz, dominant motion, its kinetic-energy share).
+        """
+        Coupled undamped modes: (frequency Hz, dominant motion, its kinetic-energy share).
 
         The dominant motion is the group of coordinates (see MODE_GROUPS) holding the
         largest share of the mode's kinetic energy ``phi_i M_ii phi_i``.

@@ -120,7 +120,8 @@ def _bilinear(b: np.ndarray, a: np.ndarray, sample_rate: float,
 
 
 def digital_sos(name: str, sample_rate: float) -> np.ndarray:
-    """W_ab as digital second-order sections (scipy ``sos`` array, shape (4, 6)).
+    """
+    W_ab as digital second-order sections (scipy ``sos`` array, shape (4, 6)).
 
     Each analogue section goes through ``scipy.signal.bilinear`` prewarped at the frequency
     that minimises its largest magnitude error over the comfort band (a 1-D search that
@@ -153,7 +154,8 @@ def cached_digital_sos(name: str, sample_rate: float) -> np.ndarray:
 
 
 class WeightingFilter:
-    """Causal streaming W_ab filter (never filtfilt: that would square the weighting).
+    """
+    Causal streaming W_ab filter (never filtfilt: that would square the weighting).
 
     ``step(x) -> y`` over chunks with persistent state. The state starts at the steady
     state of the first sample, so a constant offset (gravity on a real accelerometer) gives

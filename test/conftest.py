@@ -15,7 +15,6 @@
 """Shared fixtures: the paper's vehicle and track, loaded from the package config."""
 
 import pytest
-
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.track import ROUGHNESS_A
 from ride_comfort_ros.vehicle import VehicleModel

@@ -24,14 +24,13 @@ import time
 
 import numpy as np
 import pytest
-import yaml
-from rosbags.rosbag2 import Reader
-
 from ride_comfort_ros.bag import typestore
 from ride_comfort_ros.cli import main
 from ride_comfort_ros.imu import ImuSamples
-from ride_comfort_ros.messages import ImuEncoder, TrackEncoder, imu_template
+from ride_comfort_ros.messages import imu_template, ImuEncoder, TrackEncoder
 from ride_comfort_ros.topics import GRAVITY
+from rosbags.rosbag2 import Reader
+import yaml
 
 NS = 10 ** 9
 TOPICS = {'/carbody/centre/imu': 'sensor_msgs/msg/Imu',

@@ -20,7 +20,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from ride_comfort_ros import paper
 from ride_comfort_ros.cli import main
 

@@ -18,8 +18,7 @@ import math
 
 import numpy as np
 import pytest
-
-from ride_comfort_ros.estimator import (ComfortMonitor, PointEstimator, n_mv_en12299)
+from ride_comfort_ros.estimator import ComfortMonitor, n_mv_en12299, PointEstimator
 from ride_comfort_ros.weighting import weighting_magnitude
 
 FS = 500.0

@@ -46,12 +46,13 @@ except ament.PackageNotFoundError:
     pytest.skip('ride_comfort_ros is not installed in a ROS 2 workspace (colcon build)',
                 allow_module_level=True)
 
-import launch  # noqa: E402
-import launch.launch_description_sources  # noqa: E402
-import launch_testing.actions  # noqa: E402
-import launch_testing.asserts  # noqa: E402
-import rclpy  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
+import launch_testing.actions  # noqa: E402, I100
+import launch_testing.asserts  # noqa: E402, I100
+import rclpy  # noqa: E402, I100
+from sensor_msgs.msg import JointState  # noqa: E402, I100
+
+import launch  # noqa: E402, I100
+import launch.launch_description_sources  # noqa: E402, I100
 
 BAG = os.path.join(tempfile.mkdtemp(prefix='ride_comfort_launch_'), 'bag')
 

@@ -36,17 +36,17 @@ os.environ['CYCLONEDDS_URI'] = (
 
 rclpy = pytest.importorskip('rclpy', reason='rclpy not importable: no ROS 2 install here')
 
-import numpy as np  # noqa: E402
-from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from sensor_msgs.msg import Imu, JointState  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402, I100
+import numpy as np  # noqa: E402, I100
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402, I100
+from rclpy.parameter import Parameter  # noqa: E402, I100
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402, I100
+from sensor_msgs.msg import Imu, JointState  # noqa: E402, I100
 
-from ride_comfort_ros.errors import ParameterError  # noqa: E402
-from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator  # noqa: E402
-from ride_comfort_ros.nodes.track_vehicle_sim import TrackVehicleSim  # noqa: E402
-from ride_comfort_ros.weighting import weighting_magnitude  # noqa: E402
+from ride_comfort_ros.errors import ParameterError  # noqa: E402, I100
+from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator  # noqa: E402, I100
+from ride_comfort_ros.nodes.track_vehicle_sim import TrackVehicleSim  # noqa: E402, I100
+from ride_comfort_ros.weighting import weighting_magnitude  # noqa: E402, I100
 
 NS = 10 ** 9
 G = 9.80665

@@ -22,7 +22,6 @@ are +-0.02 of N_MV and +-0.035 for Table 4, which are used here.
 
 import numpy as np
 import pytest
-
 from ride_comfort_ros import paper, study
 
 N_MV_TOLERANCE = 0.02        # issue 2 acceptance; ERRATA expects ~0.01

@@ -18,11 +18,10 @@ import math
 from pathlib import Path
 
 import pytest
-import yaml
-
 from ride_comfort_ros.errors import ParameterError
-from ride_comfort_ros.parameters import (ESTIMATOR_NODE, SIMULATOR_NODE, VEHICLE_PARAMETERS,
-                                         default_config_path, load_config)
+from ride_comfort_ros.parameters import (default_config_path, ESTIMATOR_NODE, load_config,
+                                         SIMULATOR_NODE, VEHICLE_PARAMETERS)
+import yaml
 
 TABLE2 = {  # the paper's Table 2 in the contract's names (per-bogie conventions)
     'carbody_mass': 34.0e3, 'carbody_pitch_inertia': 1.96e6, 'bogie_mass': 3.20e3,

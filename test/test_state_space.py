@@ -16,12 +16,11 @@
 
 import numpy as np
 import pytest
-from scipy import signal
-
 from ride_comfort_ros.errors import ModelError
 from ride_comfort_ros.spectral import ModalResponse
 from ride_comfort_ros.state_space import DiscreteVehicle, minimum_sample_rate
 from ride_comfort_ros.track import KMH
+from scipy import signal
 
 
 def frf_error(model, sample_rate, f_max=20.0, speed=250 * KMH):

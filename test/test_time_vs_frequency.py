@@ -16,7 +16,6 @@
 
 import numpy as np
 import pytest
-
 from ride_comfort_ros.estimator import ComfortMonitor
 from ride_comfort_ros.imu import imu_samples
 from ride_comfort_ros.simulation import TrackVehicleSimulation

@@ -16,10 +16,9 @@
 
 import numpy as np
 import pytest
+from ride_comfort_ros.track import (AxleTrackInput, KMH, ROUGHNESS_A, spatial_psd, TrackProfile,
+                                    variance)
 from scipy import signal
-
-from ride_comfort_ros.track import (KMH, ROUGHNESS_A, AxleTrackInput, TrackProfile,
-                                    spatial_psd, variance)
 
 AXLES = np.array([10.78, 8.22, -8.22, -10.78])   # Table 2 geometry, m ahead of centre
 A_LOW = ROUGHNESS_A['low']

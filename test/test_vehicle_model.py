@@ -18,10 +18,8 @@ import math
 
 import numpy as np
 import pytest
-
 from ride_comfort_ros.mode_shape import BendingModeShape, first_free_free_root
-from ride_comfort_ros.spectral import ModalResponse, frequency_grid, predict, \
-    reference_predict
+from ride_comfort_ros.spectral import frequency_grid, ModalResponse, predict, reference_predict
 from ride_comfort_ros.track import KMH, ROUGHNESS_A
 from ride_comfort_ros.vehicle import VehicleModel
 
@@ -55,7 +53,8 @@ def test_table2_ei_gives_8_hz(vehicle):
 
 
 def corrected_matrix_a(v, model, value):
-    """Eq. (29)'s matrix A as corrected by ERRATA item 4, transcribed independently.
+    """
+    Eq. (29)'s matrix A as corrected by ERRATA item 4, transcribed independently.
 
     ``value(stiffness, damping)`` picks the stiffness (omega = 0) or the damping part.
     """

@@ -18,13 +18,14 @@ import math
 
 import numpy as np
 import pytest
-
 from ride_comfort_ros.errors import ParameterError
-from ride_comfort_ros.weighting import sections_response, wb_sections, weighting_magnitude
+from ride_comfort_ros.weighting import (digital_sos, sections_response, wb_sections,
+                                        weighting_magnitude, WeightingFilter)
+from scipy import signal
 
 
 def eq45_46(f):
-    """The paper's eq. (45) and (46) typed in directly, with Q_3 = 0.8 (ERRATA item 8)."""
+    """Evaluate the paper's eq. (45) and (46) typed in directly, Q_3 = 0.8 (ERRATA 8)."""
     s = 2j * math.pi * np.asarray(f)
     tp = 2 * math.pi
     f1, f2, q1 = 0.4, 100.0, 0.71
@@ -70,11 +71,6 @@ def test_unknown_weighting_is_a_parameter_error():
 
 # --- the digital filter (issue 3) -------------------------------------------------------
 
-from scipy import signal  # noqa: E402
-
-from ride_comfort_ros.weighting import WeightingFilter, digital_sos  # noqa: E402
-
-
 def digital_error(name, fs):
     f = np.linspace(0.5, 30.0, 2000)
     _, h = signal.sosfreqz(digital_sos(name, fs), worN=f, fs=fs)
@@ -94,9 +90,11 @@ def test_digital_at_200_hz(name):
 
 
 def test_gravity_gives_no_transient():
-    # a real accelerometer at rest reads +9.80665 m/s^2 from its first sample on
+    # a real accelerometer at rest reads +9.80665 m/s^2 from its first sample on; what is
+    # left is rounding of the steady state (6e-12 with scipy 1.11), where a cold start
+    # would ring with the full 9.8 m/s^2 step through the high pass
     out = WeightingFilter('en12299', 500.0).step(np.full(2500, 9.80665))
-    assert np.max(np.abs(out)) < 1e-12
+    assert np.max(np.abs(out)) < 1e-9
 
 
 def test_streaming_equals_one_pass():

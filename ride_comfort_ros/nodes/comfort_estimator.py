@@ -13,8 +13,9 @@
 # limitations under the License.
 
 """
-``comfort_estimator``: rolling N_MV of carbody IMU topics (live drivers, the simulator, or
-``ros2 bag play``), by header stamps.
+``comfort_estimator``: rolling N_MV of carbody IMU topics, by header stamps.
+
+The topics may come from live drivers, the simulator, or ``ros2 bag play``.
 
 Subscribes to ``imu_topics`` (best effort, sensor-data QoS); publishes ``/comfort/n_mv``
 (sensor_msgs/JointState, see ``topics.py``), ``/comfort/<point>/n_mv`` (std_msgs/Float64)
@@ -27,20 +28,20 @@ from __future__ import annotations
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
-from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from . import conversions, ros_parameters
 from .runner import run
 from ..diagnostics import point_status
-from ..errors import ParameterError, RideComfortError
+from ..errors import ParameterError
 from ..estimator import BlockCollator, ComfortMonitor, ComfortUpdate
-from ..parameters import ESTIMATOR_NODE, ESTIMATOR_PARAMETERS, SHARED_PARAMETERS, load_config
+from ..parameters import ESTIMATOR_NODE, ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS
 from ..topics import COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
 
 NS = 1_000_000_000

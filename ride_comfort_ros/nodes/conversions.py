@@ -24,7 +24,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from ..diagnostics import PointStatus
 from ..estimator import ComfortUpdate
-from ..imu import NOT_PROVIDED, UNKNOWN, ImuSamples
+from ..imu import ImuSamples, NOT_PROVIDED, UNKNOWN
 from ..messages import comfort_values
 from ..topics import AXLE_NAMES, COMFORT_FIELDS
 

@@ -32,7 +32,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from ..errors import ParameterError
-from ..parameters import SPECS, ParameterSpec
+from ..parameters import ParameterSpec, SPECS
 
 LARGEST = 1.0e15
 _TYPES = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER,
@@ -76,7 +76,7 @@ def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
 
 
 def values(node: Node, names: Iterable[str]) -> dict[str, Any]:
-    """Current values of ``names``; unset ones are left out."""
+    """Return the current values of ``names``; unset ones are left out."""
     out = {}
     for name in names:
         try:

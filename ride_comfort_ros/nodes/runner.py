@@ -28,7 +28,8 @@ EXIT_OK, EXIT_SHUTDOWN, EXIT_BAD_PARAMETER = 0, 1, 2
 
 
 def run(name: str, factory: Callable[[], Node], args=None) -> int:
-    """Run a node until Ctrl-C, external shutdown, or its ``finished`` flag turns true.
+    """
+    Run a node until Ctrl-C, external shutdown, or its ``finished`` flag turns true.
 
     A bad parameter (RideComfortError at start-up) is one FATAL log line and exit code 2.
     """

@@ -28,21 +28,20 @@ from __future__ import annotations
 import sys
 import time
 
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from . import conversions, ros_parameters
 from .runner import run
-from ..errors import RideComfortError
 from ..imu import imu_samples
-from ..parameters import (RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE, TRACK_QUALITIES,
-                          VEHICLE_NAMES, load_config, vehicle_from_mapping)
+from ..parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE,
+                          TRACK_QUALITIES, vehicle_from_mapping, VEHICLE_NAMES)
 from ..simulation import TrackVehicleSimulation
 from ..spectral import predict
-from ..topics import PREDICTED_TOPIC, TRACK_TOPIC, frame_id, imu_topic
+from ..topics import frame_id, imu_topic, PREDICTED_TOPIC, TRACK_TOPIC
 from ..track import KMH, roughness_for
 from ..vehicle import POINT_NAMES
 
@@ -86,8 +85,8 @@ class TrackVehicleSim(Node):
         self._imu = [self.create_publisher(Imu, imu_topic(p), SENSOR_QOS) for p in POINT_NAMES]
         self._track = self.create_publisher(JointState, TRACK_TOPIC, SENSOR_QOS)
         self._predicted = self.create_publisher(JointState, PREDICTED_TOPIC, LATCHED_QOS)
-        self._clock_publisher = self.create_publisher(Clock, '/clock', 10) if run['publish_clock'] \
-            else None
+        self._clock_publisher = self.create_publisher(Clock, '/clock', 10) \
+            if run['publish_clock'] else None
         self._wall_start = time.monotonic()
         self.add_on_set_parameters_callback(self._check_change)
         self.add_post_set_parameters_callback(self._apply_change)
