@@ -42,6 +42,7 @@ F_MAX = 100.0                          # Hz; ERRATA: integration range 0-100 Hz
 # F_FINE the response is smooth (geometric-filtering ripple >= 2 Hz period) and coarser.
 F_FINE, STEP_FINE, STEP_COARSE = 30.0, 0.01, 0.05
 MODELS_PER_CHUNK = 16
+FREQUENCY_BLOCK = 128                  # frequencies per block in ModalResponse
 
 
 def frequency_grid(f_max: float = F_MAX) -> np.ndarray:
@@ -77,6 +78,26 @@ class ModalResponse:
         self._res_eta = output.transpose(0, 2, 1)[..., None] * (inverse @ b_eta)[:, :, None, :]
         self._res_deta = output.transpose(0, 2, 1)[..., None] * (inverse @ b_deta)[:, :, None, :]
         self.axle_positions = np.stack([v.axle_positions for v in self.models])   # (n, axles)
+        n, k = self._res_eta.shape[:2]
+        e, d = self._res_eta.reshape(n, k, -1), self._res_deta.reshape(n, k, -1)
+        upper = self.poles.imag > 1e-9 * np.abs(self.poles)
+        self._paired = bool(np.all(upper.sum(axis=1) == k // 2)) and k % 2 == 0
+        if self._paired:
+            # every pole has its conjugate (real A): sum each pair as one real-coefficient
+            # second-order term, half the modes and real residue matrices
+            order = np.argsort(~upper, axis=1, kind='stable')[:, :k // 2]
+            p = np.take_along_axis(self.poles, order, axis=1)[:, :, None]
+            r0 = np.take_along_axis(e, order[:, :, None], axis=1)
+            r1 = np.take_along_axis(d, order[:, :, None], axis=1)
+            self._pair_poles = p[:, :, 0]
+            # N(iw) = (C0 + w^2 C2) + i w C1 over D(iw) = |p|^2 - w^2 - 2 i Re(p) w
+            self._pair_weights = np.concatenate([
+                -2.0 * (r0 * p.conj()).real, -2.0 * r1.real,
+                2.0 * r0.real - 2.0 * (r1 * p.conj()).real], axis=1)
+        else:
+            # rows for [a, b, w a, w b] of axle_response: (a + ib)(e + iw d), real and imag
+            self._real_weights = np.concatenate([e.real, -e.imag, -d.imag, -d.real], axis=1)
+            self._imag_weights = np.concatenate([e.imag, e.real, d.real, -d.imag], axis=1)
 
     def axle_response(self, frequency: np.ndarray) -> np.ndarray:
         """
@@ -84,20 +105,37 @@ class ModalResponse:
 
         Shape (n_models, n_freq, points, axles) at ``frequency`` (Hz).
         """
-        omega = 2.0 * math.pi * np.asarray(frequency, dtype=float)
-        # 1 / (i w - p) in real arithmetic: several times faster than complex division
+        omega = np.asarray(frequency, dtype=float) * (2.0 * math.pi)
+        n = len(self.poles)
+        out = np.empty((n, len(omega), int(np.prod(self._res_eta.shape[2:]))), dtype=complex)
+        # frequency blocks small enough for the temporaries to stay in cache
+        for lo in range(0, len(omega), FREQUENCY_BLOCK):
+            w = omega[lo:lo + FREQUENCY_BLOCK][None, :, None]
+            block = out[:, lo:lo + FREQUENCY_BLOCK]
+            block.real, block.imag = (self._pair_block(w) if self._paired
+                                      else self._pole_block(w))
+        return out.reshape(n, len(omega), *self._res_eta.shape[2:])
+
+    def _pair_block(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        p = self._pair_poles[:, None, :]
+        d_re = (p.real ** 2 + p.imag ** 2) - w * w
+        d_im = -2.0 * p.real * w
+        scale = 1.0 / (d_re * d_re + d_im * d_im)
+        g_re, g_im = d_re * scale, -d_im * scale                    # 1 / D
+        w2 = w * w
+        real = np.concatenate([g_re, w2 * g_re, -w * g_im], axis=2) @ self._pair_weights
+        imag = np.concatenate([g_im, w2 * g_im, w * g_re], axis=2) @ self._pair_weights
+        return real, imag
+
+    def _pole_block(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # 1 / (i w - p) = a + i b in real arithmetic (complex division is several times
+        # slower); then H = sum_k (a + i b)_k (R_eta + i w R_deta)_k, real and imag parts
         re = -self.poles.real[:, None, :]
-        im = omega[None, :, None] - self.poles.imag[:, None, :]
+        im = w - self.poles.imag[:, None, :]
         scale = 1.0 / (re * re + im * im)
-        modal = np.empty((2,) + im.shape, dtype=complex)               # [1, s] / (s - p)
-        modal[0].real, modal[0].imag = re * scale, -im * scale
-        modal[1].real, modal[1].imag = omega[None, :, None] * im * scale, \
-            omega[None, :, None] * re * scale
-        n, k, p, a = self._res_eta.shape
-        residues = np.concatenate([self._res_eta.reshape(n, k, p * a),
-                                   self._res_deta.reshape(n, k, p * a)], axis=1)
-        flat = np.concatenate([modal[0], modal[1]], axis=2) @ residues
-        return flat.reshape(n, len(omega), p, a)
+        a, b = re * scale, -im * scale
+        stacked = np.concatenate([a, b, w * a, w * b], axis=2)         # (n, f, 4 modes)
+        return stacked @ self._real_weights, stacked @ self._imag_weights
 
 
 def axle_delays(frequency: np.ndarray, speeds: np.ndarray,

@@ -164,13 +164,13 @@ class VehicleModel:
                       np.zeros(N_AXLES))
 
     def _assemble(self, attribute: str) -> tuple[np.ndarray, np.ndarray]:
-        matrix = np.zeros((N_DOF, N_DOF))
-        track = np.zeros((N_DOF, N_AXLES))
-        for e in self.elements:
-            value = getattr(e, attribute)
-            matrix += value * np.outer(e.coords, e.coords)
-            track -= value * np.outer(e.coords, e.track)
-        return matrix, track
+        coords = np.array([e.coords for e in self.elements])            # (elements, dof)
+        track = np.array([e.track for e in self.elements])              # (elements, axles)
+        value = np.array([getattr(e, attribute) for e in self.elements])
+        # sum over elements of value * e e^T and -value * e g^T; symmetrised because a
+        # matrix product does not promise bitwise symmetry
+        matrix = (coords.T * value) @ coords
+        return 0.5 * (matrix + matrix.T), -(coords.T * value) @ track
 
     @cached_property
     def state_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

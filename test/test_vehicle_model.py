@@ -189,3 +189,15 @@ def test_speed_sweep_reuses_one_decomposition(model, low_track):
     together = predict(response, [200 * KMH, 300 * KMH], low_track).n_mv[0]
     apart = [predict(model, s * KMH, low_track).n_mv[0, 0] for s in (200, 300)]
     np.testing.assert_allclose(together, apart, rtol=1e-12)
+
+
+@pytest.mark.parametrize('ratio', [0.12, 1.5])
+def test_modal_method_with_and_without_conjugate_pairs(vehicle, low_track, ratio):
+    # zeta_zc = 1.5 makes four poles real: the general per-pole sum must take over
+    from ride_comfort_ros.vehicle import with_secondary_damping_ratio
+    model = VehicleModel(with_secondary_damping_ratio(vehicle, ratio))
+    assert ModalResponse(model)._paired == (ratio < 1.0)
+    f = frequency_grid(40.0)
+    fast = predict(model, 200 * KMH, low_track, frequency=f).a_rms_weighted[0, 0]
+    np.testing.assert_allclose(fast, reference_predict(model, 200 * KMH, low_track,
+                                                       frequency=f), rtol=1e-9)
