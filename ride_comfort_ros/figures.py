@@ -137,6 +137,14 @@ def _write_table(out: Path, stem: str, title: str, header: list[str],
     return [md, path_csv]
 
 
+def _beside_paper(label: str, keys: list[str], ours: np.ndarray, theirs) -> tuple[list, list]:
+    """Build header and rows: per swept value, ours and the paper's N_MV at each point."""
+    header = [label] + [f'{p} {w}' for p in POINT_NAMES for w in ('ours', 'paper')]
+    rows = [[key] + [x for i in range(len(POINT_NAMES)) for x in (ours[j, i], _p(theirs[i][j]))]
+            for j, key in enumerate(keys)]
+    return header, rows
+
+
 def _p(value: float) -> str:
     """Format a paper value as the paper prints it (two decimals)."""
     return f'{value:.2f}'
@@ -215,13 +223,12 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
 
     t4 = study.traction_sweep(base, [8.0], 2.0 * np.asarray(paper.TABLE4_KXC), speed,
                               roughness, weighting)[0]
-    rows = [[f'{k / 1e6:g}'] + [x for i in range(3) for x in (t4[j, i], _p(paper.TABLE4[i][j]))]
-            for j, k in enumerate(paper.TABLE4_KXC)]
-    header = ['k_xc [MN/m]'] + [f'{p} {w}' for p in POINT_NAMES for w in ('ours', 'paper')]
     written += _write_table(out, 'table4_traction_stiffness',
                             f'Table 4. N_MV against k_xc (traction_stiffness = 2 k_xc), 8 Hz '
                             f'bending, {speed:g} km/h, {weighting}; paper columns relabelled '
-                            'per ERRATA', header, rows)
+                            'per ERRATA',
+                            *_beside_paper('k_xc [MN/m]', [f'{k / 1e6:g}' for k in
+                                                           paper.TABLE4_KXC], t4, paper.TABLE4))
 
     rows = []
     for fb, expected in paper.TABLE5.items():
@@ -238,14 +245,13 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
 
     t6 = study.primary_damping_sweep(base, [8.0], paper.TABLE6_ZETA, speed, roughness,
                                      weighting)[0]
-    rows = [[f'{z:g}'] + [x for i in range(3) for x in (t6[j, i], _p(paper.TABLE6[i][j]))]
-            for j, z in enumerate(paper.TABLE6_ZETA)]
-    header = ['zeta_zb'] + [f'{p} {w}' for p in POINT_NAMES for w in ('ours', 'paper')]
     written += _write_table(out, 'table6_primary_damping',
                             f'Table 6. N_MV against primary damping ratio, 8 Hz bending, '
                             f'{speed:g} km/h, {weighting}. Table 2: zeta_zc = '
                             f'{secondary_damping_ratio(base):.3f}, zeta_zb = '
-                            f'{primary_damping_ratio(base):.3f}', header, rows)
+                            f'{primary_damping_ratio(base):.3f}',
+                            *_beside_paper('zeta_zb', [f'{z:g}' for z in paper.TABLE6_ZETA],
+                                           t6, paper.TABLE6))
     return written
 
 

@@ -12,12 +12,21 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Shared fixtures: the paper's vehicle and track, loaded from the package config."""
+"""
+Shared test setup: the paper's vehicle and track, and loopback-only DDS.
 
+Every test that starts DDS (test_nodes.py, test_launch.py) runs after this module, so the
+environment below is in place before rclpy or a launched process starts: discovery stays
+on localhost, interface lo, no multicast, peer 127.0.0.1.
+"""
+
+from loopback_dds import use_loopback_dds
 import pytest
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.track import ROUGHNESS_A
 from ride_comfort_ros.vehicle import VehicleModel
+
+use_loopback_dds()
 
 
 @pytest.fixture(scope='session')

@@ -28,13 +28,9 @@ import unittest
 
 import pytest
 
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ['RMW_IMPLEMENTATION'] = 'rmw_cyclonedds_cpp'
-os.environ['CYCLONEDDS_URI'] = (
-    '<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces>'
-    '<AllowMulticast>false</AllowMulticast></General><Discovery>'
-    '<ParticipantIndex>auto</ParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers>'
-    '</Discovery></Domain></CycloneDDS>')
+from loopback_dds import use_loopback_dds  # noqa: I100
+
+use_loopback_dds()   # before rclpy (or a launched node) starts DDS
 os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 200))
 
 launch_testing = pytest.importorskip('launch_testing',

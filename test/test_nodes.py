@@ -16,23 +16,18 @@
 The nodes with rclpy, in one process: publish into the estimator, check what comes out.
 
 Skipped where rclpy is not importable (no ROS 2 install, as on the CI machine). DDS is kept
-on loopback and on a domain of its own before rclpy starts.
+on loopback and on a domain of its own.
 """
 
 import math
-import os
 import random
 import time
 
 import pytest
 
-os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ['RMW_IMPLEMENTATION'] = 'rmw_cyclonedds_cpp'
-os.environ['CYCLONEDDS_URI'] = (
-    '<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces>'
-    '<AllowMulticast>false</AllowMulticast></General><Discovery>'
-    '<ParticipantIndex>auto</ParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers>'
-    '</Discovery></Domain></CycloneDDS>')
+from loopback_dds import use_loopback_dds  # noqa: I100
+
+use_loopback_dds()   # before rclpy (or a launched node) starts DDS
 
 rclpy = pytest.importorskip('rclpy', reason='rclpy not importable: no ROS 2 install here')
 
