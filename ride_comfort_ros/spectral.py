@@ -42,7 +42,7 @@ F_MAX = 100.0                          # Hz; ERRATA: integration range 0-100 Hz
 # F_FINE the response is smooth (geometric-filtering ripple >= 2 Hz period) and coarser.
 F_FINE, STEP_FINE, STEP_COARSE = 30.0, 0.01, 0.05
 MODELS_PER_CHUNK = 16
-FREQUENCY_BLOCK = 128                  # frequencies per block in ModalResponse
+FREQUENCY_BLOCK = 256                  # frequencies per block in ModalResponse
 
 
 def frequency_grid(f_max: float = F_MAX) -> np.ndarray:
