@@ -52,10 +52,10 @@ def main():
     print(f'frequency grid: {n_freq} points, 0-100 Hz')
 
     t_grid, fig4 = best_of(lambda: study.speed_sweep(vehicle, study.BENDING_FREQUENCIES,
-                                                     SPEEDS, a), 5)
+                                                     SPEEDS * KMH, a), 5)
     points = fig4.shape[0] * fig4.shape[1]
     t_sweep, fig6 = best_of(lambda: study.secondary_damping_sweep(vehicle, [8.0], RATIOS,
-                                                                  250.0, a), 5)
+                                                                  250.0 * KMH, a), 5)
 
     rng = np.random.default_rng(0)
     sample = [(rng.integers(fig4.shape[0]), rng.integers(fig4.shape[1]))

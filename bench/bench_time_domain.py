@@ -40,7 +40,7 @@ from ride_comfort_ros.messages import imu_template, ImuEncoder
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.pipeline import replay, simulate
 from ride_comfort_ros.simulation import TrackVehicleSimulation
-from ride_comfort_ros.track import ROUGHNESS_A
+from ride_comfort_ros.track import KMH, ROUGHNESS_A
 from ride_comfort_ros.vehicle import POINT_NAMES
 from rosbags.rosbag2 import Reader
 from scipy import signal
@@ -57,7 +57,7 @@ def rss_mb():
 
 
 def core(vehicle, seconds):
-    sim = TrackVehicleSimulation(vehicle, 250.0, A, 0, FS)
+    sim = TrackVehicleSimulation(vehicle, 250.0 * KMH, A, 0, FS)
     t = time.perf_counter()
     for _ in range(int(seconds)):
         sim.step(int(FS))
@@ -110,7 +110,7 @@ def main():
         bag = Path(tmp) / 'run'
         rss = []
         t = time.perf_counter()
-        simulate(vehicle, 250.0, seconds, A, 0, FS, bag,
+        simulate(vehicle, 250.0 * KMH, seconds, A, 0, FS, bag,
                  progress=lambda done, total: rss.append(rss_mb()))
         elapsed = time.perf_counter() - t
         messages = int(seconds * FS * 4)
@@ -137,7 +137,7 @@ def main():
               f'only = {replay_rate / read_only:.2f} (targets >= 200,000 and >= 0.5)')
 
     monitor = ComfortMonitor(list(POINT_NAMES), FS)
-    sim = TrackVehicleSimulation(vehicle, 250.0, A, 1, FS)
+    sim = TrackVehicleSimulation(vehicle, 250.0 * KMH, A, 1, FS)
     marks = {}
     hours = 2
     for s in range(int(hours * 3600)):

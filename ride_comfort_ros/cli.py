@@ -188,7 +188,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
     weighting = args.weighting or config['weighting']
     try:
-        record = simulate(vehicle, speed[0], duration, roughness, seed, sample_rate,
+        record = simulate(vehicle, speed[0] * KMH, duration, roughness, seed, sample_rate,
                           Path(args.out), weighting, config['block_duration'],
                           config['evaluation_blocks'])
     except KeyboardInterrupt:

@@ -88,10 +88,10 @@ def figure_psd(config: Config, out: Path, weighting: str, weighted: bool) -> Pat
     fig, axes = _panels(f"Fig. {number}. {what} power spectral density, track "
                         f"{config['track_quality']}")
     band = result.frequency <= 20.0
-    for j, speed in enumerate(PSD_SPEEDS_KMH):
+    for j, speed_kmh in enumerate(PSD_SPEEDS_KMH):
         for ax, p in zip(axes, range(len(POINT_NAMES))):
             ax.semilogy(result.frequency[band], psd[0, j, band, p], lw=1.0,
-                        label=f'{speed:g} km/h')
+                        label=f'{speed_kmh:g} km/h')
     for ax in axes:
         ax.set_xlabel('frequency [Hz]')
         ax.set_xlim(0, 20)
@@ -165,12 +165,14 @@ def write_all(config: Config, out: str | Path, weighting: str = 'en12299') -> li
         raise ParameterError(f'--out {out}: cannot create directory ({exc.strerror})') from None
     base = config.vehicle
     roughness = roughness_for(config['track_quality'])
-    speed = paper.STUDY_SPEED_KMH
+    speed_kmh = paper.STUDY_SPEED_KMH
+    speed = speed_kmh * KMH
     label = _label(config, weighting)
     written = [figure_psd(config, out, weighting, weighted=False),
                figure_psd(config, out, weighting, weighted=True)]
 
-    fig4 = study.speed_sweep(base, study.BENDING_FREQUENCIES, FIG4_SPEEDS_KMH, roughness,
+    fig4 = study.speed_sweep(base, study.BENDING_FREQUENCIES, np.asarray(FIG4_SPEEDS_KMH) * KMH,
+                             roughness,
                              weighting)
     quotes = {p: [(paper.FIG4_SPEED_KMH, paper.FIG4_QUOTES[fb][i]) for fb in paper.FIG4_QUOTES]
               for i, p in enumerate(POINT_NAMES)}
@@ -183,25 +185,27 @@ def write_all(config: Config, out: str | Path, weighting: str = 'en12299') -> li
     t4 = {p: [(k / 1e6, paper.TABLE4[i][j]) for j, k in enumerate(paper.TABLE4_KXC)]
           for i, p in enumerate(POINT_NAMES)}
     written.append(figure_sweep(out, 'fig5_traction_stiffness.png',
-                                f'Fig. 5. N_MV against traction stiffness k_xc at {speed:g} km/h '
-                                f'({label})', TRACTION_MN, fig5, FIG567_BENDING,
+                                f'Fig. 5. N_MV against traction stiffness k_xc at '
+                                f'{speed_kmh:g} km/h ({label})', TRACTION_MN, fig5, FIG567_BENDING,
                                 'k_xc = traction_stiffness / 2 [MN/m]', t4))
 
     fig6 = study.secondary_damping_sweep(base, FIG567_BENDING, SECONDARY_RATIOS, speed,
                                          roughness, weighting)
     t5 = {p: [paper.TABLE5[fb][i] for fb in paper.TABLE5] for i, p in enumerate(POINT_NAMES)}
     written.append(figure_sweep(out, 'fig6_secondary_damping.png',
-                                f'Fig. 6. N_MV against secondary damping ratio at {speed:g} km/h '
-                                f'({label}); x = Table 5 optima', SECONDARY_RATIOS, fig6,
-                                FIG567_BENDING, 'secondary damping ratio ζ_zc', t5))
+                                f'Fig. 6. N_MV against secondary damping ratio at '
+                                f'{speed_kmh:g} km/h ({label}); x = Table 5 optima',
+                                SECONDARY_RATIOS, fig6, FIG567_BENDING,
+                                'secondary damping ratio ζ_zc', t5))
 
     fig7 = study.primary_damping_sweep(base, study.BENDING_FREQUENCIES, PRIMARY_RATIOS, speed,
                                        roughness, weighting)
     t6 = {p: list(zip(paper.TABLE6_ZETA, paper.TABLE6[i])) for i, p in enumerate(POINT_NAMES)}
     written.append(figure_sweep(out, 'fig7_primary_damping.png',
-                                f'Fig. 7. N_MV against primary damping ratio at {speed:g} km/h '
-                                f'({label}); x = Table 6 (8 Hz)', PRIMARY_RATIOS, fig7,
-                                study.BENDING_FREQUENCIES, 'primary damping ratio ζ_zb', t6))
+                                f'Fig. 7. N_MV against primary damping ratio at '
+                                f'{speed_kmh:g} km/h ({label}); x = Table 6 (8 Hz)',
+                                PRIMARY_RATIOS, fig7, study.BENDING_FREQUENCIES,
+                                'primary damping ratio ζ_zb', t6))
 
     written += _tables(config, out, roughness, weighting)
     return written
@@ -209,7 +213,8 @@ def write_all(config: Config, out: str | Path, weighting: str = 'en12299') -> li
 
 def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list[Path]:
     base = config.vehicle
-    speed = paper.STUDY_SPEED_KMH
+    speed_kmh = paper.STUDY_SPEED_KMH
+    speed = speed_kmh * KMH
     written = []
     modes = VehicleModel(base).natural_modes()
     rows = []
@@ -225,7 +230,7 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
                               roughness, weighting)[0]
     written += _write_table(out, 'table4_traction_stiffness',
                             f'Table 4. N_MV against k_xc (traction_stiffness = 2 k_xc), 8 Hz '
-                            f'bending, {speed:g} km/h, {weighting}; paper columns relabelled '
+                            f'bending, {speed_kmh:g} km/h, {weighting}; paper columns relabelled '
                             'per ERRATA',
                             *_beside_paper('k_xc [MN/m]', [f'{k / 1e6:g}' for k in
                                                            paper.TABLE4_KXC], t4, paper.TABLE4))
@@ -239,15 +244,15 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
     header = ['bending'] + [f'{p} {q} {w}' for p in POINT_NAMES
                             for q in ('zeta_zc', 'N_MV min') for w in ('ours', 'paper')]
     written += _write_table(out, 'table5_optimal_secondary_damping',
-                            f'Table 5. Secondary damping ratio minimising N_MV, {speed:g} km/h, '
-                            f'{weighting} (ours: bounded Brent search)', header,
-                            rows)
+                            f'Table 5. Secondary damping ratio minimising N_MV, '
+                            f'{speed_kmh:g} km/h, {weighting} (ours: bounded Brent search)',
+                            header, rows)
 
     t6 = study.primary_damping_sweep(base, [8.0], paper.TABLE6_ZETA, speed, roughness,
                                      weighting)[0]
     written += _write_table(out, 'table6_primary_damping',
                             f'Table 6. N_MV against primary damping ratio, 8 Hz bending, '
-                            f'{speed:g} km/h, {weighting}. Table 2: zeta_zc = '
+                            f'{speed_kmh:g} km/h, {weighting}. Table 2: zeta_zc = '
                             f'{secondary_damping_ratio(base):.3f}, zeta_zb = '
                             f'{primary_damping_ratio(base):.3f}',
                             *_beside_paper('zeta_zb', [f'{z:g}' for z in paper.TABLE6_ZETA],

@@ -41,7 +41,6 @@ from .simulation import TrackVehicleSimulation
 from .spectral import predict
 from .topics import (COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE, imu_topic,
                      IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC, TRACK_TOPIC)
-from .track import KMH
 from .vehicle import POINT_NAMES
 
 NS = 1_000_000_000
@@ -101,17 +100,17 @@ def _progress(done: float, total: float, width: int = 40) -> None:
     sys.stderr.flush()
 
 
-def simulate(vehicle: VehicleParameters, speed_kmh: float, duration: float,
+def simulate(vehicle: VehicleParameters, speed: float, duration: float,
              roughness: float, seed: int, sample_rate: float, out: Path,
              weighting: str = 'en12299', block_duration: float = 5.0,
              evaluation_blocks: int = 60, chunk_seconds: float = 1.0,
              progress: Callable[[float, float], None] = _progress) -> ComfortRecord:
-    """Run track -> vehicle -> IMU messages -> estimator, recording all topics to ``out``."""
-    sim = TrackVehicleSimulation(vehicle, speed_kmh, roughness, seed, sample_rate, START_NS)
+    """Run track -> vehicle -> IMU -> estimator at ``speed`` (m/s), recording to ``out``."""
+    sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS)
     points = list(POINT_NAMES)
     monitor = ComfortMonitor(points, sample_rate, weighting, block_duration, evaluation_blocks)
     record = ComfortRecord(points)
-    predicted = predict(sim.model, speed_kmh * KMH, roughness, weighting).n_mv[0, 0]
+    predicted = predict(sim.model, speed, roughness, weighting).n_mv[0, 0]
     encoders = [ImuEncoder(p) for p in points]
     track = TrackEncoder()
     total = int(round(duration * sample_rate))

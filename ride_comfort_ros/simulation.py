@@ -27,7 +27,7 @@ import numpy as np
 
 from .parameters import VehicleParameters
 from .state_space import CarbodyOutputs, DiscreteVehicle
-from .track import AxleTrackInput, KMH, TrackProfile
+from .track import AxleTrackInput, TrackProfile
 from .vehicle import VehicleModel
 
 NS = 1_000_000_000
@@ -46,18 +46,17 @@ class SimulationChunk:
 
 class TrackVehicleSimulation:
     """
-    Streaming run of the vehicle over random track; speed and roughness changeable.
+    Streaming run of the vehicle over random track; speed (m/s) and roughness changeable.
 
     The vehicle starts at rest ``PREROLL`` seconds before the first returned sample, so the
     returned record is stationary (the track itself starts stationary).
     """
 
-    def __init__(self, vehicle: VehicleParameters, speed_kmh: float, roughness: float,
+    def __init__(self, vehicle: VehicleParameters, speed: float, roughness: float,
                  seed: int, sample_rate: float, start_ns: int = 0):
         self.model = VehicleModel(vehicle)
         self.vehicle = DiscreteVehicle(self.model, sample_rate)
         self.sample_rate = float(sample_rate)
-        speed = speed_kmh * KMH
         start = -speed * PREROLL + float(self.model.axle_positions.min())
         profile = TrackProfile(1.0, seed, start=start - 1.0)
         self.track = AxleTrackInput(profile, self.model.axle_positions, sample_rate, speed,
@@ -70,11 +69,13 @@ class TrackVehicleSimulation:
             self._advance(min(1000, preroll - done))
 
     @property
-    def speed_kmh(self) -> float:
-        return self.track.speed / KMH
+    def speed(self) -> float:
+        """Return the running speed, in m/s."""
+        return self.track.speed
 
-    def set_speed(self, speed_kmh: float) -> None:
-        self.track.set_speed(speed_kmh * KMH)
+    def set_speed(self, speed: float) -> None:
+        """Run at ``speed`` (m/s) from the next sample on."""
+        self.track.set_speed(speed)
 
     def set_roughness(self, roughness: float) -> None:
         self.track.set_roughness(roughness)

@@ -16,7 +16,8 @@
 The paper's parameter studies (section 7): speed, traction stiffness and damping sweeps.
 
 Every function returns N_MV (eq. 47) as an array indexed (bending frequency, swept value,
-point) so that figures, tables, tests and benchmarks share one computation.
+point) so that figures, tables, tests and benchmarks share one computation. Speeds are in
+m/s (convert km/h with ``track.KMH`` at the user interface).
 """
 
 from __future__ import annotations
@@ -28,7 +29,6 @@ from scipy import optimize
 
 from .parameters import VehicleParameters
 from .spectral import predict
-from .track import KMH
 from .vehicle import VehicleModel, with_primary_damping_ratio, with_secondary_damping_ratio
 
 BENDING_FREQUENCIES = (6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0)   # Hz, Fig. 4-6
@@ -36,54 +36,54 @@ BENDING_FREQUENCIES = (6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0)   # Hz,
 
 def _grid(base: VehicleParameters, bending_frequencies: Sequence[float],
           values: Sequence[float], vary: Callable[[VehicleParameters, float], VehicleParameters],
-          speed_kmh: float, roughness: float, weighting: str) -> np.ndarray:
+          speed: float, roughness: float, weighting: str) -> np.ndarray:
     models = [VehicleModel(vary(base.replace(bending_frequency=float(fb)), float(x)))
               for fb in bending_frequencies for x in values]
-    n_mv = predict(models, speed_kmh * KMH, roughness, weighting).n_mv[:, 0, :]
+    n_mv = predict(models, speed, roughness, weighting).n_mv[:, 0, :]
     return n_mv.reshape(len(bending_frequencies), len(values), -1)
 
 
 def speed_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                speeds_kmh: Sequence[float], roughness: float,
+                speeds: Sequence[float], roughness: float,
                 weighting: str = 'en12299') -> np.ndarray:
     """N_MV against speed (Fig. 4); one eigendecomposition per bending frequency."""
     models = [VehicleModel(base.replace(bending_frequency=float(fb)))
               for fb in bending_frequencies]
-    return predict(models, np.asarray(speeds_kmh, dtype=float) * KMH, roughness,
+    return predict(models, np.asarray(speeds, dtype=float), roughness,
                    weighting).n_mv
 
 
 def traction_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                   traction_stiffness: Sequence[float], speed_kmh: float, roughness: float,
+                   traction_stiffness: Sequence[float], speed: float, roughness: float,
                    weighting: str = 'en12299') -> np.ndarray:
     """N_MV against ``traction_stiffness`` 2k_xc (N/m) (Fig. 5, Table 4)."""
     return _grid(base, bending_frequencies, traction_stiffness,
-                 lambda p, k: p.replace(traction_stiffness=k), speed_kmh, roughness, weighting)
+                 lambda p, k: p.replace(traction_stiffness=k), speed, roughness, weighting)
 
 
 def secondary_damping_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                            ratios: Sequence[float], speed_kmh: float, roughness: float,
+                            ratios: Sequence[float], speed: float, roughness: float,
                             weighting: str = 'en12299') -> np.ndarray:
     """N_MV against the secondary damping ratio zeta_zc (Fig. 6)."""
     return _grid(base, bending_frequencies, ratios, with_secondary_damping_ratio,
-                 speed_kmh, roughness, weighting)
+                 speed, roughness, weighting)
 
 
 def primary_damping_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                          ratios: Sequence[float], speed_kmh: float, roughness: float,
+                          ratios: Sequence[float], speed: float, roughness: float,
                           weighting: str = 'en12299') -> np.ndarray:
     """N_MV against the primary damping ratio zeta_zb (Fig. 7, Table 6)."""
     return _grid(base, bending_frequencies, ratios, with_primary_damping_ratio,
-                 speed_kmh, roughness, weighting)
+                 speed, roughness, weighting)
 
 
 def optimal_secondary_damping(base: VehicleParameters, bending_frequency: float,
-                              speed_kmh: float, roughness: float, weighting: str = 'en12299',
+                              speed: float, roughness: float, weighting: str = 'en12299',
                               ratios: Sequence[float] = tuple(np.linspace(0.02, 0.5, 40))
                               ) -> np.ndarray:
     """(zeta_zc, N_MV min) per point (Table 5): grid bracket, then bounded Brent search."""
     ratios = np.asarray(ratios, dtype=float)
-    coarse = secondary_damping_sweep(base, [bending_frequency], ratios, speed_kmh,
+    coarse = secondary_damping_sweep(base, [bending_frequency], ratios, speed,
                                      roughness, weighting)[0]
     out = np.empty((coarse.shape[1], 2))
     for point in range(coarse.shape[1]):
@@ -92,7 +92,7 @@ def optimal_secondary_damping(base: VehicleParameters, bending_frequency: float,
 
         def n_mv(ratio: float, point: int = point) -> float:
             return float(secondary_damping_sweep(base, [bending_frequency], [ratio],
-                                                 speed_kmh, roughness, weighting)[0, 0, point])
+                                                 speed, roughness, weighting)[0, 0, point])
         best = optimize.minimize_scalar(n_mv, bounds=(lo, hi), method='bounded',
                                         options={'xatol': 1e-4})
         out[point] = best.x, best.fun

@@ -196,9 +196,9 @@ def test_simulator_publishes_sample_exact_imu_and_latched_prediction(context):
 
 def test_simulator_parameters_at_run_time(context):
     sim = sim_node(context, duration=0.0, publish_clock=False)
-    before = sim.sim.speed_kmh
+    before = sim.sim.speed
     assert sim.set_parameters([Parameter('speed_kmh', value=200.0)])[0].successful
-    assert sim.sim.speed_kmh == 200.0 != before
+    assert sim.sim.speed == pytest.approx(200.0 / 3.6) and before == pytest.approx(250 / 3.6)
     bad = sim.set_parameters([Parameter('speed_kmh', value=-3.0)])[0]
     assert not bad.successful and 'out of range' in bad.reason       # the descriptor's range
     bad = sim.set_parameters([Parameter('speed_kmh', value=0.0)])[0]

@@ -23,6 +23,7 @@ are +-0.02 of N_MV and +-0.035 for Table 4, which are used here.
 import numpy as np
 import pytest
 from ride_comfort_ros import paper, study
+from ride_comfort_ros.track import KMH
 
 N_MV_TOLERANCE = 0.02        # issue 2 acceptance; ERRATA expects ~0.01
 TABLE4_TOLERANCE = 0.035     # issue 2 acceptance; ERRATA expects ~0.03
@@ -31,27 +32,28 @@ ZETA_TOLERANCE = 0.01        # printed to 0.01; the minimum is flat, +-0.005 rou
 
 @pytest.mark.parametrize('bending', sorted(paper.FIG4_QUOTES))
 def test_fig4_quoted_values(vehicle, low_track, bending):
-    n_mv = study.speed_sweep(vehicle, [bending], [paper.FIG4_SPEED_KMH], low_track)[0, 0]
+    n_mv = study.speed_sweep(vehicle, [bending], [paper.FIG4_SPEED_KMH * KMH], low_track)[0, 0]
     np.testing.assert_allclose(n_mv, paper.FIG4_QUOTES[bending], atol=N_MV_TOLERANCE)
 
 
 def test_table4_traction_stiffness(vehicle, low_track):
     # ERRATA: the ten columns are k_xc = 0.1, 1, ..., 9 MN/m and traction_stiffness = 2 k_xc
     n_mv = study.traction_sweep(vehicle, [8.0], 2.0 * np.asarray(paper.TABLE4_KXC),
-                                paper.STUDY_SPEED_KMH, low_track)[0]
+                                paper.STUDY_SPEED_KMH * KMH, low_track)[0]
     np.testing.assert_allclose(n_mv.T, paper.TABLE4, atol=TABLE4_TOLERANCE)
 
 
 def test_table4_rises_with_traction_stiffness(vehicle, low_track):
     # Section 7: "the comfort index rises along with the longitudinal stiffness"
     n_mv = study.traction_sweep(vehicle, [8.0], 2.0 * np.asarray(paper.TABLE4_KXC),
-                                paper.STUDY_SPEED_KMH, low_track)[0]
+                                paper.STUDY_SPEED_KMH * KMH, low_track)[0]
     assert np.all(np.diff(n_mv, axis=0) > 0.0)
 
 
 @pytest.mark.parametrize('bending', sorted(paper.TABLE5))
 def test_table5_optimal_secondary_damping(vehicle, low_track, bending):
-    best = study.optimal_secondary_damping(vehicle, bending, paper.STUDY_SPEED_KMH, low_track)
+    best = study.optimal_secondary_damping(vehicle, bending, paper.STUDY_SPEED_KMH * KMH,
+                                           low_track)
     expected = np.asarray(paper.TABLE5[bending])
     np.testing.assert_allclose(best[:, 0], expected[:, 0], atol=ZETA_TOLERANCE)
     np.testing.assert_allclose(best[:, 1], expected[:, 1], atol=N_MV_TOLERANCE)
@@ -59,7 +61,7 @@ def test_table5_optimal_secondary_damping(vehicle, low_track, bending):
 
 def test_table6_primary_damping(vehicle, low_track):
     n_mv = study.primary_damping_sweep(vehicle, [8.0], paper.TABLE6_ZETA,
-                                       paper.STUDY_SPEED_KMH, low_track)[0]
+                                       paper.STUDY_SPEED_KMH * KMH, low_track)[0]
     np.testing.assert_allclose(n_mv.T, paper.TABLE6, atol=N_MV_TOLERANCE)
 
 

@@ -27,7 +27,7 @@ SEEDS = (0, 1, 2)
 
 
 def run(vehicle, seed, minutes=20, speed_kmh=250.0, fs=500.0):
-    sim = TrackVehicleSimulation(vehicle, speed_kmh, ROUGHNESS_A['low'], seed, fs,
+    sim = TrackVehicleSimulation(vehicle, speed_kmh * KMH, ROUGHNESS_A['low'], seed, fs,
                                  start_ns=10 ** 12)
     monitor = ComfortMonitor(list(POINT_NAMES), fs)
     for _ in range(int(minutes * 60)):

@@ -77,7 +77,8 @@ class TrackVehicleSim(Node):
                for spec in RUN_PARAMETERS + SHARED_PARAMETERS if spec.name in given}
         self.run = run
         self.sample_rate = run['sample_rate']
-        self.sim = TrackVehicleSimulation(self.vehicle, run['speed_kmh'], self._roughness(run),
+        self.sim = TrackVehicleSimulation(self.vehicle, run['speed_kmh'] * KMH,
+                                          self._roughness(run),
                                           run['seed'], self.sample_rate,
                                           start_ns=self.get_clock().now().nanoseconds)
         self.total = int(round(run['duration'] * self.sample_rate)) if run['duration'] else 0
@@ -132,7 +133,7 @@ class TrackVehicleSim(Node):
         if 'track_quality' in changed:
             self.run.pop('track_roughness_A', None)
         if 'speed_kmh' in changed:
-            self.sim.set_speed(float(changed['speed_kmh']))
+            self.sim.set_speed(float(changed['speed_kmh']) * KMH)
         if 'track_quality' in changed or 'track_roughness_A' in changed:
             self.sim.set_roughness(self._roughness(self.run))
         self.get_logger().info(f"now {self.run['speed_kmh']:g} km/h on "
