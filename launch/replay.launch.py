@@ -39,11 +39,27 @@ import yaml
 PACKAGE = 'ride_comfort_ros'
 
 
+def _share(*path):
+    return os.path.join(get_package_share_directory(PACKAGE), *path)
+
+
+def _parameter(config: str, node: str, name: str):
+    """Look a parameter up as the node sees it: its section, then ``/**``, then the package."""
+    for path in (config, _share('config', 'ride_comfort.yaml')):
+        with open(path) as handle:
+            document = yaml.safe_load(handle) or {}
+        for section in (node, '/' + node, '/**'):
+            params = (document.get(section) or {}).get('ros__parameters') or {}
+            if name in params:
+                return params[name]
+    return None
+
+
 def _actions(context):
     config = LaunchConfiguration('config').perform(context)
-    with open(config) as handle:
-        topics = (yaml.safe_load(handle) or {}).get('comfort_estimator', {}).get(
-            'ros__parameters', {}).get('imu_topics', [])
+    topics = _parameter(config, 'comfort_estimator', 'imu_topics')
+    if not topics:
+        raise RuntimeError(f'config {config}: no imu_topics to play')
     estimator = Node(package=PACKAGE, executable='comfort_estimator',
                      name='comfort_estimator', namespace='', output='screen',
                      emulate_tty=True, parameters=[config, {'use_sim_time': True}])
@@ -58,7 +74,7 @@ def _actions(context):
 
 
 def generate_launch_description():
-    config = os.path.join(get_package_share_directory(PACKAGE), 'config', 'ride_comfort.yaml')
+    config = _share('config', 'ride_comfort.yaml')
     return LaunchDescription([
         DeclareLaunchArgument('bag', description='rosbag2 directory or .mcap file to play'),
         DeclareLaunchArgument('config', default_value=config, description='parameter file'),

@@ -52,15 +52,25 @@ def _share(*path):
     return os.path.join(get_package_share_directory(PACKAGE), *path)
 
 
+def _parameter(config: str, node: str, name: str):
+    """Look a parameter up as the node sees it: its section, then ``/**``, then the package."""
+    for path in (config, _share('config', 'ride_comfort.yaml')):
+        with open(path) as handle:
+            document = yaml.safe_load(handle) or {}
+        for section in (node, '/' + node, '/**'):
+            params = (document.get(section) or {}).get('ros__parameters') or {}
+            if name in params:
+                return params[name]
+    return None
+
+
 def _actions(context):
     config = LaunchConfiguration('config').perform(context)
     given = {name: convert(LaunchConfiguration(name).perform(context))
              for name, convert in OVERRIDES.items()
              if LaunchConfiguration(name).perform(context) != ''}
-    with open(config) as handle:
-        from_file = (yaml.safe_load(handle) or {}).get('track_vehicle_sim', {}).get(
-            'ros__parameters', {})
-    sim_time = bool(given.get('publish_clock', from_file.get('publish_clock', False)))
+    sim_time = bool(given['publish_clock'] if 'publish_clock' in given
+                    else _parameter(config, 'track_vehicle_sim', 'publish_clock'))
     simulator = Node(package=PACKAGE, executable='track_vehicle_sim',
                      name='track_vehicle_sim', namespace='', output='screen',
                      emulate_tty=True, parameters=[config, given])

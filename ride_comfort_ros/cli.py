@@ -40,6 +40,19 @@ PROG = 'ride-comfort'
 EXIT_USAGE = 2
 
 
+def _json(value: Any) -> str:
+    """Strict JSON: a value that does not exist yet (NaN) is null, never NaN."""
+    def clean(x: Any) -> Any:
+        if isinstance(x, float) and not np.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        return x
+    return json.dumps(clean(value), allow_nan=False)
+
+
 def _float_list(text: str, where: str) -> list[float]:
     values = []
     for item in text.split(','):
@@ -108,7 +121,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
                 })
     if args.json:
         for row in rows:
-            print(json.dumps(row))
+            print(_json(row))
     else:
         _print_table(rows, list(grid[0]) if grid else [])
     return 0
@@ -232,11 +245,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
         for path in write_rolling(record, out):
             print(path, file=sys.stderr if args.json else sys.stdout)
     if args.json:
-        print(json.dumps({'n_mv_en12299': record.summary['n_mv_en12299'],
-                          'n_mv_gaussian': record.summary['n_mv_gaussian'],
-                          'valid_blocks': record.summary['valid_blocks'],
-                          'messages': record.counts, 'weighting': weighting,
-                          'truncated': record.truncated, 'warnings': record.warnings}))
+        print(_json({'n_mv_en12299': record.summary['n_mv_en12299'],
+                     'n_mv_gaussian': record.summary['n_mv_gaussian'],
+                     'valid_blocks': record.summary['valid_blocks'],
+                     'messages': record.counts, 'weighting': weighting,
+                     'truncated': record.truncated, 'warnings': record.warnings}))
     else:
         counts = ', '.join(f'{t} {n} msgs' for t, n in record.counts.items())
         _print_summary(f'{args.bag}: {counts}', record.summary, record.points)

@@ -123,17 +123,20 @@ class PointEstimator:
         self._dropped = np.zeros(0, np.int64)  # stamps of dropped non-finite samples (recent)
         self._window: deque[float] = deque(maxlen=self.evaluation_blocks)   # valid block rms
         self.history: list[float] = []        # every valid block rms (whole-record summary)
-        self._incident: dict[str, bool] = {}  # kind -> currently active
+        self._active: dict[str, bool] = {}    # incident kind -> its run is still going
         self.blocks_seen = 0
 
     # -- incidents --------------------------------------------------------------------
-    def _report(self, incidents: list, kind: str, stamp: int, detail: str) -> None:
-        if not self._incident.get(kind):
-            incidents.append(DataIncident(self.point, kind, int(stamp), detail))
-        self._incident[kind] = True
+    def _run_starts(self, kind: str, mask: np.ndarray) -> np.ndarray:
+        """
+        Find where runs of True in ``mask`` start: one incident per run.
 
-    def _clear(self, kind: str) -> None:
-        self._incident[kind] = False
+        A run that continues one from the previous chunk is the same incident, so the
+        answer does not depend on how the data are chunked.
+        """
+        before = np.concatenate([[self._active.get(kind, False)], mask[:-1]])
+        self._active[kind] = bool(mask[-1]) if len(mask) else self._active.get(kind, False)
+        return np.flatnonzero(mask & ~before)
 
     # -- main entry -------------------------------------------------------------------
     def step(self, stamps_ns: np.ndarray, acceleration: np.ndarray
@@ -148,58 +151,71 @@ class PointEstimator:
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
             return updates, incidents
-        # gaps: split into runs of regular samples; the filter restarts after each gap
+        if self._last_stamp is None:
+            self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
         previous = np.concatenate([[self._last_stamp if self._last_stamp is not None
                                     else stamps[0]], stamps[:-1]])
         step = stamps - previous
-        gaps = np.flatnonzero(step > GAP_PERIODS * JITTER_ALLOWANCE * self._period_ns)
-        bounds = [0, *gaps.tolist(), len(stamps)]
-        for start, stop in zip(bounds[:-1], bounds[1:]):
-            if start in gaps:
-                # a hole left by dropped NaN samples is that incident, not a second one
-                i = np.searchsorted(self._dropped, previous[start], side='right')
-                if not (i < len(self._dropped) and self._dropped[i] < stamps[start]):
-                    self._report(incidents, 'gap', int(previous[start]),
-                                 f'no samples for {step[start] / NS:.3f} s '
-                                 f'(until t = {stamps[start] / NS:.6f} s)')
-                self._exclude_stamp(int(previous[start]))   # the block the gap leaves
-                self.filter.reset()
-                self._settle_until = int(stamps[start]) + int(SETTLE_TIME * NS)
-            elif start == 0 and self._last_stamp is None:
-                self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
-            if stop > start:
-                if start not in gaps:
-                    self._clear('gap')
-                self._accumulate(stamps[start:stop], self.filter.step(values[start:stop]),
-                                 updates, incidents)
+        threshold = GAP_PERIODS * JITTER_ALLOWANCE * self._period_ns
         self._last_stamp = int(stamps[-1])
+        if len(step) >= 5 and np.median(step) > threshold:
+            # samples arrive too slowly everywhere: a wrong sample rate, not a row of gaps
+            if not self._active.get('slow_rate'):
+                rate = NS / float(np.median(step))
+                incidents.append(DataIncident(
+                    self.point, 'rate_mismatch', int(stamps[0]),
+                    f'{rate:.1f} Hz from the stamps, {self.sample_rate:g} Hz configured'))
+            self._active['slow_rate'] = True
+            for stamp in (stamps[0], stamps[-1]):
+                self._exclude_stamp(int(stamp))
+            self._accumulate(stamps, self.filter.step(values), updates, incidents)
+            return updates, incidents
+        self._active['slow_rate'] = False
+        gap = step > threshold
+        # a hole left by dropped NaN samples is that incident, not a second one
+        i = np.searchsorted(self._dropped, previous, side='right')
+        explained = (i < len(self._dropped)) & \
+            (self._dropped[np.minimum(i, len(self._dropped) - 1)] < stamps) \
+            if len(self._dropped) else np.zeros(len(stamps), bool)
+        for k in self._run_starts('gap', gap & ~explained):
+            incidents.append(DataIncident(
+                self.point, 'gap', int(previous[k]), f'no samples for {step[k] / NS:.3f} s '
+                f'(until t = {stamps[k] / NS:.6f} s)'))
+        gaps = np.flatnonzero(gap)
+        bounds = [0, *gaps.tolist(), len(stamps)]
+        for lo, hi in zip(bounds[:-1], bounds[1:]):
+            if lo in gaps:   # the filter restarts after a gap; the blocks it touches go
+                self._exclude_stamp(int(previous[lo]))
+                self.filter.reset()
+                self._settle_until = int(stamps[lo]) + int(SETTLE_TIME * NS)
+            if hi > lo:
+                self._accumulate(stamps[lo:hi], self.filter.step(values[lo:hi]), updates,
+                                 incidents)
         return updates, incidents
 
     def _screen(self, stamps: np.ndarray, values: np.ndarray, incidents: list) -> np.ndarray:
         """Mask of samples to use: finite values, stamps strictly after every earlier one."""
-        finite = np.isfinite(values)
-        if not finite.all():
-            first = int(np.flatnonzero(~finite)[0])
-            self._report(incidents, 'non_finite', int(stamps[first]),
-                         f'{int((~finite).sum())} NaN/inf sample(s) dropped')
-            self._exclude_stamp(int(stamps[first]))
-        else:
-            self._clear('non_finite')
-        self._dropped = np.sort(np.concatenate([self._dropped[-1:], stamps[~finite]]))
+        bad = ~np.isfinite(values)
+        for start in self._run_starts('non_finite', bad):
+            stop = start + int(np.argmin(bad[start:])) if not bad[start:].all() \
+                else len(bad)
+            incidents.append(DataIncident(self.point, 'non_finite', int(stamps[start]),
+                                          f'{stop - start} NaN/inf sample(s) dropped'))
+        for stamp in stamps[bad]:
+            self._exclude_stamp(int(stamp))
+        self._dropped = np.sort(np.concatenate([self._dropped[-1:], stamps[bad]]))
         start = self._last_stamp if self._last_stamp is not None else np.iinfo(np.int64).min
         running = np.maximum.accumulate(np.concatenate([[start], stamps]))[:-1]
-        late = stamps <= running
-        if late.any():
-            first = int(np.flatnonzero(late)[0])
-            kind = 'duplicate' if stamps[first] == running[first] else 'out_of_order'
-            self._report(incidents, kind, int(stamps[first]),
-                         f'{int(late.sum())} sample(s) not after the previous stamp '
-                         f'({running[first] / NS:.6f} s) dropped')
-            self._exclude_stamp(int(running[first]))
-        else:
-            self._clear('duplicate')
-            self._clear('out_of_order')
-        return finite & ~late
+        late = (stamps <= running) & ~bad
+        for k in self._run_starts('late', late):
+            kind = 'duplicate' if stamps[k] == running[k] else 'out_of_order'
+            stop = k + int(np.argmin(late[k:])) if not late[k:].all() else len(late)
+            incidents.append(DataIncident(
+                self.point, kind, int(stamps[k]), f'{stop - k} sample(s) not after the '
+                f'previous stamp ({running[k] / NS:.6f} s) dropped'))
+        for stamp in running[late]:
+            self._exclude_stamp(int(stamp))
+        return ~bad & ~late
 
     # -- blocks -----------------------------------------------------------------------
     def _exclude_stamp(self, stamp: int) -> None:
@@ -234,15 +250,17 @@ class PointEstimator:
         self.blocks_seen += 1
         end = (block.index + 1) * self.block_ns
         valid = not block.excluded
-        if valid and abs(block.count - self._expected_count) > \
-                RATE_TOLERANCE * self._expected_count:
+        wrong_rate = valid and abs(block.count - self._expected_count) > \
+            RATE_TOLERANCE * self._expected_count
+        if wrong_rate:
             valid = False
-            rate = block.count * NS / self.block_ns
-            self._report(incidents, 'rate_mismatch', block.index * self.block_ns,
-                         f'{rate:.1f} Hz measured over a block, {self.sample_rate:g} Hz '
-                         'configured')
-        elif valid:
-            self._clear('rate_mismatch')
+            if not self._active.get('rate_mismatch'):
+                rate = block.count * NS / self.block_ns
+                incidents.append(DataIncident(
+                    self.point, 'rate_mismatch', block.index * self.block_ns,
+                    f'{rate:.1f} Hz measured over a block, {self.sample_rate:g} Hz configured'))
+        if not block.excluded:
+            self._active['rate_mismatch'] = wrong_rate
         rms = math.sqrt(block.sum_squares / block.count) if valid and block.count else math.nan
         if valid:
             self._window.append(rms)
@@ -253,10 +271,21 @@ class PointEstimator:
             n_mv_en12299=n_mv_en12299(window), n_mv_gaussian=n_mv_gaussian_of_blocks(window),
             warming_up=len(window) < self.evaluation_blocks, valid_blocks=len(window)))
 
-    def finish(self) -> list[ComfortUpdate]:
-        """End of data: a block still open is incomplete and is not counted."""
+    def finish(self) -> tuple[list[ComfortUpdate], list[DataIncident]]:
+        """
+        End of data: close the open block if its data reach its end, else drop it.
+
+        A block closes when a sample of the next block arrives, so without this the last
+        complete block of a record would never count.
+        """
+        updates: list[ComfortUpdate] = []
+        incidents: list[DataIncident] = []
+        block = self._block
+        if block is not None and self._last_stamp is not None and \
+                (block.index + 1) * self.block_ns - self._last_stamp <= 1.5 * self._period_ns:
+            self._close(updates, incidents)
         self._block = None
-        return []
+        return updates, incidents
 
     def record_summary(self) -> dict[str, float]:
         """Whole-record values over every valid block (what ``replay --json`` reports)."""
@@ -286,6 +315,16 @@ class ComfortMonitor:
              ) -> tuple[list[ComfortUpdate], list[DataIncident]]:
         return self.estimators[point].step(stamps_ns, acceleration)
 
+    def finish(self) -> tuple[list[ComfortUpdate], list[DataIncident]]:
+        """End of data on every point (see ``PointEstimator.finish``)."""
+        updates: list[ComfortUpdate] = []
+        incidents: list[DataIncident] = []
+        for estimator in self.estimators.values():
+            u, i = estimator.finish()
+            updates += u
+            incidents += i
+        return updates, incidents
+
 
 class BlockCollator:
     """
@@ -300,9 +339,14 @@ class BlockCollator:
         self.points = list(points)
         self._latest: dict[str, ComfortUpdate] = {}
         self._pending: dict[int, dict[str, ComfortUpdate]] = {}
+        self._released = -1       # stamp of the newest released block
 
     def add(self, updates: list[ComfortUpdate]) -> list[tuple[int, list[ComfortUpdate]]]:
         for u in updates:
+            if u.stamp_ns <= self._released:   # too late for its block: a later one shows it
+                if u.stamp_ns >= self._latest.get(u.point, u).stamp_ns:
+                    self._latest[u.point] = u
+                continue
             self._pending.setdefault(u.stamp_ns, {})[u.point] = u
         newest = max(self._pending, default=None)
         ready = [s for s in sorted(self._pending)
@@ -314,4 +358,5 @@ class BlockCollator:
 
     def _release(self, stamp: int) -> tuple[int, list[ComfortUpdate]]:
         self._latest.update(self._pending.pop(stamp))
+        self._released = max(self._released, stamp)
         return stamp, [self._latest[p] for p in self.points if p in self._latest]

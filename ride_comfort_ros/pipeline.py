@@ -30,6 +30,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .bag import BagMessages, BagWriter, iter_batches, open_bag, typestore
+from .cdr import LITTLE_ENDIAN_CDR
 from .diagnostics import point_status
 from .errors import BagError
 from .estimator import BlockCollator, ComfortMonitor, ComfortUpdate, DataIncident
@@ -139,6 +140,10 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                               track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
             done += n
             progress(done / sample_rate, duration)
+        updates, incidents = monitor.finish()
+        record.updates += updates
+        record.incidents += incidents
+        outputs.add(updates)
         outputs.flush()
     record.summary = _summaries(monitor)
     record.summary['predicted'] = dict(zip(points, map(float, predicted)))
@@ -171,16 +176,30 @@ class ImuDecoder:
         for length in np.unique(lengths):
             idx = np.flatnonzero(lengths == length)
             codec = self._codec(int(length), raw[idx[0]], problems)
-            if codec is None:
-                stamps[idx], values[idx] = -1, math.nan
-                continue
             rows = np.frombuffer(b''.join(raw[i] for i in idx), np.uint8).reshape(len(idx), -1)
-            cols = codec.decode(rows, ['header.stamp.sec', 'header.stamp.nanosec',
-                                       'linear_acceleration.z'])
-            stamps[idx] = joined_stamps(cols)
-            values[idx] = cols['linear_acceleration.z']
+            # the batch layout is little-endian CDR; anything else goes through rosbags
+            batch = np.all(rows[:, :4] == np.frombuffer(LITTLE_ENDIAN_CDR, np.uint8), axis=1) \
+                if codec is not None else np.zeros(len(idx), bool)
+            if batch.any():
+                cols = codec.decode(rows[batch], ['header.stamp.sec', 'header.stamp.nanosec',
+                                                  'linear_acceleration.z'])
+                stamps[idx[batch]] = joined_stamps(cols)
+                values[idx[batch]] = cols['linear_acceleration.z']
+            for i in idx[~batch]:
+                stamps[i], values[i] = self._one(raw[i], problems)
         good = stamps >= 0
+        if not good.all():
+            problems.append(f'{self.topic}: {int((~good).sum())} message(s) undecodable or '
+                            'stamped before 1970; skipped')
         return stamps[good], values[good], problems
+
+    def _one(self, data: bytes, problems: list[str]) -> tuple[int, float]:
+        try:
+            message = typestore().deserialize_cdr(bytes(data), IMU_TYPE)
+        except Exception:   # noqa: BLE001 - counted and reported by the caller
+            return -1, math.nan
+        stamp = message.header.stamp
+        return stamp.sec * NS + stamp.nanosec, message.linear_acceleration.z
 
     def _codec(self, length: int, example: bytes, problems: list[str]):
         if length not in self._codecs:
@@ -220,8 +239,6 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str], sample_rate
         updates, incidents = monitor.step(chosen[topic], stamps, values)
         record.updates += updates
         record.incidents += incidents
-        if outputs:
-            outputs.add(updates)
     try:
         for topic, payloads, _ in iter_batches(bag, list(chosen)):
             queue = pending[topic]
@@ -231,7 +248,13 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str], sample_rate
                 drain(topic)
         for topic in chosen:
             drain(topic)
+        updates, incidents = monitor.finish()
+        record.updates += updates
+        record.incidents += incidents
         if outputs:
+            # topics are read in batches of their own, so the points' updates arrive out of
+            # step: write them in block order, every point of a block together
+            outputs.add(sorted(record.updates, key=lambda u: (u.stamp_ns, u.point)))
             outputs.flush()
     finally:
         if writer:

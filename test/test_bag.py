@@ -116,7 +116,9 @@ def test_comfort_topics(simulated):
         msgs = [(c.topic, typestore().deserialize_cdr(d, c.msgtype))
                 for c, _, d in reader.messages(connections=conns)]
     comfort = [m for t, m in msgs if t == '/comfort/n_mv']
-    assert len(comfort) == 13        # 14 blocks in 70 s, the last one still open at the end
+    assert len(comfort) == 14        # 14 blocks in 70 s, the last closed at the end of data
+    stamps = [m.header.stamp.sec for m in comfort]
+    assert stamps == sorted(set(stamps))            # one message per block, in order
     last = comfort[-1]
     values = dict(zip(last.name, last.position))
     assert set(values) == {f'{p}/{f}' for p in ('centre', 'front', 'rear')
@@ -150,10 +152,21 @@ def test_replay_reproduces_simulated_estimate(simulated, capsys):
 def test_replay_out_dir(simulated, tmp_path, capsys):
     assert main(['replay', str(simulated), '--out', str(tmp_path)]) == 0
     lines = (tmp_path / 'comfort_series.csv').read_text().splitlines()
-    assert lines[0].startswith('stamp_s,point,') and len(lines) == 1 + 3 * 13
+    assert lines[0].startswith('stamp_s,point,') and len(lines) == 1 + 3 * 14
     assert (tmp_path / 'comfort_series.png').stat().st_size > 20_000
     with Reader(tmp_path / 'comfort_bag') as reader:
         assert {c.topic for c in reader.connections} >= {'/comfort/n_mv', '/diagnostics'}
+        conns = [c for c in reader.connections if c.topic == '/comfort/n_mv']
+        messages = [typestore().deserialize_cdr(d, c.msgtype)
+                    for c, _, d in reader.messages(connections=conns)]
+    # replay reads each topic in its own batches; still one message per block, in order,
+    # and each carries that block's values for every point
+    stamps = [m.header.stamp.sec for m in messages]
+    assert stamps == sorted(set(stamps)) and len(stamps) == 14
+    series = {(row.split(',')[0], row.split(',')[1]): row.split(',')[3] for row in lines[1:]}
+    last = dict(zip(messages[-1].name, messages[-1].position))
+    key = f'{messages[-1].header.stamp.sec:.3f}'
+    assert float(series[(key, 'rear')]) == pytest.approx(last['rear/n_mv_en12299'], abs=1e-4)
 
 
 def test_truncated_bag_gives_warned_partial_result(simulated, tmp_path, capsys):
@@ -201,3 +214,17 @@ def test_interrupted_simulation_keeps_a_readable_bag(tmp_path):
     with Reader(bag) as reader:
         assert reader.message_count > 1000
     assert os.path.getsize(bag / 'metadata.yaml') > 0
+
+
+def test_json_has_null_not_nan_when_no_block_is_valid(tmp_path, capsys):
+    # 6 s: the first block is excluded (filter settling), the second is incomplete
+    bag = tmp_path / 'short'
+    assert main(['simulate', '--speed', '250', '--duration', '6', '--out', str(bag)]) == 0
+    capsys.readouterr()
+    assert main(['replay', str(bag), '--json']) == 0
+
+    def refuse(constant):
+        raise AssertionError(f'{constant} is not JSON')
+    out = json.loads(capsys.readouterr().out, parse_constant=refuse)
+    assert out['n_mv_en12299'] == {'centre': None, 'front': None, 'rear': None}
+    assert out['valid_blocks'] == {'centre': 0, 'front': 0, 'rear': 0}

@@ -24,6 +24,7 @@ from ride_comfort_ros.weighting import weighting_magnitude
 FS = 500.0
 G = 9.80665
 T0 = 1_700_000_000 * 10 ** 9          # an epoch-like start stamp, ns
+NS = 10 ** 9
 
 
 def stamps(n, start=T0, fs=FS):
@@ -110,8 +111,10 @@ def test_non_finite_samples():
     x[30000:30010] = np.nan
     x[30020] = np.inf
     updates, incidents = feed(PointEstimator('centre', FS), t, x, chunk=50)
-    assert [i.kind for i in incidents] == ['non_finite']
-    assert incidents[0].stamp_ns == t[30000]
+    # two runs of bad samples, two incidents; the holes they leave are not also 'gap's
+    assert [i.kind for i in incidents] == ['non_finite', 'non_finite']
+    assert [i.stamp_ns for i in incidents] == [t[30000], t[30020]]
+    assert '10 NaN/inf' in incidents[0].detail
     assert all(math.isfinite(u.n_mv_en12299) for u in updates[2:])
 
 
@@ -147,3 +150,26 @@ def test_one_point_problems_leave_others_alone():
         results[point] = monitor.step(point, t, data)
     assert results['front'][1] and not results['centre'][1] and not results['rear'][1]
     assert results['centre'][0][-1].n_mv_en12299 == results['rear'][0][-1].n_mv_en12299
+
+
+@pytest.mark.parametrize('chunk', [1, 500, 100000])
+def test_incidents_do_not_depend_on_chunking(chunk):
+    # two gaps and two NaN runs in one record are four incidents whatever the chunk size
+    t, x = noisy(60)
+    x[5000:5010] = np.nan
+    x[20000:20010] = np.nan
+    first = (t >= T0 + 30 * NS) & (t < T0 + 31 * NS)
+    second = (t >= T0 + 45 * NS) & (t < T0 + 46 * NS)
+    keep = ~(first | second)
+    _, incidents = feed(PointEstimator('centre', FS), t[keep], x[keep], chunk=chunk)
+    assert sorted(i.kind for i in incidents) == ['gap', 'gap', 'non_finite', 'non_finite']
+
+
+def test_low_rate_is_a_rate_mismatch_not_gaps():
+    # 200 Hz against 500 Hz configured: every step is 2.5 periods, which is a wrong rate
+    t = stamps(200 * 60, fs=200.0)
+    x = G + np.random.default_rng(2).normal(size=len(t)) * 0.1
+    updates, incidents = feed(PointEstimator('centre', FS), t, x, chunk=50)
+    assert [i.kind for i in incidents] == ['rate_mismatch']
+    assert '200.0 Hz from the stamps' in incidents[0].detail
+    assert all(math.isnan(u.block_rms) for u in updates)

@@ -110,6 +110,8 @@ class ComfortEstimator(Node):
             stamps.clear()
             values.clear()
             new, incidents = self.monitor.step(point, t, x)
+            if not incidents and any(np.isfinite(u.block_rms) for u in new):
+                self._problem[point] = ''     # a valid block since: the problem is over
             for incident in incidents:
                 self._problem[point] = f'{incident.kind} at {incident.stamp_ns / NS:.3f} s'
                 self.get_logger().warning(f'{self._topics[point]}: {incident}')
