@@ -24,9 +24,6 @@ with the live ones. Arguments: bag (required), config (parameter file, default t
 package's), rate (playback rate). The launch ends with the playback.
 """
 
-import os
-
-from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction,
                             RegisterEventHandler)
@@ -34,30 +31,14 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-import yaml
+from ride_comfort_ros.launch_support import config_parameter, package_file
 
 PACKAGE = 'ride_comfort_ros'
 
 
-def _share(*path):
-    return os.path.join(get_package_share_directory(PACKAGE), *path)
-
-
-def _parameter(config: str, node: str, name: str):
-    """Look a parameter up as the node sees it: its section, then ``/**``, then the package."""
-    for path in (config, _share('config', 'ride_comfort.yaml')):
-        with open(path) as handle:
-            document = yaml.safe_load(handle) or {}
-        for section in (node, '/' + node, '/**'):
-            params = (document.get(section) or {}).get('ros__parameters') or {}
-            if name in params:
-                return params[name]
-    return None
-
-
 def _actions(context):
     config = LaunchConfiguration('config').perform(context)
-    topics = _parameter(config, 'comfort_estimator', 'imu_topics')
+    topics = config_parameter(config, 'comfort_estimator', 'imu_topics')
     if not topics:
         raise RuntimeError(f'config {config}: no imu_topics to play')
     estimator = Node(package=PACKAGE, executable='comfort_estimator',
@@ -74,7 +55,7 @@ def _actions(context):
 
 
 def generate_launch_description():
-    config = _share('config', 'ride_comfort.yaml')
+    config = package_file('config', 'ride_comfort.yaml')
     return LaunchDescription([
         DeclareLaunchArgument('bag', description='rosbag2 directory or .mcap file to play'),
         DeclareLaunchArgument('config', default_value=config, description='parameter file'),

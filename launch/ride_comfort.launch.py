@@ -27,9 +27,6 @@ empty, each comes from the parameter file ``config`` (default: the package's). r
 bag is closed.
 """
 
-import os
-
-from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction,
                             RegisterEventHandler)
@@ -37,7 +34,7 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-import yaml
+from ride_comfort_ros.launch_support import config_parameter, package_file
 
 PACKAGE = 'ride_comfort_ros'
 POINTS = ('centre', 'front', 'rear')
@@ -48,29 +45,13 @@ OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,
              'publish_clock': lambda v: v.lower() in ('true', '1'), 'rate_factor': float}
 
 
-def _share(*path):
-    return os.path.join(get_package_share_directory(PACKAGE), *path)
-
-
-def _parameter(config: str, node: str, name: str):
-    """Look a parameter up as the node sees it: its section, then ``/**``, then the package."""
-    for path in (config, _share('config', 'ride_comfort.yaml')):
-        with open(path) as handle:
-            document = yaml.safe_load(handle) or {}
-        for section in (node, '/' + node, '/**'):
-            params = (document.get(section) or {}).get('ros__parameters') or {}
-            if name in params:
-                return params[name]
-    return None
-
-
 def _actions(context):
     config = LaunchConfiguration('config').perform(context)
     given = {name: convert(LaunchConfiguration(name).perform(context))
              for name, convert in OVERRIDES.items()
              if LaunchConfiguration(name).perform(context) != ''}
     sim_time = bool(given['publish_clock'] if 'publish_clock' in given
-                    else _parameter(config, 'track_vehicle_sim', 'publish_clock'))
+                    else config_parameter(config, 'track_vehicle_sim', 'publish_clock'))
     simulator = Node(package=PACKAGE, executable='track_vehicle_sim',
                      name='track_vehicle_sim', namespace='', output='screen',
                      emulate_tty=True, parameters=[config, given])
@@ -82,7 +63,7 @@ def _actions(context):
         on_exit=[EmitEvent(event=Shutdown(reason='simulation finished'))]))]
     if LaunchConfiguration('record').perform(context).lower() in ('true', '1'):
         cmd = ['ros2', 'bag', 'record', '-s', 'mcap',
-               '--qos-profile-overrides-path', _share('config', 'record_qos.yaml')]
+               '--qos-profile-overrides-path', package_file('config', 'record_qos.yaml')]
         bag = LaunchConfiguration('bag').perform(context)
         cmd += ['-o', bag] if bag else []
         cmd += ['--use-sim-time'] if sim_time else []
@@ -102,7 +83,7 @@ def generate_launch_description():
                               description='simulator publishes /clock' + from_config),
         DeclareLaunchArgument('rate_factor', default_value='',
                               description='sim s per wall s with publish_clock' + from_config),
-        DeclareLaunchArgument('config', default_value=_share('config', 'ride_comfort.yaml'),
+        DeclareLaunchArgument('config', default_value=package_file('config', 'ride_comfort.yaml'),
                               description='parameter file'),
         DeclareLaunchArgument('record', default_value='true',
                               description='record all topics with ros2 bag record -s mcap'),

@@ -124,7 +124,6 @@ class PointEstimator:
         self._window: deque[float] = deque(maxlen=self.evaluation_blocks)   # valid block rms
         self.history: list[float] = []        # every valid block rms (whole-record summary)
         self._active: dict[str, bool] = {}    # incident kind -> its run is still going
-        self.blocks_seen = 0
 
     # -- incidents --------------------------------------------------------------------
     def _run_starts(self, kind: str, mask: np.ndarray) -> np.ndarray:
@@ -247,7 +246,6 @@ class PointEstimator:
         if block is None:
             return
         self._block = None
-        self.blocks_seen += 1
         end = (block.index + 1) * self.block_ns
         valid = not block.excluded
         wrong_rate = valid and abs(block.count - self._expected_count) > \

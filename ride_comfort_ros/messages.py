@@ -21,7 +21,6 @@ the nodes publish.
 
 from __future__ import annotations
 
-import math
 from typing import Any, Sequence
 
 import numpy as np
@@ -149,7 +148,3 @@ def diagnostics_message(stamp_ns: int, statuses: Sequence[PointStatus]) -> Any:
                hardware_id=s.hardware_id,
                values=[key_value(key=k, value=v) for k, v in s.values])
         for s in statuses])
-
-
-def finite_or_nan(value: float) -> float:
-    return value if math.isfinite(value) else math.nan

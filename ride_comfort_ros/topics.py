@@ -63,8 +63,3 @@ def frame_id(point: str) -> str:
 def point_comfort_topic(point: str) -> str:
     """Plain-number EN 12299 N_MV topic of a point."""
     return f'/comfort/{point}/n_mv'
-
-
-def comfort_names(points) -> list[str]:
-    """Return the names of /comfort/n_mv (a JointState), point-major."""
-    return [f'{p}/{f}' for p in points for f in COMFORT_FIELDS]

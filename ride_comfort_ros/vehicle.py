@@ -187,10 +187,6 @@ class VehicleModel:
         b_deta = np.vstack([zeros, m_inv @ self.track_damping])
         return a, b_eta, b_deta
 
-    def undamped_frequencies(self) -> np.ndarray:
-        """Coupled undamped natural frequencies (Hz), ascending."""
-        return np.array([f for f, _, _ in self.natural_modes()])
-
     def natural_modes(self) -> list[tuple[float, str, float]]:
         """
         Coupled undamped modes: (frequency Hz, dominant motion, its kinetic-energy share).
