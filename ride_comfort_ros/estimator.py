@@ -165,8 +165,7 @@ class PointEstimator:
                     self.point, 'rate_mismatch', int(stamps[0]),
                     f'{rate:.1f} Hz from the stamps, {self.sample_rate:g} Hz configured'))
             self._active['slow_rate'] = True
-            for stamp in (stamps[0], stamps[-1]):
-                self._exclude_stamp(int(stamp))
+            self._exclude_stamps(stamps)
             self._accumulate(stamps, self.filter.step(values), updates, incidents)
             return updates, incidents
         self._active['slow_rate'] = False
@@ -200,8 +199,7 @@ class PointEstimator:
                 else len(bad)
             incidents.append(DataIncident(self.point, 'non_finite', int(stamps[start]),
                                           f'{stop - start} NaN/inf sample(s) dropped'))
-        for stamp in stamps[bad]:
-            self._exclude_stamp(int(stamp))
+        self._exclude_stamps(stamps[bad])
         self._dropped = np.sort(np.concatenate([self._dropped[-1:], stamps[bad]]))
         start = self._last_stamp if self._last_stamp is not None else np.iinfo(np.int64).min
         running = np.maximum.accumulate(np.concatenate([[start], stamps]))[:-1]
@@ -212,8 +210,7 @@ class PointEstimator:
             incidents.append(DataIncident(
                 self.point, kind, int(stamps[k]), f'{stop - k} sample(s) not after the '
                 f'previous stamp ({running[k] / NS:.6f} s) dropped'))
-        for stamp in running[late]:
-            self._exclude_stamp(int(stamp))
+        self._exclude_stamps(running[late])
         return ~bad & ~late
 
     # -- blocks -----------------------------------------------------------------------
@@ -224,6 +221,10 @@ class PointEstimator:
             self._block.excluded = True
         else:
             self._excluded.add(index)
+
+    def _exclude_stamps(self, stamps: np.ndarray) -> None:
+        for index in np.unique(stamps // self.block_ns):
+            self._exclude_stamp(int(index) * self.block_ns)
 
     def _accumulate(self, stamps: np.ndarray, weighted: np.ndarray, updates: list,
                     incidents: list) -> None:
