@@ -31,7 +31,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import ParameterError, RideComfortError
-from .parameters import Config, load_config, parse_assignments, SPECS, VEHICLE_NAMES
+from .parameters import (Config, load_config, parse_assignments, SPECS, VEHICLE_NAMES,
+                         VehicleParameters)
 from .spectral import predict
 from .track import KMH, roughness_for
 from .vehicle import POINT_NAMES, VehicleModel
@@ -84,6 +85,12 @@ def _roughness(config: Config, track: str | None, point: dict[str, Any]) -> tupl
     return a, f'A={a:g} rad*m'
 
 
+def _vehicle_with(config: Config, point: dict[str, Any]) -> VehicleParameters:
+    """Return the config's vehicle with a --set grid point's vehicle parameters applied."""
+    changes = {k: v for k, v in point.items() if k in VEHICLE_NAMES}
+    return config.vehicle.replace('--set', **changes) if changes else config.vehicle
+
+
 def _grid(assignments: dict[str, list[str]], allowed: Sequence[str]) -> list[dict[str, Any]]:
     """Cartesian product of the --set lists, each value checked against its rule."""
     for name in assignments:
@@ -102,10 +109,8 @@ def cmd_predict(args: argparse.Namespace) -> int:
     weighting = args.weighting or config['weighting']
     groups: dict[tuple[float, str], list[tuple[dict, VehicleModel]]] = {}
     for point in grid or [{}]:
-        changes = {k: v for k, v in point.items() if k in VEHICLE_NAMES}
-        vehicle = config.vehicle.replace('--set', **changes) if changes else config.vehicle
         key = _roughness(config, args.track, point)
-        groups.setdefault(key, []).append((point, VehicleModel(vehicle)))
+        groups.setdefault(key, []).append((point, VehicleModel(_vehicle_with(config, point))))
     rows = []
     for (roughness, track_label), entries in groups.items():
         result = predict([m for _, m in entries], np.asarray(speeds) * KMH, roughness,
@@ -162,10 +167,8 @@ def _run_settings(config: Config, args: argparse.Namespace, allowed: Sequence[st
     if len(grid) > 1:
         raise ParameterError('--set: a simulation takes single values, not lists')
     point = grid[0] if grid else {}
-    changes = {k: v for k, v in point.items() if k in VEHICLE_NAMES}
-    vehicle = config.vehicle.replace('--set', **changes) if changes else config.vehicle
     roughness, label = _roughness(config, args.track, point)
-    return vehicle, roughness, label
+    return _vehicle_with(config, point), roughness, label
 
 
 def _positive(value: float | None, name: str, default: float) -> float:

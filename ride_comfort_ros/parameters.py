@@ -343,10 +343,16 @@ def load_config(path: str | Path | None = None) -> Config:
         elif not spec.optional:
             raise ParameterError(
                 f"config file {path}: parameter '{spec.name}' is missing")
-    if len(settings['imu_topics']) != len(settings['point_names']):
-        raise ParameterError(
-            f"config file {path}: 'imu_topics' and 'point_names' differ in length")
+    check_point_topics(settings['imu_topics'], settings['point_names'], f'config file {path}')
     return Config(vehicle=vehicle, settings=settings, path=path)
+
+
+def check_point_topics(topics: list[str], points: list[str], where: str) -> None:
+    """One point name per IMU topic, or a one-line ParameterError naming ``where``."""
+    if len(topics) != len(points):
+        raise ParameterError(
+            f"{where}: 'imu_topics' and 'point_names' differ in length ('imu_topics' has "
+            f"{len(topics)} entries, 'point_names' {len(points)})")
 
 
 def parse_assignments(items: Iterable[str], where: str = '--set') -> dict[str, list[str]]:

@@ -39,9 +39,9 @@ from std_msgs.msg import Float64
 from . import conversions, ros_parameters
 from .runner import run
 from ..diagnostics import point_status
-from ..errors import ParameterError
 from ..estimator import BlockCollator, ComfortMonitor, ComfortUpdate
-from ..parameters import ESTIMATOR_NODE, ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS
+from ..parameters import (check_point_topics, ESTIMATOR_NODE, ESTIMATOR_PARAMETERS,
+                          load_config, SHARED_PARAMETERS)
 from ..topics import COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
 
 NS = 1_000_000_000
@@ -65,9 +65,7 @@ class ComfortEstimator(Node):
         p = {spec.name: spec.check(given[spec.name], where)
              for spec in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS}
         topics, points = p['imu_topics'], p['point_names']
-        if len(topics) != len(points):
-            raise ParameterError(f"{where}: 'imu_topics' has {len(topics)} entries, "
-                                 f"'point_names' {len(points)}")
+        check_point_topics(topics, points, where)
         self.points = list(points)
         self.stale_timeout = p['stale_timeout']
         self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
