@@ -120,6 +120,7 @@ class BagMessages:
     topics: dict[str, str] = field(default_factory=dict)      # topic -> msgtype
     warnings: list[str] = field(default_factory=list)
     truncated: bool = False
+    summaries: dict[Path, Any] = field(default_factory=dict)  # file -> MCAP summary or None
 
 
 def bag_files(path: str | Path) -> tuple[Path, list[Path], list[str]]:
@@ -187,7 +188,7 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
 
         try:
             with file.open('rb') as handle:
-                indexed = _indexed_chunks(handle, channels, schemas, bag)
+                indexed = _indexed_chunks(handle, file, channels, schemas, bag)
                 records = indexed if indexed is not None else StreamReader(
                     handle, emit_chunks=True, record_size_limit=1 << 31).records
                 for record in records:
@@ -216,7 +217,7 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
             return
 
 
-def _indexed_chunks(handle, channels: dict[int, str], schemas: dict[int, str],
+def _indexed_chunks(handle, file: Path, channels: dict[int, str], schemas: dict[int, str],
                     bag: BagMessages):
     """
     Chunks of a complete (summarised) file, read straight from the chunk index.
@@ -227,13 +228,8 @@ def _indexed_chunks(handle, channels: dict[int, str], schemas: dict[int, str],
     from io import BytesIO
 
     from mcap.data_stream import ReadDataStream
-    from mcap.exceptions import McapError
-    from mcap.reader import make_reader
     from mcap.records import Chunk
-    try:
-        summary = make_reader(handle).get_summary()
-    except (McapError, EOFError, ValueError, OSError, AssertionError, struct.error):
-        summary = None
+    summary = bag.summaries[file] if file in bag.summaries else _read_summary(handle)
     handle.seek(0)
     if summary is None or not summary.chunk_indexes:
         return None     # rosbag2 puts every message in a chunk; other layouts stream
@@ -298,14 +294,23 @@ def open_bag(path: str | Path) -> BagMessages:
     return bag
 
 
-def _summary_topics(file: Path, bag: BagMessages) -> None:
+def _read_summary(handle) -> Any:
+    """Return the MCAP summary of an open file, or None (absent: a truncated recording)."""
     from mcap.exceptions import McapError
     from mcap.reader import make_reader
     try:
-        with file.open('rb') as handle:
-            summary = make_reader(handle).get_summary()
+        return make_reader(handle).get_summary()
     except (McapError, EOFError, ValueError, OSError, AssertionError, struct.error):
+        return None
+
+
+def _summary_topics(file: Path, bag: BagMessages) -> None:
+    try:
+        with file.open('rb') as handle:
+            summary = _read_summary(handle)
+    except OSError:
         summary = None
+    bag.summaries[file] = summary
     if summary is None:
         return   # truncated: topics are learnt while reading
     for channel in summary.channels.values():
