@@ -17,6 +17,9 @@
 from __future__ import annotations
 
 import math
+from statistics import NormalDist
+
+GAUSSIAN_95 = NormalDist().inv_cdf(0.95)   # Phi^-1(0.95) of eq. (47), 1.6448536...
 
 # (upper bound, class name): N < 1 very good, 1-2 good, 2-4 acceptable, 4-5 poor, >= 5 very poor
 COMFORT_CLASSES = ((1.0, 'very good'), (2.0, 'good'), (4.0, 'acceptable'), (5.0, 'poor'),
@@ -32,3 +35,8 @@ def comfort_class(n_mv: float) -> str:
         if n_mv < upper:
             return name
     return CLASS_NAMES[-1]
+
+
+def gaussian_n_mv(a_rms_weighted):
+    """Comfort index of eq. (47): 6 Phi^-1(0.95) a_rms^Wab (the paper's convention)."""
+    return 6.0 * GAUSSIAN_95 * a_rms_weighted

@@ -29,3 +29,7 @@ class ModelError(RideComfortError):
 
 class BagError(RideComfortError):
     """A bag is missing, unreadable, truncated or holds no usable topic."""
+
+
+class RateError(RideComfortError):
+    """A sample rate at which the digital weightings cannot meet ISO 8041's tolerance."""

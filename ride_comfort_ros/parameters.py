@@ -32,6 +32,8 @@ from typing import Any, Iterable, Mapping
 import yaml
 
 from .errors import ParameterError
+from .track import TRACK_QUALITIES
+from .weighting import WEIGHTINGS
 
 PACKAGE_NAME = 'ride_comfort_ros'
 CONFIG_FILE_NAME = 'ride_comfort.yaml'
@@ -149,8 +151,6 @@ VEHICLE_PARAMETERS: tuple[ParameterSpec, ...] = (
       '(both axles)', rule='non_negative'),
 )
 
-TRACK_QUALITIES = ('low', 'high')
-WEIGHTINGS = ('en12299', 'iso2631')
 
 SHARED_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('sample_rate', 'Hz', 'IMU sample rate'),

@@ -30,13 +30,12 @@ from typing import Sequence
 
 import numpy as np
 from scipy import integrate
-from scipy.stats import norm
 
+from .comfort import gaussian_n_mv
 from .track import temporal_psd
 from .vehicle import VehicleModel
 from .weighting import weighting_magnitude
 
-GAUSSIAN_95 = float(norm.ppf(0.95))    # Phi^-1(0.95) of eq. (47)
 F_MAX = 100.0                          # Hz; ERRATA: integration range 0-100 Hz
 # 0.01 Hz resolves the narrowest feature, the bending peak (2 zeta f ~ 0.24 Hz wide); above
 # F_FINE the response is smooth (geometric-filtering ripple >= 2 Hz period) and coarser.
@@ -52,11 +51,6 @@ def frequency_grid(f_max: float = F_MAX) -> np.ndarray:
         return fine
     n = int(round((f_max - F_FINE) / STEP_COARSE))
     return np.concatenate([fine, np.linspace(F_FINE, f_max, n + 1)[1:]])
-
-
-def gaussian_n_mv(a_rms_weighted: np.ndarray | float) -> np.ndarray | float:
-    """Comfort index of eq. (47): 6 Phi^-1(0.95) a_rms^Wab (the paper's convention)."""
-    return 6.0 * GAUSSIAN_95 * a_rms_weighted
 
 
 class ModalResponse:

@@ -26,11 +26,11 @@ from scipy.linalg import expm, solve_continuous_lyapunov
 from scipy.signal import lfilter
 
 from .errors import ParameterError
-from .parameters import TRACK_QUALITIES
 
 OMEGA_C = 0.8246   # rad/m
 OMEGA_R = 0.0206   # rad/m
 ROUGHNESS_A = {'high': 4.032e-7, 'low': 1.080e-6}   # rad*m
+TRACK_QUALITIES = ('low', 'high')                   # the config's choice list
 
 
 def roughness_for(track_quality: str) -> float:

@@ -13,14 +13,16 @@
 # limitations under the License.
 
 """
-Frequency weighting W_ab = W_a * W_b of vertical carbody acceleration.
+Frequency weightings of carbody acceleration: W_b (vertical, z) and W_d (horizontal, x, y).
 
-Two constant sets (ERRATA, "The two W_b constant sets"):
+Both travel with the band limiting of eq. (45) (0.4 Hz high pass, 100 Hz low pass). Two
+constant sets (docs/model.md, "The two constant sets"):
 
-* ``en12299``: the paper's eq. (45)-(46) with Q_3 = 0.8 (EN 12299). Reproduces the paper.
+* ``en12299``: the paper's eq. (45)-(46) with Q_3 = 0.8 (EN 12299), band limiting Q = 0.71.
+  Reproduces the paper. W_d: f_3 = f_4 = 2 Hz, Q_4 = 0.63, K = 1.
 * ``iso2631``: ISO 2631-4 / ISO 8041-1 W_b (band limiting with Q = 1/sqrt(2), H_t, H_s),
   the one vibration meters are tested against. It differs from the EN set by -7.5 % at 4 Hz
-  and +13 % at 16 Hz.
+  and +13 % at 16 Hz. W_d is ISO 2631-1's (the same transition, band limiting 1/sqrt(2)).
 
 Each weighting travels as a list of analogue second-order sections ``(b, a)`` in s
 (coefficients highest power first), so the digital filter can be discretised section by
@@ -34,12 +36,13 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import ParameterError
-from .parameters import WEIGHTINGS
+from .errors import ParameterError, RateError
 
 AnalogSection = tuple[np.ndarray, np.ndarray]
 
 TWO_PI = 2.0 * math.pi
+WEIGHTINGS = ('en12299', 'iso2631')      # constant sets (the config's choice list)
+AXES = ('x', 'y', 'z')                   # carbody frame: x forward, y left, z up
 
 
 def _quad(f: float, q: float) -> np.ndarray:
@@ -79,13 +82,34 @@ def iso2631_wb() -> list[AnalogSection]:
     return [h_t, h_s]
 
 
-def weighting_sections(name: str) -> list[AnalogSection]:
-    """Analogue sections of W_ab for the named constant set."""
+def wd() -> list[AnalogSection]:
+    """
+    W_d (horizontal, seated and standing): transition H_t with f_3 = f_4 = 2 Hz, Q_4 = 0.63.
+
+    H_t = (1 + s/w3) / (1 + s/(Q_4 w4) + s^2/w4^2), K = 1; the constants are the same in
+    EN 12299 and ISO 2631-1, only the band limiting Q differs between the two sets.
+    """
+    w3 = w4 = TWO_PI * 2.0
+    q4 = 0.63
+    return [(np.array([0.0, w4 * w4 / w3, w4 * w4]), np.array([1.0, w4 / q4, w4 * w4]))]
+
+
+def _band_q(name: str) -> float:
     if name == 'en12299':
-        return band_limiting(q=0.71) + en12299_wb()
+        return 0.71
     if name == 'iso2631':
-        return band_limiting(q=1.0 / math.sqrt(2.0)) + iso2631_wb()
+        return 1.0 / math.sqrt(2.0)
     raise ParameterError(f"weighting {name!r}: must be one of {', '.join(WEIGHTINGS)}")
+
+
+def weighting_sections(name: str, axis: str = 'z') -> list[AnalogSection]:
+    """Analogue sections of the named set for a carbody axis: W_ab on z, W_ad on x and y."""
+    q = _band_q(name)
+    if axis == 'z':
+        return band_limiting(q) + (en12299_wb() if name == 'en12299' else iso2631_wb())
+    if axis in ('x', 'y'):
+        return band_limiting(q) + wd()
+    raise ParameterError(f"axis {axis!r}: must be one of {', '.join(AXES)}")
 
 
 def wb_sections(name: str) -> list[AnalogSection]:
@@ -102,12 +126,18 @@ def sections_response(sections: Sequence[AnalogSection], frequency: np.ndarray) 
     return response
 
 
-def weighting_magnitude(frequency: np.ndarray, name: str = 'en12299') -> np.ndarray:
-    """|W_ab(f)| of the named set at ``frequency`` (Hz)."""
-    return np.abs(sections_response(weighting_sections(name), frequency))
+def weighting_magnitude(frequency: np.ndarray, name: str = 'en12299',
+                        axis: str = 'z') -> np.ndarray:
+    """|W(f)| of the named set and axis at ``frequency`` (Hz): W_ab on z, W_ad on x, y."""
+    return np.abs(sections_response(weighting_sections(name, axis), frequency))
 
 
-COMFORT_BAND = (0.5, 30.0)     # Hz: where the digital W_ab must follow the analogue one
+COMFORT_BAND = (0.5, 30.0)     # Hz: where the digital weighting must follow the analogue one
+# ISO 8041 frequency-weighting tolerance, +12 % / -11 % (+-1 dB): the limit that applies
+# from one octave above the lower to one octave below the upper band limit; applied here
+# over the whole comfort band (stricter than the +-2 dB it allows at 0.5 Hz).
+ISO8041_TOLERANCE = (0.89, 1.12)
+WARN_DEVIATION = 0.02          # between 2 % and the ISO tolerance: usable, with a warning
 
 
 def _bilinear(b: np.ndarray, a: np.ndarray, sample_rate: float,
@@ -119,38 +149,106 @@ def _bilinear(b: np.ndarray, a: np.ndarray, sample_rate: float,
     return np.concatenate([bz, az]) / az[0]
 
 
-def digital_sos(name: str, sample_rate: float) -> np.ndarray:
+def _matched_z(b: np.ndarray, a: np.ndarray, sample_rate: float) -> np.ndarray:
     """
-    W_ab as digital second-order sections (scipy ``sos`` array, shape (4, 6)).
+    One section by the matched-z transform: poles and finite zeros mapped by z = e^{sT}.
 
-    Each analogue section goes through ``scipy.signal.bilinear`` prewarped at the frequency
-    that minimises its largest magnitude error over the comfort band (a 1-D search that
-    scipy does not offer; a fixed prewarp at the section's own pole leaves 0.8 % at 30 Hz
-    and 500 Hz, the search 0.3 %). See the tests for the figures at 200 and 500 Hz.
+    Zeros at infinity go to z = 0 (a delay) rather than to Nyquist as in the bilinear
+    transform, which keeps the magnitude near the 100 Hz band limit and W_d's roll-off
+    right at low sample rates. The gain is set by the caller. scipy has no matched-z.
     """
-    from scipy import signal
+    period = 1.0 / sample_rate
+    finite = np.trim_zeros(np.asarray(b, dtype=float), 'f')
+    zeros = np.roots(finite) if len(finite) > 1 else np.zeros(0)
+    num = np.atleast_1d(np.real(np.poly(np.exp(zeros * period))))
+    den = np.real(np.poly(np.exp(np.roots(a) * period)))
+    return np.concatenate([num, np.zeros(3 - len(num)), den])
+
+
+def digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
+    """
+    The axis's weighting as digital second-order sections (scipy ``sos``, shape (n, 6)).
+
+    For each analogue section the candidate with the smallest largest magnitude error over
+    the comfort band is kept: ``scipy.signal.bilinear`` prewarped at 80 frequencies (a 1-D
+    search scipy does not offer; a fixed prewarp at the section's own pole leaves 0.8 % at
+    30 Hz and 500 Hz, the search 0.3 %), or the matched-z section with its minimax gain,
+    which wins for sections whose high-frequency zeros the bilinear transform would fold
+    onto Nyquist (W_d at 200 Hz: 1.9 % instead of 3.9 %; at 100 Hz 7.9 % instead of 19.5 %).
+    """
     band = np.linspace(*COMFORT_BAND, 300)
     candidates = TWO_PI * np.geomspace(0.3, 0.45 * sample_rate, 80)
     rows = []
-    for b, a in weighting_sections(name):
+    for b, a in weighting_sections(name, axis):
         analogue = np.abs(sections_response([(b, a)], band))
-
-        def worst(row: np.ndarray) -> float:
-            _, h = signal.sosfreqz(row[None, :], worN=band, fs=sample_rate)
-            return float(np.max(np.abs(np.abs(h) / analogue - 1.0)))
-        rows.append(min((_bilinear(b, a, sample_rate, w) for w in candidates), key=worst))
+        matched = _matched_z(b, a, sample_rate)
+        r = _biquad_magnitude(matched[None, :], band, sample_rate)[0] / analogue
+        matched[:3] /= math.sqrt(r.min() * r.max())      # minimax gain
+        options = np.array([_bilinear(b, a, sample_rate, w) for w in candidates] + [matched])
+        error = np.abs(_biquad_magnitude(options, band, sample_rate) / analogue - 1.0)
+        rows.append(options[int(np.argmin(error.max(axis=1)))])
     return np.array(rows)
 
 
-_SOS_CACHE: dict[tuple[str, float], np.ndarray] = {}
+def _biquad_magnitude(rows: np.ndarray, frequency: np.ndarray, sample_rate: float
+                      ) -> np.ndarray:
+    """|H| of each sos row (m, 6) at ``frequency`` (Hz): all candidates in one array op."""
+    z = np.exp(-1j * TWO_PI * frequency / sample_rate)[None, :]
+    num = rows[:, 0:1] + rows[:, 1:2] * z + rows[:, 2:3] * z * z
+    den = rows[:, 3:4] + rows[:, 4:5] * z + rows[:, 5:6] * z * z
+    return np.abs(num / den)
 
 
-def cached_digital_sos(name: str, sample_rate: float) -> np.ndarray:
-    """``digital_sos`` computed once per (set, rate): the prewarp search takes ~0.2 s."""
-    key = (name, float(sample_rate))
+_SOS_CACHE: dict[tuple[str, float, str], np.ndarray] = {}
+
+
+def cached_digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
+    """``digital_sos`` computed once per (set, rate, axis): the prewarp search takes ~0.2 s."""
+    key = (name, float(sample_rate), axis)
     if key not in _SOS_CACHE:
-        _SOS_CACHE[key] = digital_sos(name, sample_rate)
+        _SOS_CACHE[key] = digital_sos(name, sample_rate, axis)
     return _SOS_CACHE[key].copy()
+
+
+def digital_deviation(name: str, sample_rate: float, axis: str = 'z') -> tuple[float, float]:
+    """
+    (lowest, highest) ratio |digital| / |analogue| over the comfort band (0.5-30 Hz).
+
+    1.0 is perfect; ISO 8041 allows 0.89-1.12. Below ~100 Hz the 100 Hz band-limiting pole
+    lies beyond Nyquist and the ratio drifts away from 1 near 30 Hz.
+    """
+    from scipy import signal
+    band = np.linspace(*COMFORT_BAND, 600)
+    _, h = signal.sosfreqz(cached_digital_sos(name, sample_rate, axis), worN=band,
+                           fs=sample_rate)
+    ratio = np.abs(h) / weighting_magnitude(band, name, axis)
+    return float(ratio.min()), float(ratio.max())
+
+
+def rate_assessment(name: str, sample_rate: float) -> tuple[float, str]:
+    """
+    Largest deviation of the digital weightings (all axes) at ``sample_rate``, and a warning.
+
+    Raises RateError when a weighting leaves the ISO 8041 tolerance anywhere in 0.5-30 Hz;
+    the warning is '' when every axis is within ``WARN_DEVIATION`` (2 %).
+    """
+    if not (math.isfinite(sample_rate) and sample_rate > 2 * COMFORT_BAND[1]):
+        raise RateError(f'sample rate {sample_rate:g} Hz: cannot represent the comfort band '
+                        f'up to {COMFORT_BAND[1]:g} Hz')
+    worst, where = 0.0, 'z'
+    for axis in AXES[1:]:          # x and y share W_d
+        lo, hi = digital_deviation(name, sample_rate, axis)
+        if lo < ISO8041_TOLERANCE[0] or hi > ISO8041_TOLERANCE[1]:
+            raise RateError(
+                f'sample rate {sample_rate:g} Hz: the digital {name} weighting of axis '
+                f'{axis} deviates {100 * (lo - 1 if 1 - lo > hi - 1 else hi - 1):+.1f} % from '
+                'the analogue in 0.5-30 Hz, outside the ISO 8041 tolerance (+12 %/-11 %)')
+        if max(1 - lo, hi - 1) > worst:
+            worst, where = max(1 - lo, hi - 1), axis
+    warning = '' if worst <= WARN_DEVIATION else (
+        f'sample rate {sample_rate:g} Hz: the digital {name} weighting deviates up to '
+        f'{100 * worst:.1f} % from the analogue in 0.5-30 Hz (axis {where}); within ISO 8041')
+    return worst, warning
 
 
 class WeightingFilter:
@@ -162,9 +260,9 @@ class WeightingFilter:
     no start-up transient: W_ab has no DC gain. ``reset`` does the same after a gap.
     """
 
-    def __init__(self, name: str, sample_rate: float):
+    def __init__(self, name: str, sample_rate: float, axis: str = 'z'):
         from scipy import signal
-        self.sos = cached_digital_sos(name, sample_rate)
+        self.sos = cached_digital_sos(name, sample_rate, axis)
         self._steady = signal.sosfilt_zi(self.sos)      # state for a unit constant input
         self._state: np.ndarray | None = None
 
