@@ -13,18 +13,30 @@
 # limitations under the License.
 
 """
-Rolling comfort index from a stream of stamped vertical accelerations, one carbody point.
+Rolling comfort of one carbody point from its stamped three-axis specific force.
 
-* W_ab weighting: causal SOS filter, gravity-initialised (``weighting.WeightingFilter``).
-* Blocks of ``block_duration`` (5 s, EN 12299) by **header stamp**, aligned to multiples of
-  the block length so that every point shares the same block boundaries.
-* EN 12299 standard method: ``N_MV = 6 a_ZP95``, the 95th percentile (numpy's linear
-  interpolation) of the rms of the last ``evaluation_blocks`` (60 = 5 min) valid blocks;
-  updated every block, flagged ``warming_up`` until a full evaluation period exists.
-* The paper's eq. (47): ``6 Phi^-1(0.95) a_rms`` over the same window.
+Per point, in order:
+
+* **Screening**: non-finite samples and stamps not after every earlier one are dropped and
+  reported.
+* **Sample rate**: given, or measured from the first ``RATE_WINDOW`` s of stamps
+  (``sampling.measure_rate``); the weightings are designed for it (``rate_assessment``
+  refuses rates where they leave ISO 8041's tolerance and warns above 2 %). In auto mode a
+  5-s block whose sample count is more than 5 % off the nominal rate, or a stream whose
+  median step is a gap, starts a new measurement (``rate_change``, reported once).
+* **Resampling** onto a uniform grid at the nominal rate (``sampling.UniformResampler``).
+* **Mounting**: a constant rotation into the carbody frame, given or estimated from the
+  median specific force of the first ``MOUNTING_WINDOW`` s (``mounting``), then frozen.
+* **Weighting**: W_d on x and y, W_ab on z (``weighting.WeightingFilter``), causal.
+* **Blocks** of ``block_duration`` (5 s) by stamp, aligned to multiples of the block length
+  so that every point shares the same boundaries; per axis the 95th percentile (numpy's
+  linear interpolation) of the last ``evaluation_blocks`` (60 = 5 min) valid block rms
+  values: ``N_MV = 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)`` (EN 12299 standard method),
+  ``6 a_ZP95`` (its vertical part) and the paper's eq. (47) over the same window (vertical).
+* **Continuous comfort** Cc_x, Cc_y, Cc_z: rms over the last 5 s, every whole second.
 * Data problems (non-finite samples, out-of-order or duplicate stamps, gaps longer than
-  two sample periods, a sample rate other than the configured one) are reported once per
-  incident with the point and stamp, and the blocks they touch are excluded.
+  two sample periods, a rate other than the given one, a rate change) are reported once
+  per incident with the point and stamp, and the blocks they touch are excluded.
 """
 
 from __future__ import annotations
@@ -32,18 +44,25 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass, field
 import math
+from typing import NamedTuple
 
 import numpy as np
 
-from .comfort import comfort_class
-from .spectral import gaussian_n_mv
-from .weighting import WeightingFilter
+from .comfort import comfort_class, gaussian_n_mv
+from .mounting import estimate_mounting, Mounting, MountingSpec
+from .sampling import measure_rate, UniformResampler
+from .weighting import AXES, rate_assessment, WeightingFilter
 
 NS = 1_000_000_000
 GAP_PERIODS = 2.0            # a stamp step longer than this many sample periods is a gap
 JITTER_ALLOWANCE = 1.1       # ... with 10 % allowance for stamp jitter
-RATE_TOLERANCE = 0.02        # a block whose sample count is off by more than 2 % is wrong-rate
+RATE_TOLERANCE = 0.02        # given rate: a block whose sample count is off by 2 % is wrong
+RATE_CHANGE = 0.05           # measured rate: a block off by 5 % is a new rate (phone stamps
+                             # wander by ~1 % per block, so 2 % would flag jitter)
 SETTLE_TIME = 3.0            # s after a (re)start excluded: 5 time constants of the 0.4 Hz HP
+RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
+MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
+CC_WINDOW, CC_STEP = 5, 1    # s: continuous comfort, 5-s rms every second (EN 12299)
 
 
 @dataclass(frozen=True)
@@ -51,7 +70,7 @@ class DataIncident:
     """A data problem on one point, reported once, with the stamp where it starts."""
 
     point: str
-    kind: str                 # non_finite | out_of_order | duplicate | gap | rate_mismatch
+    kind: str    # non_finite | out_of_order | duplicate | gap | rate_mismatch | rate_change
     stamp_ns: int
     detail: str
 
@@ -65,11 +84,13 @@ class ComfortUpdate:
 
     point: str
     stamp_ns: int                 # end of the block just completed
-    block_rms: float              # m/s^2, W_ab weighted; NaN for an excluded block
-    n_mv_en12299: float           # NaN until a valid block exists
-    n_mv_gaussian: float
+    block_rms: float              # m/s^2, vertical W_ab weighted; NaN for an excluded block
+    n_mv_en12299: float           # standard method, three axes; NaN until a valid block
+    n_mv_gaussian: float          # eq. (47), vertical
     warming_up: bool              # fewer than evaluation_blocks valid blocks in the window
     valid_blocks: int             # valid blocks in the evaluation window
+    n_mv_vertical_en12299: float = math.nan     # 6 a_ZP95
+    a_p95: tuple[float, float, float] = (math.nan, math.nan, math.nan)   # m/s^2, x y z
 
     @property
     def class_en12299(self) -> str:
@@ -80,9 +101,37 @@ class ComfortUpdate:
         return comfort_class(self.n_mv_gaussian)
 
 
-def n_mv_en12299(block_rms: np.ndarray) -> float:
-    """EN 12299 standard method: 6 x the 95th percentile of 5-s block rms values."""
-    return 6.0 * float(np.percentile(block_rms, 95.0)) if len(block_rms) else math.nan
+@dataclass(frozen=True)
+class ContinuousComfort:
+    """Cc_x, Cc_y, Cc_z (m/s^2): weighted rms of the 5 s before ``stamp_ns``; NaN if invalid."""
+
+    point: str
+    stamp_ns: int
+    cc: tuple[float, float, float]
+
+
+class StepResult(NamedTuple):
+    """What one ``step`` produced."""
+
+    updates: list[ComfortUpdate]
+    incidents: list[DataIncident]
+    continuous: list[ContinuousComfort]
+
+
+def a_p95(block_rms: np.ndarray) -> np.ndarray:
+    """Per-axis 95th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
+    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, 3)
+    return np.percentile(block_rms, 95.0, axis=0) if len(block_rms) else np.full(3, math.nan)
+
+
+def n_mv_en12299(p95: np.ndarray) -> float:
+    """EN 12299 standard method: 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)."""
+    return 6.0 * float(np.sqrt(np.sum(np.square(p95))))
+
+
+def n_mv_vertical_en12299(block_rms_z: np.ndarray) -> float:
+    """The vertical part: 6 x the 95th percentile of vertical 5-s block rms values."""
+    return 6.0 * float(np.percentile(block_rms_z, 95.0)) if len(block_rms_z) else math.nan
 
 
 def n_mv_gaussian_of_blocks(block_rms: np.ndarray) -> float:
@@ -92,38 +141,105 @@ def n_mv_gaussian_of_blocks(block_rms: np.ndarray) -> float:
 
 
 @dataclass
-class _Block:
+class _Bin:
     index: int
-    sum_squares: float = 0.0
+    sum_squares: np.ndarray = field(default_factory=lambda: np.zeros(3))
     count: int = 0
     excluded: bool = False
 
 
+class _Bins:
+    """Per-axis sums of squares over time bins of ``width_ns`` (blocks, seconds)."""
+
+    def __init__(self, width_ns: int):
+        self.width = int(width_ns)
+        self.open: _Bin | None = None
+        self._excluded: set[int] = set()      # indices excluded before they open
+
+    def exclude(self, stamp: int) -> None:
+        """Exclude the bin holding ``stamp`` (open now, or opening later)."""
+        index = int(stamp) // self.width
+        if self.open is not None and self.open.index == index:
+            self.open.excluded = True
+        elif self.open is None or index > self.open.index:
+            self._excluded.add(index)
+
+    def exclude_stamps(self, stamps: np.ndarray) -> None:
+        for index in np.unique(np.asarray(stamps, dtype=np.int64) // self.width):
+            self.exclude(int(index) * self.width)
+
+    def add(self, stamps: np.ndarray, y: np.ndarray, settling: np.ndarray) -> list[_Bin]:
+        """Accumulate weighted samples ``y`` (n, 3); return the bins this closed."""
+        closed = []
+        index = stamps // self.width
+        cuts = np.flatnonzero(np.diff(index)) + 1
+        for lo, hi in zip([0, *cuts.tolist()], [*cuts.tolist(), len(stamps)]):
+            b = int(index[lo])
+            if self.open is None or self.open.index != b:
+                if self.open is not None:
+                    closed.append(self.open)
+                self.open = _Bin(b, excluded=b in self._excluded)
+                self._excluded = {i for i in self._excluded if i > b}
+            if settling[lo:hi].any():
+                self.open.excluded = True
+            self.open.sum_squares += np.einsum('ij,ij->j', y[lo:hi], y[lo:hi])
+            self.open.count += hi - lo
+        return closed
+
+    def take_open(self) -> _Bin | None:
+        block, self.open = self.open, None
+        return block
+
+
 class PointEstimator:
     """
-    Streaming estimator for one point: ``step(stamps_ns, acceleration) -> (updates, incidents)``.
+    Streaming estimator for one point: ``step(stamps_ns, force) -> StepResult``.
 
-    ``acceleration`` is the vertical specific force in m/s^2 (gravity included or not: the
-    filter removes any constant). Stamps are int nanoseconds (header stamps).
+    ``force`` is the specific force in the sensor frame, (n, 3) in m/s^2 (gravity included
+    or not: the weightings remove any constant); a 1-D array is taken as z alone. Stamps
+    are int nanoseconds (header stamps). ``sample_rate`` None measures it from the stamps;
+    ``mounting`` None is ``auto`` with yaw 0.
     """
 
-    def __init__(self, point: str, sample_rate: float, weighting: str = 'en12299',
-                 block_duration: float = 5.0, evaluation_blocks: int = 60):
+    def __init__(self, point: str, sample_rate: float | None = None,
+                 weighting: str = 'en12299', block_duration: float = 5.0,
+                 evaluation_blocks: int = 60, mounting: MountingSpec | None = None,
+                 mounting_window: float = MOUNTING_WINDOW, rate_window: float = RATE_WINDOW):
         self.point = point
-        self.sample_rate = float(sample_rate)
+        self.weighting = weighting
+        self.fixed_rate = float(sample_rate) if sample_rate is not None else None
+        self.block_duration = float(block_duration)
         self.block_ns = int(round(block_duration * NS))
         self.evaluation_blocks = int(evaluation_blocks)
-        self.filter = WeightingFilter(weighting, sample_rate)
-        self._period_ns = NS / self.sample_rate
-        self._expected_count = block_duration * self.sample_rate
+        self.mounting_spec = mounting if mounting is not None else MountingSpec()
+        self.mounting: Mounting | None = None if self.mounting_spec.auto \
+            else self.mounting_spec.given()
+        self._rotation = self.mounting.matrix() if self.mounting else None
+        self._mounting_ns = int(mounting_window * NS)
+        self._rate_ns = int(rate_window * NS)
+        self.rate: float | None = None             # nominal rate in use (Hz)
+        self.rates: list[float] = []               # every rate used, in order
+        self.notes: list[str] = []                 # warnings that are not incidents
+        self._filters: list[WeightingFilter] = []
+        self._resampler: UniformResampler | None = None
+        self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
         self._last_stamp: int | None = None
         self._settle_until = 0
-        self._block: _Block | None = None
-        self._excluded: set[int] = set()      # indices of blocks excluded before they open
-        self._dropped = np.zeros(0, np.int64)  # stamps of dropped non-finite samples (recent)
-        self._window: deque[float] = deque(maxlen=self.evaluation_blocks)   # valid block rms
-        self.history: list[float] = []        # every valid block rms (whole-record summary)
-        self._active: dict[str, bool] = {}    # incident kind -> its run is still going
+        self._blocks = _Bins(self.block_ns)
+        self._seconds = _Bins(CC_STEP * NS)
+        self._raw_block: int | None = None         # block of the latest raw sample
+        self._raw_count = 0
+        self._raw_gap = False                      # the raw block holds a gap
+        self._raw_full = False                     # the raw block was entered at its start
+        self._dropped = np.zeros(0, np.int64)      # stamps of dropped non-finite samples
+        self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
+        self.history: list[np.ndarray] = []        # every valid block rms (x, y, z)
+        self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
+        self._active: dict[str, bool] = {}         # incident kind -> its run is still going
+        if self.fixed_rate is not None:
+            self._set_rate(self.fixed_rate)
+            if self.mounting is not None:
+                self._pending = None
 
     # -- incidents --------------------------------------------------------------------
     def _run_starts(self, kind: str, mask: np.ndarray) -> np.ndarray:
@@ -137,63 +253,82 @@ class PointEstimator:
         self._active[kind] = bool(mask[-1]) if len(mask) else self._active.get(kind, False)
         return np.flatnonzero(mask & ~before)
 
+    # -- rate and mounting ------------------------------------------------------------
+    def _set_rate(self, rate: float) -> None:
+        """Design the weightings for ``rate`` (RateError outside ISO 8041's tolerance)."""
+        _, warning = rate_assessment(self.weighting, rate)
+        if warning and f'{self.point}: {warning}' not in self.notes:
+            self.notes.append(f'{self.point}: {warning}')
+        self.rate = float(rate)
+        if rate not in self.rates:
+            self.rates.append(float(rate))
+        self._filters = [WeightingFilter(self.weighting, rate, axis) for axis in AXES]
+
+    @property
+    def _period_ns(self) -> float:
+        return NS / self.rate
+
+    def _measuring(self) -> bool:
+        return self._pending is not None
+
+    def _ready(self, span: int) -> bool:
+        need = 0
+        if self.rate is None or self.fixed_rate is None and self._remeasure:
+            need = self._rate_ns
+        if self.mounting is None:
+            need = max(need, self._mounting_ns)
+        return span >= need
+
+    _remeasure = False
+
+    def _release(self, out: StepResult) -> None:
+        """Measure what is pending (rate, mounting) and run the buffered samples."""
+        chunks, self._pending = self._pending, None
+        if not chunks:
+            return
+        t = np.concatenate([c[0] for c in chunks])
+        f = np.concatenate([c[1] for c in chunks])
+        if self.rate is None or (self.fixed_rate is None and self._remeasure):
+            rate = measure_rate(t)
+            if not math.isfinite(rate):
+                return                      # too few samples to say anything (end of data)
+            if self.rate is not None and abs(rate / self.rate - 1.0) > RATE_CHANGE:
+                out.incidents.append(DataIncident(
+                    self.point, 'rate_change', int(t[0]),
+                    f'{rate:g} Hz measured from the stamps, was {self.rate:g} Hz; '
+                    'weightings designed anew'))
+            if rate != self.rate:
+                self._set_rate(rate)
+            self._remeasure = False
+        if self.mounting is None:
+            self.mounting = estimate_mounting(f, self.mounting_spec.yaw_deg)
+            self._rotation = self.mounting.matrix()
+        self._run(t, f, out)
+
     # -- main entry -------------------------------------------------------------------
-    def step(self, stamps_ns: np.ndarray, acceleration: np.ndarray
-             ) -> tuple[list[ComfortUpdate], list[DataIncident]]:
+    def step(self, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:
         stamps = np.asarray(stamps_ns, dtype=np.int64)
-        values = np.asarray(acceleration, dtype=float)
-        updates: list[ComfortUpdate] = []
-        incidents: list[DataIncident] = []
+        values = np.asarray(force, dtype=float)
+        if values.ndim == 1:
+            values = np.stack([np.zeros_like(values), np.zeros_like(values), values], axis=1)
+        out = StepResult([], [], [])
         if stamps.size == 0:
-            return updates, incidents
-        keep = self._screen(stamps, values, incidents)
+            return out
+        keep = self._screen(stamps, values, out.incidents)
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
-            return updates, incidents
-        if self._last_stamp is None:
-            self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
-        previous = np.concatenate([[self._last_stamp if self._last_stamp is not None
-                                    else stamps[0]], stamps[:-1]])
-        step = stamps - previous
-        threshold = GAP_PERIODS * JITTER_ALLOWANCE * self._period_ns
-        self._last_stamp = int(stamps[-1])
-        if len(step) >= 5 and np.median(step) > threshold:
-            # samples arrive too slowly everywhere: a wrong sample rate, not a row of gaps
-            if not self._active.get('slow_rate'):
-                rate = NS / float(np.median(step))
-                incidents.append(DataIncident(
-                    self.point, 'rate_mismatch', int(stamps[0]),
-                    f'{rate:.1f} Hz from the stamps, {self.sample_rate:g} Hz configured'))
-            self._active['slow_rate'] = True
-            self._exclude_stamps(stamps)
-            self._accumulate(stamps, self.filter.step(values), updates, incidents)
-            return updates, incidents
-        self._active['slow_rate'] = False
-        gap = step > threshold
-        # a hole left by dropped NaN samples is that incident, not a second one
-        i = np.searchsorted(self._dropped, previous, side='right')
-        explained = (i < len(self._dropped)) & \
-            (self._dropped[np.minimum(i, len(self._dropped) - 1)] < stamps) \
-            if len(self._dropped) else np.zeros(len(stamps), bool)
-        for k in self._run_starts('gap', gap & ~explained):
-            incidents.append(DataIncident(
-                self.point, 'gap', int(previous[k]), f'no samples for {step[k] / NS:.3f} s '
-                f'(until t = {stamps[k] / NS:.6f} s)'))
-        gaps = np.flatnonzero(gap)
-        bounds = [0, *gaps.tolist(), len(stamps)]
-        for lo, hi in zip(bounds[:-1], bounds[1:]):
-            if lo in gaps:   # the filter restarts after a gap; the blocks it touches go
-                self._exclude_stamp(int(previous[lo]))
-                self.filter.reset()
-                self._settle_until = int(stamps[lo]) + int(SETTLE_TIME * NS)
-            if hi > lo:
-                self._accumulate(stamps[lo:hi], self.filter.step(values[lo:hi]), updates,
-                                 incidents)
-        return updates, incidents
+            return out
+        if self._measuring():
+            self._pending.append((stamps, values))
+            if self._ready(int(stamps[-1] - self._pending[0][0][0])):
+                self._release(out)
+            return out
+        self._run(stamps, values, out)
+        return out
 
     def _screen(self, stamps: np.ndarray, values: np.ndarray, incidents: list) -> np.ndarray:
         """Mask of samples to use: finite values, stamps strictly after every earlier one."""
-        bad = ~np.isfinite(values)
+        bad = ~np.isfinite(values).all(axis=1)
         for start in self._run_starts('non_finite', bad):
             stop = start + int(np.argmin(bad[start:])) if not bad[start:].all() \
                 else len(bad)
@@ -201,7 +336,7 @@ class PointEstimator:
                                           f'{stop - start} NaN/inf sample(s) dropped'))
         self._exclude_stamps(stamps[bad])
         self._dropped = np.sort(np.concatenate([self._dropped[-1:], stamps[bad]]))
-        start = self._last_stamp if self._last_stamp is not None else np.iinfo(np.int64).min
+        start = self._screened if self._screened is not None else np.iinfo(np.int64).min
         running = np.maximum.accumulate(np.concatenate([[start], stamps]))[:-1]
         late = (stamps <= running) & ~bad
         for k in self._run_starts('late', late):
@@ -211,87 +346,204 @@ class PointEstimator:
                 self.point, kind, int(stamps[k]), f'{stop - k} sample(s) not after the '
                 f'previous stamp ({running[k] / NS:.6f} s) dropped'))
         self._exclude_stamps(running[late])
-        return ~bad & ~late
+        good = ~bad & ~late
+        if good.any():
+            self._screened = int(stamps[good][-1])
+        return good
 
-    # -- blocks -----------------------------------------------------------------------
-    def _exclude_stamp(self, stamp: int) -> None:
-        """Exclude the block holding ``stamp`` (open now, or opening later)."""
-        index = stamp // self.block_ns
-        if self._block is not None and self._block.index == index:
-            self._block.excluded = True
-        else:
-            self._excluded.add(index)
+    _screened: int | None = None
 
     def _exclude_stamps(self, stamps: np.ndarray) -> None:
-        for index in np.unique(stamps // self.block_ns):
-            self._exclude_stamp(int(index) * self.block_ns)
+        if len(stamps):
+            self._blocks.exclude_stamps(stamps)
+            self._seconds.exclude_stamps(stamps)
 
-    def _accumulate(self, stamps: np.ndarray, weighted: np.ndarray, updates: list,
-                    incidents: list) -> None:
-        index = stamps // self.block_ns
-        settling = stamps < self._settle_until
-        cuts = np.flatnonzero(np.diff(index)) + 1
-        for lo, hi in zip([0, *cuts.tolist()], [*cuts.tolist(), len(stamps)]):
-            b = int(index[lo])
-            if self._block is None or self._block.index != b:
-                self._close(updates, incidents)
-                self._block = _Block(b, excluded=b in self._excluded)
-                self._excluded = {i for i in self._excluded if i > b}
-            if settling[lo:hi].any():
-                self._block.excluded = True
-            self._block.sum_squares += float(np.dot(weighted[lo:hi], weighted[lo:hi]))
-            self._block.count += hi - lo
+    def _exclude_stamp(self, stamp: int) -> None:
+        self._blocks.exclude(stamp)
+        self._seconds.exclude(stamp)
 
-    def _close(self, updates: list, incidents: list) -> None:
-        block = self._block
-        if block is None:
+    # -- the rate-known path ----------------------------------------------------------
+    def _run(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        """Samples with a known rate and mounting: gaps, raw block counts, then the chain."""
+        previous = np.concatenate([[self._last_stamp if self._last_stamp is not None
+                                    else stamps[0]], stamps[:-1]])
+        step = stamps - previous
+        threshold = GAP_PERIODS * JITTER_ALLOWANCE * self._period_ns
+        if len(step) >= 5 and np.median(step) > threshold:
+            if self.fixed_rate is None:
+                # the stream slowed down beyond gap size: a new rate, measured anew
+                self._restart(int(stamps[0]), out)
+                self._remeasure = True
+                self._pending = [(stamps, values)]
+                return
+            # samples arrive too slowly everywhere: a wrong sample rate, not a row of gaps
+            if not self._active.get('slow_rate'):
+                rate = NS / float(np.median(step))
+                out.incidents.append(DataIncident(
+                    self.point, 'rate_mismatch', int(stamps[0]),
+                    f'{rate:.1f} Hz from the stamps, {self.fixed_rate:g} Hz given'))
+            self._active['slow_rate'] = True
+            self._exclude_stamps(stamps)
+            self._last_stamp = int(stamps[-1])
+            self._chain(stamps, values, out)
             return
-        self._block = None
-        end = (block.index + 1) * self.block_ns
-        valid = not block.excluded
-        wrong_rate = valid and abs(block.count - self._expected_count) > \
-            RATE_TOLERANCE * self._expected_count
-        if wrong_rate:
-            valid = False
+        self._active['slow_rate'] = False
+        gap = step > threshold
+        # a hole left by dropped NaN samples is that incident, not a second one
+        i = np.searchsorted(self._dropped, previous, side='right')
+        explained = (i < len(self._dropped)) & \
+            (self._dropped[np.minimum(i, len(self._dropped) - 1)] < stamps) \
+            if len(self._dropped) else np.zeros(len(stamps), bool)
+        for k in self._run_starts('gap', gap & ~explained):
+            out.incidents.append(DataIncident(
+                self.point, 'gap', int(previous[k]), f'no samples for {step[k] / NS:.3f} s '
+                f'(until t = {stamps[k] / NS:.6f} s)'))
+        # pieces: cut at gaps and at raw block boundaries (where the count is checked)
+        block = stamps // self.block_ns
+        cuts = np.flatnonzero(gap | (block != np.concatenate([[self._raw_block
+                                                               if self._raw_block is not None
+                                                               else block[0]], block[:-1]])))
+        bounds = sorted({0, *cuts.tolist(), len(stamps)})
+        for lo, hi in zip(bounds[:-1], bounds[1:]):
+            if gap[lo]:   # the chain restarts after a gap; the blocks it touches go
+                self._restart(int(previous[lo]), out)
+                self._raw_gap = True
+            if self._raw_block is not None and block[lo] != self._raw_block:
+                if self._raw_block_done(out, int(stamps[lo])):
+                    self._remeasure = True
+                    self._pending = [(stamps[lo:], values[lo:])]
+                    if self._ready(int(stamps[-1] - stamps[lo])):
+                        self._release(out)
+                    return
+            if self._raw_block is None or block[lo] != self._raw_block:
+                self._raw_block, self._raw_count = int(block[lo]), 0
+                # a block entered mid-way (start, restart) has too few samples to judge
+                self._raw_full = stamps[lo] - block[lo] * self.block_ns <= 1.5 * self._period_ns
+            self._raw_count += hi - lo
+            self._last_stamp = int(stamps[hi - 1])
+            self._chain(stamps[lo:hi], values[lo:hi], out)
+
+    def _raw_block_done(self, out: StepResult, next_stamp: int) -> bool:
+        """Check the finished raw block's sample count; True if a new rate must be measured."""
+        expected = self.block_duration * self.rate
+        count, gapped = self._raw_count, self._raw_gap or not self._raw_full
+        self._raw_gap = False
+        deviation = abs(count - expected) / expected
+        start = self._raw_block * self.block_ns
+        if self.fixed_rate is None:
+            if not gapped and deviation > RATE_CHANGE:
+                self._restart(next_stamp - 1, out)
+                self._blocks.exclude(start)
+                return True
+            return False
+        wrong = not gapped and deviation > RATE_TOLERANCE
+        if wrong:
+            self._blocks.exclude(start)
             if not self._active.get('rate_mismatch'):
-                rate = block.count * NS / self.block_ns
-                incidents.append(DataIncident(
-                    self.point, 'rate_mismatch', block.index * self.block_ns,
-                    f'{rate:.1f} Hz measured over a block, {self.sample_rate:g} Hz configured'))
-        if not block.excluded:
-            self._active['rate_mismatch'] = wrong_rate
-        rms = math.sqrt(block.sum_squares / block.count) if valid and block.count else math.nan
+                out.incidents.append(DataIncident(
+                    self.point, 'rate_mismatch', start,
+                    f'{count / self.block_duration:.1f} Hz measured over a block, '
+                    f'{self.fixed_rate:g} Hz given'))
+        if not gapped:
+            self._active['rate_mismatch'] = wrong
+        return False
+
+    def _restart(self, stamp: int, out: StepResult) -> None:
+        """End the running segment (flush its resampler) and start afresh at the next sample."""
+        self._flush(out)
+        self._exclude_stamp(stamp)
+        self._resampler = None
+
+    def _flush(self, out: StepResult) -> None:
+        if self._resampler is not None:
+            g, v = self._resampler.finish()
+            self._weigh(g, v, out)
+
+    def _chain(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        if self._resampler is None:
+            self._resampler = UniformResampler(self.rate, 3)
+            for f in self._filters:
+                f.reset()
+            self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
+        g, v = self._resampler.step(stamps, values)
+        self._weigh(g, v, out)
+
+    def _weigh(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        if len(stamps) == 0:
+            return
+        carbody = values @ self._rotation.T
+        y = np.stack([f.step(carbody[:, i]) for i, f in enumerate(self._filters)], axis=1)
+        settling = stamps < self._settle_until
+        for b in self._blocks.add(stamps, y, settling):
+            self._close_block(b, out)
+        for s in self._seconds.add(stamps, y, settling):
+            self._close_second(s, out)
+
+    # -- blocks -----------------------------------------------------------------------
+    def _close_block(self, block: _Bin, out: StepResult) -> None:
+        end = (block.index + 1) * self.block_ns
+        expected = self.block_duration * self.rate
+        valid = not block.excluded and block.count and \
+            abs(block.count - expected) <= RATE_TOLERANCE * expected
+        rms = np.sqrt(block.sum_squares / block.count) if valid else np.full(3, math.nan)
         if valid:
             self._window.append(rms)
             self.history.append(rms)
-        window = np.fromiter(self._window, float)
-        updates.append(ComfortUpdate(
-            point=self.point, stamp_ns=end, block_rms=rms,
-            n_mv_en12299=n_mv_en12299(window), n_mv_gaussian=n_mv_gaussian_of_blocks(window),
-            warming_up=len(window) < self.evaluation_blocks, valid_blocks=len(window)))
+        window = np.array(self._window).reshape(-1, 3)
+        p95 = a_p95(window)
+        out.updates.append(ComfortUpdate(
+            point=self.point, stamp_ns=end, block_rms=float(rms[2]),
+            n_mv_en12299=n_mv_en12299(p95) if len(window) else math.nan,
+            n_mv_gaussian=n_mv_gaussian_of_blocks(window[:, 2]),
+            warming_up=len(window) < self.evaluation_blocks, valid_blocks=len(window),
+            n_mv_vertical_en12299=6.0 * float(p95[2]), a_p95=tuple(map(float, p95))))
 
-    def finish(self) -> tuple[list[ComfortUpdate], list[DataIncident]]:
+    def _close_second(self, second: _Bin, out: StepResult) -> None:
+        self._cc.append(second)
+        window = list(self._cc)
+        contiguous = len(window) == self._cc.maxlen and \
+            window[-1].index - window[0].index == len(window) - 1
+        expected = CC_STEP * self.rate
+        valid = contiguous and all(not s.excluded and abs(s.count - expected) <=
+                                   max(1.0, RATE_TOLERANCE * expected) for s in window)
+        cc = np.sqrt(sum(s.sum_squares for s in window) / sum(s.count for s in window)) \
+            if valid else np.full(3, math.nan)
+        out.continuous.append(ContinuousComfort(self.point, (second.index + 1) * CC_STEP * NS,
+                                                tuple(map(float, cc))))
+
+    def finish(self) -> StepResult:
         """
-        End of data: close the open block if its data reach its end, else drop it.
+        End of data: run what waits for a measurement, flush the resampler, and close the
+        open block (and second) if its data reach its end, else drop it.
 
         A block closes when a sample of the next block arrives, so without this the last
         complete block of a record would never count.
         """
-        updates: list[ComfortUpdate] = []
-        incidents: list[DataIncident] = []
-        block = self._block
-        if block is not None and self._last_stamp is not None and \
-                (block.index + 1) * self.block_ns - self._last_stamp <= 1.5 * self._period_ns:
-            self._close(updates, incidents)
-        self._block = None
-        return updates, incidents
+        out = StepResult([], [], [])
+        if self._measuring():
+            self._release(out)
+        self._flush(out)
+        self._resampler = None
+        if self._last_stamp is not None and self.rate is not None:
+            for bins, close in ((self._blocks, self._close_block),
+                                (self._seconds, self._close_second)):
+                b = bins.take_open()
+                if b is not None and \
+                        (b.index + 1) * bins.width - self._last_stamp <= 1.5 * self._period_ns:
+                    close(b, out)
+        return out
 
-    def record_summary(self) -> dict[str, float]:
+    def record_summary(self) -> dict:
         """Whole-record values over every valid block (what ``replay --json`` reports)."""
-        blocks = np.asarray(self.history)
-        return {'n_mv_en12299': n_mv_en12299(blocks),
-                'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks),
-                'valid_blocks': int(len(blocks))}
+        blocks = np.array(self.history).reshape(-1, 3)
+        p95 = a_p95(blocks)
+        return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
+                'n_mv_vertical_en12299': 6.0 * float(p95[2]),
+                'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks[:, 2]),
+                'a_p95': dict(zip(AXES, map(float, p95))),
+                'valid_blocks': int(len(blocks)),
+                'sample_rate': self.rate if self.rate is not None else math.nan,
+                'mounting': self.mounting.as_dict() if self.mounting else None}
 
 
 @dataclass
@@ -299,30 +551,30 @@ class ComfortMonitor:
     """Any number of points, each with its own estimator; one point's problems stay its own."""
 
     points: list[str]
-    sample_rate: float
+    sample_rate: float | None = None              # None: measured per point from its stamps
     weighting: str = 'en12299'
     block_duration: float = 5.0
     evaluation_blocks: int = 60
+    mountings: dict[str, MountingSpec] = field(default_factory=dict)   # absent: auto
     estimators: dict[str, PointEstimator] = field(init=False)
 
     def __post_init__(self) -> None:
         self.estimators = {p: PointEstimator(p, self.sample_rate, self.weighting,
-                                             self.block_duration, self.evaluation_blocks)
+                                             self.block_duration, self.evaluation_blocks,
+                                             self.mountings.get(p))
                            for p in self.points}
 
-    def step(self, point: str, stamps_ns: np.ndarray, acceleration: np.ndarray
-             ) -> tuple[list[ComfortUpdate], list[DataIncident]]:
-        return self.estimators[point].step(stamps_ns, acceleration)
+    def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:
+        return self.estimators[point].step(stamps_ns, force)
 
-    def finish(self) -> tuple[list[ComfortUpdate], list[DataIncident]]:
+    def finish(self) -> StepResult:
         """End of data on every point (see ``PointEstimator.finish``)."""
-        updates: list[ComfortUpdate] = []
-        incidents: list[DataIncident] = []
+        out = StepResult([], [], [])
         for estimator in self.estimators.values():
-            u, i = estimator.finish()
-            updates += u
-            incidents += i
-        return updates, incidents
+            r = estimator.finish()
+            for mine, theirs in zip(out, r):
+                mine += theirs
+        return out
 
 
 class BlockCollator:
