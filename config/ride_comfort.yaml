@@ -10,8 +10,7 @@
 
 /**:
   ros__parameters:
-    sample_rate: 500.0            # Hz, IMU sample rate (simulated, and expected by the estimator)
-    weighting: en12299            # W_b constant set: en12299 (as in the paper) or iso2631
+    weighting: en12299            # constant set of W_b and W_d: en12299 (as in the paper) or iso2631
 
 track_vehicle_sim:
   ros__parameters:
@@ -51,6 +50,7 @@ track_vehicle_sim:
     duration: 0.0                         # s, 0 = unbounded
     publish_clock: false                  # true: be the graph's clock source (/clock), faster than real time
     rate_factor: 4.0                      # simulated s per wall-clock s with publish_clock (0 = as fast as possible)
+    sample_rate: 500.0                    # Hz, simulated IMU sample rate
 
 comfort_estimator:
   ros__parameters:
@@ -59,3 +59,9 @@ comfort_estimator:
     block_duration: 5.0                   # s, EN 12299 rms block
     evaluation_blocks: 60                 # blocks in one evaluation period (60 x 5 s = 5 min)
     stale_timeout: 2.0                    # s of silence on a topic before its status is STALE
+    # Hz, or auto: the nominal rate is measured from the header stamps (first 10 s) and the
+    # weightings are designed for it; a number is the rate the data must have.
+    sample_rate: auto
+    # Sensor-to-carbody rotation per point (or one for all): auto (roll and pitch from the
+    # median specific force of the first 120 s, yaw 0), "auto yaw=DEG", or "ROLL,PITCH,YAW" in deg.
+    mounting: [auto]

@@ -31,7 +31,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import ParameterError, RideComfortError
-from .parameters import (Config, load_config, parse_assignments, SPECS, VEHICLE_NAMES,
+from .parameters import (check_mountings, Config, ESTIMATOR_NODE, load_config,
+                         parse_assignments, SIMULATOR_NODE, SPECS, VEHICLE_NAMES,
                          VehicleParameters)
 from .spectral import predict
 from .track import KMH, roughness_for
@@ -181,8 +182,9 @@ def _positive(value: float | None, name: str, default: float) -> float:
 def _print_summary(title: str, summary: dict, points: Sequence[str]) -> None:
     from .comfort import comfort_class
     print(title)
-    for key, label in (('n_mv_en12299', 'EN 12299 (6 x P95 of 5-s rms)'),
-                       ('n_mv_gaussian', 'eq. 47 (6 x 1.645 x rms)'),
+    for key, label in (('n_mv_en12299', 'EN 12299 standard, 3 axes'),
+                       ('n_mv_vertical_en12299', 'EN 12299 vertical, 6 a_ZP95'),
+                       ('n_mv_gaussian', 'eq. 47 vertical (6 x 1.645 x rms)'),
                        ('predicted', 'spectral prediction, eq. 47')):
         if key in summary:
             cells = [f"{p} {summary[key][p]:.3f} ({comfort_class(summary[key][p])})"
@@ -200,13 +202,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if len(speed) != 1:
         raise ParameterError('--speed: a simulation takes one speed')
     duration = _positive(args.duration, '--duration', 0.0)
-    sample_rate = _positive(args.sample_rate, '--sample-rate', config['sample_rate'])
+    sample_rate = _positive(args.sample_rate, '--sample-rate',
+                            config.node(SIMULATOR_NODE)['sample_rate'])
     seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
-    weighting = args.weighting or config['weighting']
+    estimator = _estimator_settings(config, args.weighting)
+    weighting = estimator.weighting
     try:
         record = simulate(vehicle, speed[0] * KMH, duration, roughness, seed, sample_rate,
-                          Path(args.out), weighting, config['block_duration'],
-                          config['evaluation_blocks'])
+                          Path(args.out), estimator)
     except KeyboardInterrupt:
         print(f'\n{PROG}: interrupted; bag {args.out} closed with what was recorded',
               file=sys.stderr)
@@ -219,18 +222,44 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _point_of(topic: str) -> str:
+    """Point name from a topic: /carbody/rear/imu -> rear, /phone/imu/data -> phone."""
+    parts = [p for p in topic.split('/') if p]
+    while len(parts) > 1 and parts[-1] in ('imu', 'data', 'data_raw', 'raw'):
+        parts.pop()
+    return parts[-1] if parts else topic
+
+
+def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any = None,
+                        mounting: str | None = None, points: Sequence[str] = ()):
+    """The estimator's settings: its config section, then the command line's choices."""
+    from .pipeline import EstimatorSettings
+    node = config.node(ESTIMATOR_NODE)
+    rate = node['sample_rate'] if sample_rate is None else \
+        SPECS['sample_rate'].check(sample_rate, '--sample-rate')
+    texts = node['mounting'] if mounting is None else mounting.split(';')
+    where = '--mounting' if mounting is not None else f'config file {config.path}'
+    specs = check_mountings(texts, list(points) or node['point_names'], where)
+    return EstimatorSettings(rate, weighting or node['weighting'], node['block_duration'],
+                             node['evaluation_blocks'], tuple(specs))
+
+
 def cmd_replay(args: argparse.Namespace) -> int:
     """Evaluate a recorded bag (simulated or measured) with the estimator."""
     from .pipeline import replay
     config = load_config(args.config)
     topics = SPECS['imu_topics'].check(args.topics, '--topics') if args.topics \
         else config['imu_topics']
-    points = SPECS['point_names'].check(args.points, '--points') if args.points \
-        else config['point_names'][:len(topics)]
+    if args.points:
+        points = SPECS['point_names'].check(args.points, '--points')
+    elif args.topics:
+        points = [_point_of(t) for t in topics]
+    else:
+        points = config['point_names'][:len(topics)]
     if len(points) != len(topics):
         raise ParameterError(f'--points: {len(points)} names for {len(topics)} topics')
-    sample_rate = _positive(args.sample_rate, '--sample-rate', config['sample_rate'])
-    weighting = args.weighting or config['weighting']
+    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
+                                    points)
     out = Path(args.out) if args.out else None
     if out is not None:
         try:
@@ -240,22 +269,33 @@ def cmd_replay(args: argparse.Namespace) -> int:
                 from None
         if (out / 'comfort_bag').exists():
             raise ParameterError(f"--out {out}: {out / 'comfort_bag'} exists already")
-    record = replay(Path(args.bag), topics, points, sample_rate, weighting,
-                    config['block_duration'], config['evaluation_blocks'],
+    record = replay(Path(args.bag), topics, points, estimator,
                     out / 'comfort_bag' if out else None)
     if out is not None:
         from .figures import write_rolling
         for path in write_rolling(record, out):
             print(path, file=sys.stderr if args.json else sys.stdout)
+    summary = record.summary
     if args.json:
-        print(_json({'n_mv_en12299': record.summary['n_mv_en12299'],
-                     'n_mv_gaussian': record.summary['n_mv_gaussian'],
-                     'valid_blocks': record.summary['valid_blocks'],
-                     'messages': record.counts, 'weighting': weighting,
+        print(_json({'n_mv_en12299': summary['n_mv_en12299'],
+                     'n_mv_vertical_en12299': summary['n_mv_vertical_en12299'],
+                     'n_mv_gaussian': summary['n_mv_gaussian'],
+                     'a_p95': summary['a_p95'],
+                     'sample_rate': summary['sample_rate'],
+                     'mounting': summary['mounting'],
+                     'valid_blocks': summary['valid_blocks'],
+                     'messages': record.counts, 'weighting': estimator.weighting,
+                     'formats': record.formats,
                      'truncated': record.truncated, 'warnings': record.warnings}))
     else:
         counts = ', '.join(f'{t} {n} msgs' for t, n in record.counts.items())
-        _print_summary(f'{args.bag}: {counts}', record.summary, record.points)
+        _print_summary(f'{args.bag}: {counts}', summary, record.points)
+        for p in record.points:
+            m = summary['mounting'][p]
+            rate = summary['sample_rate'][p]
+            print(f'  {p}: {rate:g} Hz' if rate == rate else f'  {p}: no rate', end='')
+            print(f", mounting roll {m['roll_deg']:.2f} pitch {m['pitch_deg']:.2f} yaw "
+                  f"{m['yaw_deg']:.2f} deg ({m['source']})" if m else ', no mounting')
         for w in record.warnings:
             print(f'warning: {w}')
     return 0
@@ -293,21 +333,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help='override a vehicle parameter (or track_roughness_A); repeatable')
     p.add_argument('--track', choices=('low', 'high'), help='ORE B176 track quality level')
     p.add_argument('--sample-rate', type=float, metavar='HZ',
-                   help='IMU sample rate (default from config: 500)')
+                   help='simulated IMU sample rate in Hz (default from config: 500)')
     p.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
     common(p)
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser('replay', help='evaluate a recorded bag (directory or .mcap file)')
-    p.add_argument('bag', metavar='BAG', help='rosbag2 directory or .mcap file')
+    p = sub.add_parser('replay', help='evaluate a recorded bag (rosbag2 MCAP or sqlite3, ROS 1)')
+    p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file '
+                   '(optionally .zstd)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.add_argument('--out', metavar='DIR', help='write CSV, PNG and an MCAP of the comfort '
                    'topics here')
     p.add_argument('--topics', metavar='T1,T2,...', help='sensor_msgs/Imu topics (default '
                    'from config: the three carbody IMUs)')
     p.add_argument('--points', metavar='P1,P2,...', help='point name of each topic')
-    p.add_argument('--sample-rate', type=float, metavar='HZ',
-                   help='expected IMU sample rate (default from config: 500)')
+    p.add_argument('--sample-rate', metavar='HZ|auto',
+                   help='IMU sample rate in Hz, or auto: measured from the header stamps '
+                   '(default from config: auto)')
+    p.add_argument('--mounting', metavar='SPEC[;SPEC...]',
+                   help="sensor-to-carbody rotation, one for all points or one per point: "
+                   "auto (roll, pitch from the median specific force), 'auto yaw=DEG', or "
+                   "ROLL,PITCH,YAW in degrees (default from config: auto)")
     common(p)
     p.set_defaults(func=cmd_replay)
 

@@ -143,9 +143,14 @@ def n_mv_gaussian_of_blocks(block_rms: np.ndarray) -> float:
 @dataclass
 class _Bin:
     index: int
-    sum_squares: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    squares: list[np.ndarray] = field(default_factory=list)   # (n, 3) pieces
     count: int = 0
     excluded: bool = False
+
+    @property
+    def sum_squares(self) -> np.ndarray:
+        """Per-axis sum over the whole bin at once: the same bits however it was chunked."""
+        return np.concatenate(self.squares).sum(axis=0) if self.squares else np.zeros(3)
 
 
 class _Bins:
@@ -182,7 +187,7 @@ class _Bins:
                 self._excluded = {i for i in self._excluded if i > b}
             if settling[lo:hi].any():
                 self.open.excluded = True
-            self.open.sum_squares += np.einsum('ij,ij->j', y[lo:hi], y[lo:hi])
+            self.open.squares.append(np.square(y[lo:hi]))
             self.open.count += hi - lo
         return closed
 
@@ -271,13 +276,17 @@ class PointEstimator:
     def _measuring(self) -> bool:
         return self._pending is not None
 
-    def _ready(self, span: int) -> bool:
+    def _need(self) -> int:
+        """ns of samples the pending measurements need (rate and/or mounting)."""
         need = 0
         if self.rate is None or self.fixed_rate is None and self._remeasure:
             need = self._rate_ns
         if self.mounting is None:
             need = max(need, self._mounting_ns)
-        return span >= need
+        return need
+
+    def _ready(self, span: int) -> bool:
+        return span >= self._need()
 
     _remeasure = False
 
@@ -288,8 +297,10 @@ class PointEstimator:
             return
         t = np.concatenate([c[0] for c in chunks])
         f = np.concatenate([c[1] for c in chunks])
+        # measure on the window's samples only, so that chunking cannot change the result
+        window = t < t[0] + self._need()
         if self.rate is None or (self.fixed_rate is None and self._remeasure):
-            rate = measure_rate(t)
+            rate = measure_rate(t[window])
             if not math.isfinite(rate):
                 return                      # too few samples to say anything (end of data)
             if self.rate is not None and abs(rate / self.rate - 1.0) > RATE_CHANGE:
@@ -301,7 +312,7 @@ class PointEstimator:
                 self._set_rate(rate)
             self._remeasure = False
         if self.mounting is None:
-            self.mounting = estimate_mounting(f, self.mounting_spec.yaw_deg)
+            self.mounting = estimate_mounting(f[window], self.mounting_spec.yaw_deg)
             self._rotation = self.mounting.matrix()
         self._run(t, f, out)
 
@@ -423,8 +434,12 @@ class PointEstimator:
             self._last_stamp = int(stamps[hi - 1])
             self._chain(stamps[lo:hi], values[lo:hi], out)
 
-    def _raw_block_done(self, out: StepResult, next_stamp: int) -> bool:
-        """Check the finished raw block's sample count; True if a new rate must be measured."""
+    def _raw_block_done(self, out: StepResult, next_stamp: int | None) -> bool:
+        """
+        Check the finished raw block's sample count; True if a new rate must be measured.
+
+        ``next_stamp`` None: the end of data (the block is judged, nothing restarts).
+        """
         expected = self.block_duration * self.rate
         count, gapped = self._raw_count, self._raw_gap or not self._raw_full
         self._raw_gap = False
@@ -432,8 +447,10 @@ class PointEstimator:
         start = self._raw_block * self.block_ns
         if self.fixed_rate is None:
             if not gapped and deviation > RATE_CHANGE:
-                self._restart(next_stamp - 1, out)
                 self._blocks.exclude(start)
+                if next_stamp is None:
+                    return False
+                self._restart(next_stamp - 1, out)
                 return True
             return False
         wrong = not gapped and deviation > RATE_TOLERANCE
@@ -506,8 +523,8 @@ class PointEstimator:
         expected = CC_STEP * self.rate
         valid = contiguous and all(not s.excluded and abs(s.count - expected) <=
                                    max(1.0, RATE_TOLERANCE * expected) for s in window)
-        cc = np.sqrt(sum(s.sum_squares for s in window) / sum(s.count for s in window)) \
-            if valid else np.full(3, math.nan)
+        cc = np.sqrt(np.sum([s.sum_squares for s in window], axis=0)
+                     / sum(s.count for s in window)) if valid else np.full(3, math.nan)
         out.continuous.append(ContinuousComfort(self.point, (second.index + 1) * CC_STEP * NS,
                                                 tuple(map(float, cc))))
 
@@ -522,6 +539,9 @@ class PointEstimator:
         out = StepResult([], [], [])
         if self._measuring():
             self._release(out)
+        if self._raw_block is not None and self._last_stamp is not None and \
+                (self._raw_block + 1) * self.block_ns - self._last_stamp <= 1.5 * self._period_ns:
+            self._raw_block_done(out, None)      # the last block's count is judged too
         self._flush(out)
         self._resampler = None
         if self._last_stamp is not None and self.rate is not None:

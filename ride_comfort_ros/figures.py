@@ -58,11 +58,17 @@ def _panels(title: str):
     return fig, axes
 
 
-def _comfort_bands(ax) -> None:
+def _comfort_bands(ax, labels: bool = False) -> None:
+    """Shade Table 1's comfort classes; with ``labels``, name each at the right edge."""
     lower = 0.0
     colours = ('#d9f0d3', '#f0f7d0', '#fff3cc', '#fde0c5', '#f9c9c9')
     for (upper, name), colour in zip(COMFORT_CLASSES, colours):
         ax.axhspan(lower, min(upper, 1e3), color=colour, alpha=0.6, lw=0, zorder=0)
+        if labels:
+            # axes-fraction x, data y: the label stays at the right edge, clipped to the view
+            ax.text(0.995, min((lower + min(upper, lower + 1.0)) / 2, 1e3), name,
+                    transform=ax.get_yaxis_transform(), ha='right', va='center',
+                    fontsize=7, color='#555555', zorder=1, clip_on=True)
         lower = upper
 
 
@@ -261,38 +267,68 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
 
 
 def write_rolling(record, out: Path) -> list[Path]:
-    """Write the rolling series of a replay: CSV, and a PNG of N_MV with Table 1 bands."""
+    """
+    Write the rolling series of a replay: CSV per block (with the Cc at each block end),
+    CSV of Cc every second, and a PNG per point of N_MV (Table 1 bands) and Cc.
+    """
     out = Path(out)
+    cc_at = {(c.point, c.stamp_ns): c.cc for c in record.continuous}
     path_csv = out / 'comfort_series.csv'
     with path_csv.open('w', newline='') as handle:
         writer = csv.writer(handle)
         writer.writerow(['stamp_s', 'point', 'block_rms_weighted', 'n_mv_en12299',
-                         'n_mv_gaussian', 'warming_up', 'valid_blocks', 'class_en12299'])
+                         'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95_x', 'a_p95_y',
+                         'a_p95_z', 'warming_up', 'valid_blocks', 'class_en12299',
+                         'cc_x', 'cc_y', 'cc_z'])
         for u in record.updates:
+            cc = cc_at.get((u.point, u.stamp_ns), (math.nan,) * 3)
             writer.writerow([f'{u.stamp_ns / 1e9:.3f}', u.point, f'{u.block_rms:.6f}',
-                             f'{u.n_mv_en12299:.4f}', f'{u.n_mv_gaussian:.4f}',
-                             int(u.warming_up), u.valid_blocks, u.class_en12299])
+                             f'{u.n_mv_en12299:.4f}', f'{u.n_mv_vertical_en12299:.4f}',
+                             f'{u.n_mv_gaussian:.4f}', *(f'{a:.6f}' for a in u.a_p95),
+                             int(u.warming_up), u.valid_blocks, u.class_en12299,
+                             *(f'{c:.6f}' for c in cc)])
+    path_cc = out / 'comfort_cc.csv'
+    with path_cc.open('w', newline='') as handle:
+        writer = csv.writer(handle)
+        writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z'])
+        for c in record.continuous:
+            writer.writerow([f'{c.stamp_ns / 1e9:.3f}', c.point, *(f'{v:.6f}' for v in c.cc)])
     plt = _pyplot()
-    fig, axes = plt.subplots(len(record.points), 1, figsize=(11, 2.8 * len(record.points)),
-                             sharex=True, constrained_layout=True, squeeze=False)
-    t0 = min((u.stamp_ns for u in record.updates), default=0)
-    for ax, point in zip(axes[:, 0], record.points):
+    n = len(record.points)
+    fig, axes = plt.subplots(2 * n, 1, figsize=(12, 4.6 * n), sharex=True,
+                             constrained_layout=True, squeeze=False,
+                             gridspec_kw={'height_ratios': [3, 2] * n})
+    t0 = min([u.stamp_ns for u in record.updates] + [c.stamp_ns for c in record.continuous],
+             default=0)
+    for k, point in enumerate(record.points):
+        ax, ax_cc = axes[2 * k, 0], axes[2 * k + 1, 0]
         series = [u for u in record.updates if u.point == point]
         t = np.array([(u.stamp_ns - t0) / 1e9 for u in series])
         en = np.array([u.n_mv_en12299 for u in series])
+        vert = np.array([u.n_mv_vertical_en12299 for u in series])
         ga = np.array([u.n_mv_gaussian for u in series])
         warm = np.array([u.warming_up for u in series], dtype=bool)
-        _comfort_bands(ax)
-        ax.plot(t, en, lw=1.5, label='EN 12299 (6 × P95 of 5-s rms, last 5 min)')
-        ax.plot(t, ga, lw=1.0, ls='--', label='eq. (47) (6 × 1.645 × rms, same window)')
+        _comfort_bands(ax, labels=True)
+        ax.plot(t, en, lw=1.5, label='EN 12299 standard method, 3 axes')
+        ax.plot(t, vert, lw=1.0, label='EN 12299 vertical part, 6 a_ZP95')
+        ax.plot(t, ga, lw=1.0, ls='--', label='eq. (47), vertical (6 × 1.645 × rms)')
         if warm.any():
             ax.axvspan(0, t[warm].max() if len(t) else 0, color='grey', alpha=0.15,
                        label='warming up (< 5 min)')
         ax.set_title(POINT_TITLES.get(point, point))
         ax.set_ylabel('N_MV')
-        finite = np.concatenate([en[np.isfinite(en)], ga[np.isfinite(ga)], [1.0]])
+        finite = np.concatenate([x[np.isfinite(x)] for x in (en, vert, ga)] + [[1.0]])
         ax.set_ylim(0, max(2.5, finite.max() * 1.15))
         ax.grid(True, alpha=0.3)
-    axes[0, 0].legend(fontsize=8, loc='upper right')
-    axes[-1, 0].set_xlabel('time since first block end [s]')
-    return [path_csv, _save(fig, out / 'comfort_series.png')]
+        ax.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0))
+        cc = [c for c in record.continuous if c.point == point]
+        tc = np.array([(c.stamp_ns - t0) / 1e9 for c in cc])
+        values = np.array([c.cc for c in cc]).reshape(-1, 3)
+        for i, axis in enumerate('xyz'):
+            ax_cc.plot(tc, values[:, i], lw=0.8, label=f'Cc_{axis}')
+        ax_cc.set_ylabel('Cc [m/s²]')
+        ax_cc.grid(True, alpha=0.3)
+        ax_cc.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0),
+                     title='5-s rms, every 1 s', title_fontsize=8)
+    axes[-1, 0].set_xlabel('time since the first sample evaluated [s]')
+    return [path_csv, path_cc, _save(fig, out / 'comfort_series.png')]

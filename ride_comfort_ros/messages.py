@@ -21,16 +21,18 @@ the nodes publish.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 import numpy as np
 
 from .bag import typestore
-from .cdr import FixedLayoutCodec
+from .cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from .diagnostics import PointStatus
-from .estimator import ComfortUpdate
+from .estimator import ComfortUpdate, ContinuousComfort
 from .imu import ImuSamples, NOT_PROVIDED, UNKNOWN
-from .topics import AXLE_NAMES, COMFORT_FIELDS, frame_id, IMU_TYPE, JOINT_STATE_TYPE
+from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE,
+                     JOINT_STATE_TYPE)
 
 NS = 1_000_000_000
 IMU_FIELDS = {'header.stamp.sec': ('i4', 1), 'header.stamp.nanosec': ('u4', 1),
@@ -121,10 +123,19 @@ def comfort_message(stamp_ns: int, updates: Sequence[ComfortUpdate]) -> Any:
                        velocity=np.zeros(0), effort=np.zeros(0))
 
 
-def comfort_values(update: ComfortUpdate) -> tuple[float, float, float, float]:
+def comfort_values(update: ComfortUpdate) -> tuple[float, ...]:
     """Values in the order of topics.COMFORT_FIELDS."""
     return (update.n_mv_en12299, update.n_mv_gaussian, 1.0 if update.warming_up else 0.0,
-            update.block_rms)
+            update.block_rms, update.n_mv_vertical_en12299)
+
+
+def cc_message(stamp_ns: int, values: Sequence[ContinuousComfort]) -> Any:
+    """/comfort/cc: JointState, names <point>/cc_x|cc_y|cc_z, m/s^2 in position."""
+    joint_state = typestore().types[JOINT_STATE_TYPE]
+    names = [f'{c.point}/{name}' for c in values for name in CC_FIELDS]
+    return joint_state(header=header(stamp_ns), name=names,
+                       position=np.array([x for c in values for x in c.cc], dtype=float),
+                       velocity=np.zeros(0), effort=np.zeros(0))
 
 
 def predicted_message(stamp_ns: int, points: Sequence[str], n_mv: Sequence[float]) -> Any:
@@ -148,3 +159,77 @@ def diagnostics_message(stamp_ns: int, statuses: Sequence[PointStatus]) -> Any:
                hardware_id=s.hardware_id,
                values=[key_value(key=k, value=v) for k, v in s.values])
         for s in statuses])
+
+
+ACCELERATION_FIELDS = ('linear_acceleration.x', 'linear_acceleration.y',
+                       'linear_acceleration.z')
+
+
+class ImuDecoder:
+    """
+    Header stamps and specific force (n, 3) from raw Imu messages of one topic.
+
+    Little-endian CDR goes through the batch codec, one layout per message length (the
+    frame id fixes it); anything else (big-endian CDR, ROS 1) through rosbags, one message
+    at a time. Messages that cannot be decoded are counted and reported.
+    """
+
+    def __init__(self, topic: str):
+        self.topic = topic
+        self._codecs: dict[int, FixedLayoutCodec | None] = {}
+
+    def decode(self, raw: list[bytes], encoding: str = 'cdr'
+               ) -> tuple[np.ndarray, np.ndarray, list[str]]:
+        problems: list[str] = []
+        stamps = np.empty(len(raw), dtype=np.int64)
+        values = np.empty((len(raw), 3))
+        if encoding == 'ros1':
+            for i, data in enumerate(raw):
+                stamps[i], values[i] = self._one(data, 'ros1')
+        else:
+            self._batch(raw, stamps, values, problems)
+        good = stamps >= 0
+        if not good.all():
+            problems.append(f'{self.topic}: {int((~good).sum())} message(s) undecodable or '
+                            'stamped before 1970; skipped')
+        return stamps[good], values[good], problems
+
+    def _batch(self, raw: list[bytes], stamps: np.ndarray, values: np.ndarray,
+               problems: list[str]) -> None:
+        lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
+        for length in np.unique(lengths):
+            idx = np.flatnonzero(lengths == length)
+            codec = self._codec(int(length), raw[idx[0]], problems)
+            rows = np.frombuffer(b''.join(raw[i] for i in idx), np.uint8).reshape(len(idx), -1)
+            batch = np.all(rows[:, :4] == np.frombuffer(LITTLE_ENDIAN_CDR, np.uint8), axis=1) \
+                if codec is not None else np.zeros(len(idx), bool)
+            if batch.any():
+                cols = codec.decode(rows[batch], list(STAMP_FIELDS + ACCELERATION_FIELDS))
+                stamps[idx[batch]] = joined_stamps(cols)
+                values[idx[batch]] = np.stack([cols[f] for f in ACCELERATION_FIELDS], axis=1)
+            for i in idx[~batch]:
+                stamps[i], values[i] = self._one(raw[i], 'cdr')
+
+    @staticmethod
+    def _one(data: bytes, encoding: str) -> tuple[int, tuple[float, float, float]]:
+        try:
+            if encoding == 'ros1':
+                message = typestore('ROS1_NOETIC').deserialize_ros1(bytes(data), IMU_TYPE)
+            else:
+                message = typestore().deserialize_cdr(bytes(data), IMU_TYPE)
+        except Exception:   # noqa: BLE001 - counted and reported by the caller
+            return -1, (math.nan, math.nan, math.nan)
+        stamp, a = message.header.stamp, message.linear_acceleration
+        return stamp.sec * NS + stamp.nanosec, (a.x, a.y, a.z)
+
+    def _codec(self, length: int, example: bytes, problems: list[str]):
+        if length not in self._codecs:
+            try:
+                message = typestore().deserialize_cdr(bytes(example), IMU_TYPE)
+                codec = imu_codec(message.header.frame_id)
+                self._codecs[length] = codec if codec.size == length else None
+            except Exception as exc:   # noqa: BLE001 - any undecodable message is reported
+                problems.append(f'{self.topic}: message of {length} bytes is not a valid '
+                                f'sensor_msgs/msg/Imu ({type(exc).__name__}); skipped')
+                self._codecs[length] = None
+        return self._codecs[length]

@@ -40,6 +40,7 @@ CONFIG_FILE_NAME = 'ride_comfort.yaml'
 SIMULATOR_NODE = 'track_vehicle_sim'
 ESTIMATOR_NODE = 'comfort_estimator'
 ALL_NODES = '/**'
+AUTO = 'auto'
 
 
 @dataclass(frozen=True)
@@ -49,7 +50,7 @@ class ParameterSpec:
     name: str
     unit: str
     description: str
-    kind: str = 'float'            # float | int | str | bool | str_list
+    kind: str = 'float'            # float | int | str | bool | str_list | rate
     rule: str = 'positive'         # positive | non_negative | ratio | any
     choices: tuple[str, ...] = ()
     optional: bool = False         # may be absent from the config (derived or unused)
@@ -57,6 +58,10 @@ class ParameterSpec:
     def check(self, value: Any, where: str) -> Any:
         """Return ``value`` converted to this parameter's type, or raise ParameterError."""
         label = f"{where}: parameter '{self.name}'"
+        if self.kind == 'rate':       # Hz, or 'auto' (None): measured from the stamps
+            if isinstance(value, str) and value.strip().lower() == AUTO:
+                return None
+            return dataclasses.replace(self, kind='float').check(value, where)
         if self.kind == 'float':
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 value = _parse_float(value, label)
@@ -153,9 +158,12 @@ VEHICLE_PARAMETERS: tuple[ParameterSpec, ...] = (
 
 
 SHARED_PARAMETERS: tuple[ParameterSpec, ...] = (
-    S('sample_rate', 'Hz', 'IMU sample rate'),
-    S('weighting', '', 'W_b constant set', kind='str', choices=WEIGHTINGS),
+    S('weighting', '', 'constant set of the weightings W_b and W_d', kind='str',
+      choices=WEIGHTINGS),
 )
+SAMPLE_RATE = S('sample_rate', 'Hz', 'IMU sample rate: simulated (a number), or expected by '
+                'the estimator (a number, or auto: measured from the header stamps)',
+                kind='rate')
 
 RUN_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('speed_kmh', 'km/h', 'running speed'),
@@ -168,6 +176,7 @@ RUN_PARAMETERS: tuple[ParameterSpec, ...] = (
       rule='any'),
     S('rate_factor', '1', 'simulated seconds per wall-clock second with publish_clock, '
       '0 = as fast as possible', rule='non_negative'),
+    SAMPLE_RATE,
 )
 
 ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
@@ -178,6 +187,10 @@ ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('block_duration', 's', 'EN 12299 rms block length'),
     S('evaluation_blocks', '', 'blocks in one EN 12299 evaluation period', kind='int'),
     S('stale_timeout', 's', 'silence on a topic before its diagnostics go STALE'),
+    S('mounting', 'deg', "sensor-to-carbody rotation per point, in the order of imu_topics: "
+      "'auto' (roll and pitch from the median specific force, yaw 0), 'auto yaw=DEG', or "
+      "'ROLL,PITCH,YAW' (intrinsic Z-Y-X)", kind='str_list', rule='any'),
+    SAMPLE_RATE,
 )
 
 SPECS: dict[str, ParameterSpec] = {
@@ -185,7 +198,7 @@ SPECS: dict[str, ParameterSpec] = {
     + ESTIMATOR_PARAMETERS}
 VEHICLE_NAMES = tuple(s.name for s in VEHICLE_PARAMETERS)
 SECTIONS = {
-    ALL_NODES: SHARED_PARAMETERS,
+    ALL_NODES: SHARED_PARAMETERS + (SAMPLE_RATE,),
     SIMULATOR_NODE: VEHICLE_PARAMETERS + RUN_PARAMETERS + SHARED_PARAMETERS,
     ESTIMATOR_NODE: ESTIMATOR_PARAMETERS + SHARED_PARAMETERS,
 }
@@ -271,11 +284,25 @@ def _check_geometry(v: Mapping[str, float], where: str) -> None:
 
 @dataclass(frozen=True)
 class Config:
-    """A loaded configuration file: the vehicle, and every other section's checked values."""
+    """
+    A loaded configuration file: the vehicle, and each node's checked values.
+
+    A node sees its own section over ``/**`` (``node``), exactly as ROS 2 resolves a
+    parameters file; the command line asks the node whose job it does (``simulate``: the
+    simulator, ``replay``: the estimator).
+    """
 
     vehicle: VehicleParameters
-    settings: Mapping[str, Any]   # run, shared and estimator values by name
+    nodes: Mapping[str, Mapping[str, Any]]    # node name -> parameter name -> value
     path: Path
+
+    def node(self, name: str) -> Mapping[str, Any]:
+        return self.nodes[name]
+
+    @property
+    def settings(self) -> dict[str, Any]:
+        """Every node's values in one mapping (the simulator's where both have a name)."""
+        return {**self.nodes[ESTIMATOR_NODE], **self.nodes[SIMULATOR_NODE]}
 
     def __getitem__(self, name: str) -> Any:
         return self.settings[name]
@@ -318,7 +345,7 @@ def load_config(path: str | Path | None = None) -> Config:
         raise ParameterError(f'config file {path}: not valid YAML{at}') from None
     if not isinstance(document, dict):
         raise ParameterError(f'config file {path}: expected a mapping of node sections')
-    merged: dict[str, Any] = {}
+    raw: dict[str, dict[str, Any]] = {name: {} for name in SECTIONS}
     for section, body in document.items():
         if section not in SECTIONS:
             raise ParameterError(
@@ -333,18 +360,40 @@ def load_config(path: str | Path | None = None) -> Config:
             if name not in allowed:
                 raise ParameterError(
                     f"config file {path}: unknown parameter '{name}' in section '{section}'")
-            merged[name] = value
+            raw[section][name] = value
+    where = f'config file {path}'
+    nodes = {}
+    for node in (SIMULATOR_NODE, ESTIMATOR_NODE):
+        merged = {**raw[ALL_NODES], **raw[node]}
+        values = {}
+        for spec in SECTIONS[node]:
+            if spec.name in VEHICLE_NAMES:
+                continue
+            if spec.name in merged:
+                values[spec.name] = spec.check(merged[spec.name], f'{where} ({node})')
+            elif not spec.optional:
+                raise ParameterError(f"{where}: parameter '{spec.name}' is missing "
+                                     f"(section '{node}' or '/**')")
+        nodes[node] = values
     vehicle = vehicle_from_mapping(
-        {k: v for k, v in merged.items() if k in VEHICLE_NAMES}, f'config file {path}')
-    settings = {}
-    for spec in SHARED_PARAMETERS + RUN_PARAMETERS + ESTIMATOR_PARAMETERS:
-        if spec.name in merged:
-            settings[spec.name] = spec.check(merged[spec.name], f'config file {path}')
-        elif not spec.optional:
-            raise ParameterError(
-                f"config file {path}: parameter '{spec.name}' is missing")
-    check_point_topics(settings['imu_topics'], settings['point_names'], f'config file {path}')
-    return Config(vehicle=vehicle, settings=settings, path=path)
+        {k: v for k, v in raw[SIMULATOR_NODE].items() if k in VEHICLE_NAMES}, where)
+    if nodes[SIMULATOR_NODE]['sample_rate'] is None:
+        raise ParameterError(f"{where} ({SIMULATOR_NODE}): parameter 'sample_rate' = auto: "
+                             'the simulator needs a rate in Hz (auto is for the estimator)')
+    estimator = nodes[ESTIMATOR_NODE]
+    check_point_topics(estimator['imu_topics'], estimator['point_names'], where)
+    check_mountings(estimator['mounting'], estimator['point_names'], where)
+    return Config(vehicle=vehicle, nodes=nodes, path=path)
+
+
+def check_mountings(mountings: list[str], points: list[str], where: str) -> list:
+    """One mounting per point (or one for all); each parsed (``mounting.parse_mounting``)."""
+    from .mounting import parse_mounting
+    if len(mountings) not in (1, len(points)):
+        raise ParameterError(f"{where}: 'mounting' has {len(mountings)} entries for "
+                             f"{len(points)} points (give one, or one per point)")
+    specs = [parse_mounting(m, f"{where}: parameter 'mounting'") for m in mountings]
+    return specs * len(points) if len(specs) == 1 else specs
 
 
 def check_point_topics(topics: list[str], points: list[str], where: str) -> None:

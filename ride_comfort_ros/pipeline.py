@@ -22,30 +22,32 @@ closes the bag on any exit: an error or Ctrl-C keeps everything written so far.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import math
 from pathlib import Path
 import sys
 from typing import Callable, Sequence
 
-import numpy as np
-
-from .bag import BagMessages, BagWriter, iter_batches, open_bag, typestore
-from .cdr import LITTLE_ENDIAN_CDR
+from .bag import BagWriter
+from .bag_reader import BagMessages, iter_batches, open_bag
 from .diagnostics import point_status
 from .errors import BagError
-from .estimator import BlockCollator, ComfortMonitor, ComfortUpdate, DataIncident
+from .estimator import (BlockCollator, ComfortMonitor, ComfortUpdate, ContinuousComfort,
+                        DataIncident, MOUNTING_WINDOW, RATE_WINDOW, SETTLE_TIME, StepResult)
 from .imu import imu_samples
-from .messages import (comfort_message, diagnostics_message, float64_message, imu_codec,
-                       ImuEncoder, joined_stamps, predicted_message, TrackEncoder)
+from .messages import (cc_message, comfort_message, diagnostics_message, float64_message,
+                       ImuDecoder, ImuEncoder, predicted_message, TrackEncoder)
+from .mounting import MountingSpec
 from .parameters import VehicleParameters
 from .simulation import TrackVehicleSimulation
 from .spectral import predict
-from .topics import (COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE, imu_topic,
-                     IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC, TRACK_TOPIC)
+from .topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
+                     imu_topic, IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC,
+                     TRACK_TOPIC)
 from .vehicle import POINT_NAMES
 
 NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
+SUMMARY_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95',
+                'valid_blocks', 'sample_rate', 'mounting')
 
 
 @dataclass
@@ -55,32 +57,46 @@ class ComfortRecord:
     points: list[str]
     updates: list[ComfortUpdate] = field(default_factory=list)
     incidents: list[DataIncident] = field(default_factory=list)
+    continuous: list[ContinuousComfort] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
-    summary: dict[str, dict[str, float]] = field(default_factory=dict)
-    counts: dict[str, int] = field(default_factory=dict)      # messages read per topic
+    summary: dict[str, dict] = field(default_factory=dict)      # key -> point -> value
+    counts: dict[str, int] = field(default_factory=dict)        # messages read per topic
     truncated: bool = False
+    formats: list[str] = field(default_factory=list)            # storage of each bag file
+
+    def add(self, result: StepResult) -> None:
+        self.updates += result.updates
+        self.incidents += result.incidents
+        self.continuous += result.continuous
 
 
 class ComfortOutputs:
-    """Writes the estimator's outputs to a bag: /comfort/n_mv, per-point, /diagnostics."""
+    """Writes the estimator's outputs to a bag: /comfort/n_mv, /comfort/cc, per point, /diagnostics."""
 
     def __init__(self, writer: BagWriter, points: Sequence[str]):
         self.writer = writer
         self.points = list(points)
         writer.add_topic(COMFORT_TOPIC, JOINT_STATE_TYPE)
+        writer.add_topic(CC_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE)
         for p in self.points:
             writer.add_topic(point_comfort_topic(p), FLOAT64_TYPE)
         self.collator = BlockCollator(self.points)
+        self.cc_collator = BlockCollator(self.points)
 
-    def add(self, updates: Sequence[ComfortUpdate]) -> None:
+    def add(self, updates: Sequence[ComfortUpdate],
+            continuous: Sequence[ContinuousComfort] = ()) -> None:
         for u in updates:
             self.writer.write(point_comfort_topic(u.point), u.stamp_ns,
                               float64_message(u.n_mv_en12299))
         self._write(self.collator.add(list(updates)))
+        for stamp, latest in self.cc_collator.add(list(continuous)):
+            self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
 
     def flush(self) -> None:
         self._write(self.collator.flush())
+        for stamp, latest in self.cc_collator.flush():
+            self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
 
     def _write(self, blocks: list[tuple[int, list[ComfortUpdate]]]) -> None:
         for stamp, latest in blocks:
@@ -101,17 +117,38 @@ def _progress(done: float, total: float, width: int = 40) -> None:
     sys.stderr.flush()
 
 
+@dataclass(frozen=True)
+class EstimatorSettings:
+    """How the estimator runs: rate (None = from the stamps), weighting, blocks, mountings."""
+
+    sample_rate: float | None = None
+    weighting: str = 'en12299'
+    block_duration: float = 5.0
+    evaluation_blocks: int = 60
+    mountings: tuple[MountingSpec, ...] = ()       # per point, or one for all; () = auto
+
+    def monitor(self, points: Sequence[str]) -> ComfortMonitor:
+        specs = list(self.mountings) * len(points) if len(self.mountings) == 1 \
+            else list(self.mountings)
+        return ComfortMonitor(list(points), self.sample_rate, self.weighting,
+                              self.block_duration, self.evaluation_blocks,
+                              dict(zip(points, specs)))
+
+
 def simulate(vehicle: VehicleParameters, speed: float, duration: float,
              roughness: float, seed: int, sample_rate: float, out: Path,
-             weighting: str = 'en12299', block_duration: float = 5.0,
-             evaluation_blocks: int = 60, chunk_seconds: float = 1.0,
+             estimator: EstimatorSettings = EstimatorSettings(), chunk_seconds: float = 1.0,
              progress: Callable[[float, float], None] = _progress) -> ComfortRecord:
-    """Run track -> vehicle -> IMU -> estimator at ``speed`` (m/s), recording to ``out``."""
+    """
+    Run track -> vehicle -> IMU -> estimator at ``speed`` (m/s), recording to ``out``.
+
+    The estimator runs as it would on the recorded bag (``replay`` gives the same numbers).
+    """
     sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS)
     points = list(POINT_NAMES)
-    monitor = ComfortMonitor(points, sample_rate, weighting, block_duration, evaluation_blocks)
+    monitor = estimator.monitor(points)
     record = ComfortRecord(points)
-    predicted = predict(sim.model, speed, roughness, weighting).n_mv[0, 0]
+    predicted = predict(sim.model, speed, roughness, estimator.weighting).n_mv[0, 0]
     encoders = [ImuEncoder(p) for p in points]
     track = TrackEncoder()
     total = int(round(duration * sample_rate))
@@ -131,92 +168,58 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                 samples = imu_samples(c.carbody, i)
                 rows = encoders[i].encode(c.stamps_ns, samples)
                 writer.write_rows(imu_topic(p), c.stamps_ns, rows)
-                updates, incidents = monitor.step(p, c.stamps_ns,
-                                                  samples.linear_acceleration[:, 2])
-                record.updates += updates
-                record.incidents += incidents
-                outputs.add(updates)
+                result = monitor.step(p, c.stamps_ns, samples.linear_acceleration)
+                record.add(result)
+                outputs.add(result.updates, result.continuous)
             writer.write_rows(TRACK_TOPIC, c.stamps_ns,
                               track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
             done += n
             progress(done / sample_rate, duration)
-        updates, incidents = monitor.finish()
-        record.updates += updates
-        record.incidents += incidents
-        outputs.add(updates)
+        result = monitor.finish()
+        record.add(result)
+        outputs.add(sorted(result.updates, key=lambda u: (u.stamp_ns, u.point)),
+                    sorted(result.continuous, key=lambda c: (c.stamp_ns, c.point)))
         outputs.flush()
-    record.summary = _summaries(monitor)
+    _conclude(record, monitor, estimator)
     record.summary['predicted'] = dict(zip(points, map(float, predicted)))
     return record
 
 
-def _summaries(monitor: ComfortMonitor) -> dict[str, dict[str, float]]:
-    out: dict[str, dict[str, float]] = {'n_mv_en12299': {}, 'n_mv_gaussian': {},
-                                        'valid_blocks': {}}
+def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
+              estimator: EstimatorSettings) -> None:
+    """Whole-record summary per point, and a warning for every null and short record."""
+    record.summary = {key: {} for key in SUMMARY_KEYS}
+    notes: list[str] = []
     for p, est in monitor.estimators.items():
         s = est.record_summary()
-        for key in out:
-            out[key][p] = s[key]
-    return out
+        for key in SUMMARY_KEYS:
+            record.summary[key][p] = s[key]
+        notes += est.notes
+        notes += _explain(p, s['valid_blocks'], est, estimator)
+    record.warnings += notes + [str(i) for i in record.incidents]
 
 
-class ImuDecoder:
-    """Header stamps and z specific force from raw Imu CDR: batched when layouts agree."""
-
-    def __init__(self, topic: str):
-        self.topic = topic
-        self._codecs: dict[int, object] = {}
-
-    def decode(self, raw: list[bytes]) -> tuple[np.ndarray, np.ndarray, list[str]]:
-        """(stamps_ns, a_z) for a batch; messages that cannot be decoded are reported."""
-        problems: list[str] = []
-        stamps = np.empty(len(raw), dtype=np.int64)
-        values = np.empty(len(raw))
-        lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
-        for length in np.unique(lengths):
-            idx = np.flatnonzero(lengths == length)
-            codec = self._codec(int(length), raw[idx[0]], problems)
-            rows = np.frombuffer(b''.join(raw[i] for i in idx), np.uint8).reshape(len(idx), -1)
-            # the batch layout is little-endian CDR; anything else goes through rosbags
-            batch = np.all(rows[:, :4] == np.frombuffer(LITTLE_ENDIAN_CDR, np.uint8), axis=1) \
-                if codec is not None else np.zeros(len(idx), bool)
-            if batch.any():
-                cols = codec.decode(rows[batch], ['header.stamp.sec', 'header.stamp.nanosec',
-                                                  'linear_acceleration.z'])
-                stamps[idx[batch]] = joined_stamps(cols)
-                values[idx[batch]] = cols['linear_acceleration.z']
-            for i in idx[~batch]:
-                stamps[i], values[i] = self._one(raw[i], problems)
-        good = stamps >= 0
-        if not good.all():
-            problems.append(f'{self.topic}: {int((~good).sum())} message(s) undecodable or '
-                            'stamped before 1970; skipped')
-        return stamps[good], values[good], problems
-
-    def _one(self, data: bytes, problems: list[str]) -> tuple[int, float]:
-        try:
-            message = typestore().deserialize_cdr(bytes(data), IMU_TYPE)
-        except Exception:   # noqa: BLE001 - counted and reported by the caller
-            return -1, math.nan
-        stamp = message.header.stamp
-        return stamp.sec * NS + stamp.nanosec, message.linear_acceleration.z
-
-    def _codec(self, length: int, example: bytes, problems: list[str]):
-        if length not in self._codecs:
-            try:
-                message = typestore().deserialize_cdr(bytes(example), IMU_TYPE)
-                codec = imu_codec(message.header.frame_id)
-                self._codecs[length] = codec if codec.size == length else None
-            except Exception as exc:   # noqa: BLE001 - any undecodable message is reported
-                problems.append(f'{self.topic}: message of {length} bytes is not a valid '
-                                f'sensor_msgs/msg/Imu ({type(exc).__name__}); skipped')
-                self._codecs[length] = None
-        return self._codecs[length]
+def _explain(point: str, valid: int, est, estimator: EstimatorSettings) -> list[str]:
+    """Why a point has no value, or a value that is not yet an EN 12299 N_MV."""
+    period = estimator.evaluation_blocks
+    if valid >= period:
+        return []
+    if valid == 0:
+        need = (estimator.block_duration + SETTLE_TIME
+                + (RATE_WINDOW if estimator.sample_rate is None else 0.0))
+        wait = f'{MOUNTING_WINDOW:g} s for the mounting, ' if est.mounting_spec.auto else ''
+        why = 'no sample rate could be measured' if est.rate is None else \
+            f'every block was excluded (see the incidents) or the record is too short: ' \
+            f'the first valid block needs {wait}about {need:g} s of clean data'
+        return [f'{point}: no_valid_block: no valid {estimator.block_duration:g}-s block, '
+                f'so every value is null; {why}']
+    return [f'{point}: short_record: {valid} valid {estimator.block_duration:g}-s blocks of '
+            f'the {period} an evaluation period needs; the values are not an EN 12299 '
+            'N_MV (5-min evaluation period)']
 
 
-def replay(path: Path, topics: Sequence[str], points: Sequence[str], sample_rate: float,
-           weighting: str = 'en12299', block_duration: float = 5.0,
-           evaluation_blocks: int = 60, out_bag: Path | None = None,
+def replay(path: Path, topics: Sequence[str], points: Sequence[str],
+           estimator: EstimatorSettings = EstimatorSettings(), out_bag: Path | None = None,
            batch: int = 20000) -> ComfortRecord:
     """Evaluate the Imu topics of a recorded bag; ``topics[i]`` is carbody point ``points[i]``."""
     bag = open_bag(path)
@@ -224,37 +227,34 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str], sample_rate
     problems: list[str] = []
     chosen = _choose_topics(bag, topics, points, problems)
     record.points = list(chosen.values())
-    monitor = ComfortMonitor(list(chosen.values()), sample_rate, weighting, block_duration,
-                             evaluation_blocks)
+    monitor = estimator.monitor(list(chosen.values()))
     decoders = {t: ImuDecoder(t) for t in chosen}
-    pending: dict[str, list[bytes]] = {t: [] for t in chosen}
+    pending: dict[str, list] = {t: [] for t in chosen}
     writer = BagWriter(out_bag) if out_bag is not None else None
     outputs = ComfortOutputs(writer, list(chosen.values())) if writer else None
     counts = dict.fromkeys(chosen, 0)
 
     def drain(topic: str) -> None:
-        stamps, values, found = decoders[topic].decode(pending[topic])
+        for encoding, raw in _runs(pending[topic]):
+            stamps, values, found = decoders[topic].decode(raw, encoding)
+            problems.extend(found)
+            record.add(monitor.step(chosen[topic], stamps, values))
         pending[topic] = []
-        problems.extend(found)
-        updates, incidents = monitor.step(chosen[topic], stamps, values)
-        record.updates += updates
-        record.incidents += incidents
     try:
-        for topic, payloads, _ in iter_batches(bag, list(chosen)):
+        for topic, payloads, _, encoding in iter_batches(bag, list(chosen)):
             queue = pending[topic]
-            queue.extend(payloads)
+            queue.append((encoding, payloads))
             counts[topic] += len(payloads)
-            if len(queue) >= batch:
+            if sum(len(p) for _, p in queue) >= batch:
                 drain(topic)
         for topic in chosen:
             drain(topic)
-        updates, incidents = monitor.finish()
-        record.updates += updates
-        record.incidents += incidents
+        record.add(monitor.finish())
         if outputs:
             # topics are read in batches of their own, so the points' updates arrive out of
             # step: write them in block order, every point of a block together
-            outputs.add(sorted(record.updates, key=lambda u: (u.stamp_ns, u.point)))
+            outputs.add(sorted(record.updates, key=lambda u: (u.stamp_ns, u.point)),
+                        sorted(record.continuous, key=lambda c: (c.stamp_ns, c.point)))
             outputs.flush()
     finally:
         if writer:
@@ -265,11 +265,25 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str], sample_rate
     for topic, n in counts.items():
         if n == 0:
             problems.append(f'{topic}: no messages')
-    record.warnings = bag.warnings + problems + [str(i) for i in record.incidents]
-    record.summary = _summaries(monitor)
+    record.warnings = bag.warnings + problems
+    _conclude(record, monitor, estimator)
     record.counts = counts
     record.truncated = bag.truncated
+    record.formats = bag.formats
     return record
+
+
+def _runs(queue: list[tuple[str, list]]):
+    """Join queued batches into runs of one encoding, in order."""
+    run_encoding, run = None, []
+    for encoding, payloads in queue:
+        if encoding != run_encoding and run:
+            yield run_encoding, run
+            run = []
+        run_encoding = encoding
+        run.extend(payloads)
+    if run:
+        yield run_encoding, run
 
 
 def _choose_topics(bag: BagMessages, topics: Sequence[str], points: Sequence[str],

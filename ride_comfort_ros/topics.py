@@ -25,8 +25,12 @@ The offline command line writes bags with exactly these, and the nodes publish t
 * ``/comfort/n_mv`` (sensor_msgs/msg/JointState), stamped with the end of the latest block:
   for every point, ``name`` entries ``<point>/n_mv_en12299``, ``<point>/n_mv_gaussian``,
   ``<point>/warming_up`` (1 while the 5-min window is incomplete, else 0) and
-  ``<point>/block_rms`` (W_ab-weighted rms of the last 5-s block, m/s^2; NaN if excluded),
-  values in ``position``.
+  ``<point>/block_rms`` (W_ab-weighted vertical rms of the last 5-s block, m/s^2; NaN if
+  excluded), ``<point>/n_mv_vertical_en12299`` (6 a_ZP95, the vertical part), values in
+  ``position``. ``n_mv_en12299`` is the standard method over three axes.
+* ``/comfort/cc`` (sensor_msgs/msg/JointState), every second of data: continuous comfort,
+  names ``<point>/cc_x``, ``<point>/cc_y``, ``<point>/cc_z`` (5-s weighted rms, m/s^2; NaN
+  while not valid), values in ``position``.
 * ``/comfort/<point>/n_mv`` (std_msgs/msg/Float64): the EN 12299 value alone, for plotting.
 * ``/comfort/predicted_n_mv`` (sensor_msgs/msg/JointState, transient local): the spectral
   model's eq. (47) value, names ``<point>/n_mv_gaussian``.
@@ -44,10 +48,13 @@ DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
 
 TRACK_TOPIC = '/track/irregularity'
 COMFORT_TOPIC = '/comfort/n_mv'
+CC_TOPIC = '/comfort/cc'
 PREDICTED_TOPIC = '/comfort/predicted_n_mv'
 DIAGNOSTICS_TOPIC = '/diagnostics'
 AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
-COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms')
+COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
+                  'n_mv_vertical_en12299')
+CC_FIELDS = ('cc_x', 'cc_y', 'cc_z')
 
 
 def imu_topic(point: str) -> str:

@@ -12,55 +12,145 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The rolling comfort estimator: EN 12299 blocks, eq. (47), warm-up, data problems."""
+"""
+The rolling comfort estimator: EN 12299 three-axis blocks, eq. (47), Cc, warm-up, rate from
+the stamps, resampling, mounting, data problems.
+"""
 
 import math
 
 import numpy as np
 import pytest
-from ride_comfort_ros.estimator import ComfortMonitor, n_mv_en12299, PointEstimator
+from ride_comfort_ros.errors import RateError
+from ride_comfort_ros.estimator import (a_p95, ComfortMonitor, n_mv_en12299,
+                                        n_mv_vertical_en12299, PointEstimator)
+from ride_comfort_ros.mounting import MountingSpec
 from ride_comfort_ros.weighting import weighting_magnitude
+from scipy.spatial.transform import Rotation
 
 FS = 500.0
 G = 9.80665
 T0 = 1_700_000_000 * 10 ** 9          # an epoch-like start stamp, ns
 NS = 10 ** 9
+LEVEL = MountingSpec(auto=False)       # a sensor known to sit level: no 120-s wait
 
 
 def stamps(n, start=T0, fs=FS):
     return start + np.round(np.arange(n) * 1e9 / fs).astype(np.int64)
 
 
+def jittered(n, fs, seed=0, start=T0):
+    """Android-style stamps: each interval uniformly 0.6-1.4 of nominal."""
+    steps = (0.6 + 0.8 * np.random.default_rng(seed).random(n)) * 1e9 / fs
+    return start + np.cumsum(steps).astype(np.int64)
+
+
 def feed(estimator, t, x, chunk=10):
-    updates, incidents = [], []
+    updates, incidents, continuous = [], [], []
     for i in range(0, len(t), chunk):
-        u, n = estimator.step(t[i:i + chunk], x[i:i + chunk])
-        updates += u
-        incidents += n
-    return updates, incidents
+        r = estimator.step(t[i:i + chunk], x[i:i + chunk])
+        updates += r.updates
+        incidents += r.incidents
+        continuous += r.continuous
+    r = estimator.finish()
+    return updates + r.updates, incidents + r.incidents, continuous + r.continuous
 
 
-@pytest.mark.parametrize('frequency', [0.8, 2.0, 4.0, 6.3, 10.0, 20.0])
+def force(t, axis, a, frequency):
+    """Specific force (n, 3): gravity on z plus a sine on ``axis``."""
+    f = np.zeros((len(t), 3))
+    f[:, 2] = G
+    f[:, 'xyz'.index(axis)] += a * np.sin(2 * np.pi * frequency * (t - t[0]) / 1e9)
+    return f
+
+
+@pytest.mark.parametrize('fs,irregular', [(200.0, False), (432.0, True), (1000.0, False)])
+@pytest.mark.parametrize('axis', ['x', 'y', 'z'])
 @pytest.mark.parametrize('weighting', ['en12299', 'iso2631'])
-def test_sinusoid_gives_6_a_over_root2_w(frequency, weighting):
-    # every 5-s block of a sinusoid has rms a/sqrt(2) |W_ab(f)|, so the 95th percentile
-    # too: N_MV = 6 a/sqrt(2) |W_ab(f)|; eq. (47) gives 1.645 times that. 1 % covers the
-    # digital filter (<= 0.33 %) and a block holding a non-integer number of periods.
+def test_sine_through_each_axis_gives_the_weighted_rms(fs, irregular, axis, weighting):
+    # every 5-s block of a sine has rms a/sqrt(2) |W(f)| on its axis and 0 on the others, so
+    # N_MV = 6 a/sqrt(2) |W(f)| (W_d on x, y; W_ab on z). 1 % (the issue's bound) covers the
+    # digital filters (<= 0.45 % at 200 Hz), the cubic resampling of the 0.6-1.4 jittered
+    # 432 Hz stamps (<= 0.1 % at 25 Hz) and a block holding a non-integer number of periods.
     a = 0.3
+    n = int(fs * 80)
+    t = jittered(n, fs) if irregular else stamps(n, fs=fs)
+    for frequency in (1.0, 4.0, 25.0):
+        est = PointEstimator('centre', None, weighting, evaluation_blocks=10, mounting=LEVEL)
+        updates, incidents, _ = feed(est, t, force(t, axis, a, frequency), chunk=997)
+        expected = 6 * a / math.sqrt(2) * weighting_magnitude(np.array([frequency]),
+                                                              weighting, axis)[0]
+        last = updates[-1]
+        assert not incidents and not last.warming_up
+        assert est.rate == pytest.approx(fs, rel=0.01)       # measured, not given
+        assert last.n_mv_en12299 == pytest.approx(expected, rel=0.01)
+        p95 = dict(zip('xyz', last.a_p95))
+        assert p95[axis] == pytest.approx(expected / 6, rel=0.01)
+        assert all(p95[other] < 1e-6 * p95[axis] for other in 'xyz' if other != axis)
+
+
+def test_vertical_sine_keeps_the_papers_conventions():
+    # z alone: the three-axis value is its vertical part, and eq. (47) is 1.645 times it
+    a, frequency = 0.3, 6.3
     t = stamps(int(FS * 400))
-    x = G + a * np.sin(2 * np.pi * frequency * (t - T0) / 1e9)
-    updates, incidents = feed(PointEstimator('centre', FS, weighting), t, x, chunk=500)
-    expected = 6 * a / math.sqrt(2) * weighting_magnitude(np.array([frequency]), weighting)[0]
+    est = PointEstimator('centre', FS)
+    updates, incidents, _ = feed(est, t, G + a * np.sin(2 * np.pi * frequency * (t - T0) / 1e9),
+                                 chunk=500)
+    expected = 6 * a / math.sqrt(2) * weighting_magnitude(np.array([frequency]))[0]
     last = updates[-1]
     assert not incidents and not last.warming_up
-    assert last.n_mv_en12299 == pytest.approx(expected, rel=0.01)
-    assert last.n_mv_gaussian == pytest.approx(1.6448536 * expected, rel=0.01)
+    assert last.n_mv_vertical_en12299 == pytest.approx(expected, rel=0.005)
+    assert last.n_mv_en12299 == pytest.approx(last.n_mv_vertical_en12299, rel=1e-9)
+    assert last.n_mv_gaussian == pytest.approx(1.6448536 * expected, rel=0.005)
+
+
+def test_standard_method_combines_the_axes():
+    # EN 12299: N_MV = 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2), each P95 over its own axis
+    rms = np.array([[0.1, 0.2, 0.3], [0.2, 0.1, 0.5], [0.3, 0.4, 0.1]])
+    p95 = a_p95(rms)
+    np.testing.assert_allclose(p95, np.percentile(rms, 95, axis=0), rtol=1e-12)
+    assert n_mv_en12299(p95) == pytest.approx(6 * math.sqrt(np.sum(p95 ** 2)), rel=1e-12)
+    assert n_mv_vertical_en12299(np.arange(1, 101) / 100) == pytest.approx(6 * 0.9505,
+                                                                           rel=1e-12)
+
+
+def test_tilted_sensor_gives_the_untilted_result():
+    # a sensor mounted with roll 15 deg, pitch -10 deg sees the carbody force rotated; auto
+    # mounting (median force over the first 120 s) must undo it: the same N_MV within 1 %
+    # (the median of a noisy record is off gravity by ~1e-3 rad, a 1e-6 cross-talk)
+    rng = np.random.default_rng(3)
+    t = stamps(int(FS * 260))
+    carbody = np.zeros((len(t), 3))
+    carbody[:, 2] = G
+    carbody += rng.normal(size=carbody.shape) * np.array([0.05, 0.15, 0.3])
+    rotation = Rotation.from_euler('ZYX', [0.0, -10.0, 15.0], degrees=True).as_matrix()
+    sensor = carbody @ rotation            # rows: f_s = R^T f_c
+    level, _, _ = feed(PointEstimator('c', FS, evaluation_blocks=20, mounting=LEVEL),
+                       t, carbody, chunk=1000)
+    est = PointEstimator('c', FS, evaluation_blocks=20)
+    tilted, _, _ = feed(est, t, sensor, chunk=1000)
+    assert est.mounting.roll_deg == pytest.approx(15.0, abs=0.2)
+    assert est.mounting.pitch_deg == pytest.approx(-10.0, abs=0.2)
+    assert est.mounting.source == 'auto'
+    assert tilted[-1].n_mv_en12299 == pytest.approx(level[-1].n_mv_en12299, rel=0.01)
+    assert tilted[-1].n_mv_vertical_en12299 == pytest.approx(level[-1].n_mv_vertical_en12299,
+                                                             rel=0.01)
+    # without the correction the vertical part reads low by cos(15) cos(10) ~ 5 %
+    blind = PointEstimator('c', FS, evaluation_blocks=20, mounting=LEVEL)
+    uncorrected, _, _ = feed(blind, t, sensor, chunk=1000)
+    assert uncorrected[-1].n_mv_vertical_en12299 < 0.97 * level[-1].n_mv_vertical_en12299
+
+
+def test_given_mounting_is_used_as_given():
+    est = PointEstimator('c', FS, mounting=MountingSpec(False, 15.0, -10.0, 90.0))
+    assert est.mounting.as_dict() == {'roll_deg': 15.0, 'pitch_deg': -10.0, 'yaw_deg': 90.0,
+                                      'source': 'given'}
 
 
 def test_blocks_warm_up_and_cadence():
     t = stamps(int(FS * 320))
     x = G + 0.2 * np.sin(2 * np.pi * 5 * (t - T0) / 1e9)
-    updates, _ = feed(PointEstimator('front', FS), t, x, chunk=500)
+    updates, _, _ = feed(PointEstimator('front', FS, mounting=LEVEL), t, x, chunk=500)
     ends = np.array([u.stamp_ns for u in updates])
     assert np.all(np.diff(ends) == 5 * 10 ** 9) and np.all(ends % (5 * 10 ** 9) == 0)
     # the first block is excluded (filter settling), then one valid block per 5 s
@@ -71,19 +161,76 @@ def test_blocks_warm_up_and_cadence():
     assert not updates[-1].warming_up
 
 
-def test_en12299_percentile_of_blocks():
-    assert n_mv_en12299(np.arange(1, 101) / 100) == pytest.approx(6 * 0.9505, rel=1e-12)
+def test_continuous_comfort_every_second():
+    # Cc_z of a 4 Hz sine is a/sqrt(2) |W_ab(4 Hz)| once 5 s of settled data exist, and one
+    # value comes every whole second of stamps
+    a = 0.3
+    t = stamps(int(FS * 30))
+    _, _, cc = feed(PointEstimator('c', FS, mounting=LEVEL), t, force(t, 'z', a, 4.0),
+                    chunk=333)
+    ends = np.array([c.stamp_ns for c in cc])
+    assert np.all(np.diff(ends) == NS) and np.all(ends % NS == 0)
+    values = np.array([c.cc for c in cc])
+    valid = np.isfinite(values[:, 2])
+    assert not valid[:7].any()            # 3 s settling, then a full 5-s window at 8 s
+    assert valid[7:].all()
+    expected = a / math.sqrt(2) * weighting_magnitude(np.array([4.0]))[0]
+    np.testing.assert_allclose(values[valid, 2], expected, rtol=0.01)
+    assert np.all(values[valid, :2] < 1e-9)
 
 
 def test_chunking_does_not_change_results():
     rng = np.random.default_rng(0)
-    t = stamps(int(FS * 120))
-    x = G + rng.normal(size=len(t))
-    a, _ = feed(PointEstimator('centre', FS), t, x, chunk=7)
-    b, _ = feed(PointEstimator('centre', FS), t, x, chunk=5000)
-    assert [u.stamp_ns for u in a] == [u.stamp_ns for u in b]
-    np.testing.assert_allclose([u.n_mv_en12299 for u in a], [u.n_mv_en12299 for u in b],
-                               rtol=1e-12)
+    t = jittered(int(FS * 150), FS)
+    x = np.array([0.0, 0.0, G]) + rng.normal(size=(len(t), 3))
+    a = feed(PointEstimator('centre'), t, x, chunk=7)
+    b = feed(PointEstimator('centre'), t, x, chunk=5000)
+    assert [u.stamp_ns for u in a[0]] == [u.stamp_ns for u in b[0]]
+    # bitwise: every bin is summed at once, whatever pieces it came in
+    np.testing.assert_array_equal([u.n_mv_en12299 for u in a[0]], [u.n_mv_en12299 for u in b[0]])
+    np.testing.assert_array_equal([c.cc for c in a[2]], [c.cc for c in b[2]])
+    assert np.isfinite([u.n_mv_en12299 for u in a[0]]).sum() >= 20
+
+
+def test_rate_is_measured_and_reported():
+    t = jittered(int(432 * 40), 432.0, seed=4)
+    est = PointEstimator('centre', mounting=LEVEL)
+    feed(est, t, np.full(len(t), G), chunk=100)
+    # 17 000 intervals uniform in 0.6-1.4 of nominal: the mean is within ~0.3 % (3 sigma)
+    assert est.rate == pytest.approx(432.0, rel=0.003)
+    assert est.record_summary()['sample_rate'] == est.rate
+
+
+def test_rate_change_starts_a_new_design_once():
+    # 60 s at 500 Hz, then 60 s at 250 Hz: one rate_change, both rates used, valid blocks
+    # on both sides of the change
+    first = stamps(500 * 60)
+    second = first[-1] + 4_000_000 + stamps(250 * 60, start=0, fs=250.0)
+    t = np.concatenate([first, second])
+    x = np.array([0.0, 0.0, G]) + np.random.default_rng(5).normal(size=(len(t), 3)) * 0.1
+    est = PointEstimator('rear', mounting=LEVEL)
+    updates, incidents, _ = feed(est, t, x, chunk=250)
+    assert [i.kind for i in incidents] == ['rate_change']
+    assert '250 Hz measured' in incidents[0].detail
+    assert est.rates == [500.0, 250.0]
+    change = incidents[0].stamp_ns
+    valid = [u.stamp_ns for u in updates if not math.isnan(u.block_rms)]
+    assert any(s < change for s in valid) and sum(s > change + 15 * NS for s in valid) >= 5
+
+
+def test_rate_below_the_comfort_band_is_refused():
+    t = stamps(50 * 30, fs=50.0)
+    est = PointEstimator('centre', mounting=LEVEL)
+    with pytest.raises(RateError, match='50 Hz'):
+        feed(est, t, np.full(len(t), G))
+    with pytest.raises(RateError, match='50 Hz'):
+        PointEstimator('centre', 50.0)
+
+
+def test_rate_near_the_limit_is_warned():
+    est = PointEstimator('centre', 62.0, mounting=LEVEL)
+    assert len(est.notes) == 1 and 'deviates up to 4.1 %' in est.notes[0]
+    assert not PointEstimator('centre', 200.0, mounting=LEVEL).notes
 
 
 def noisy(seconds=120, seed=0):
@@ -91,10 +238,14 @@ def noisy(seconds=120, seed=0):
     return t, G + np.random.default_rng(seed).normal(size=len(t)) * 0.1
 
 
+def estimator(point='centre'):
+    return PointEstimator(point, FS, mounting=LEVEL)
+
+
 def test_gap_is_reported_once_and_excluded():
     t, x = noisy()
     keep = (t < T0 + 60 * 10 ** 9) | (t >= T0 + 61 * 10 ** 9)      # 1 s missing at 60 s
-    updates, incidents = feed(PointEstimator('rear', FS), t[keep], x[keep])
+    updates, incidents, _ = feed(estimator('rear'), t[keep], x[keep])
     assert [i.kind for i in incidents] == ['gap']
     assert incidents[0].point == 'rear'
     assert incidents[0].stamp_ns == T0 + 60 * 10 ** 9 - 2_000_000
@@ -102,7 +253,7 @@ def test_gap_is_reported_once_and_excluded():
     # blocks 55-60, 60-65 (gap, filter restart, settling) are excluded
     excluded = [u.stamp_ns for u in updates if math.isnan(u.block_rms)]
     assert T0 // 10 ** 9 + 60 in {e // 10 ** 9 for e in excluded}
-    clean, _ = feed(PointEstimator('rear', FS), t, x)
+    clean, _, _ = feed(estimator('rear'), t, x)
     assert updates[-1].valid_blocks < clean[-1].valid_blocks
 
 
@@ -110,7 +261,7 @@ def test_non_finite_samples():
     t, x = noisy()
     x[30000:30010] = np.nan
     x[30020] = np.inf
-    updates, incidents = feed(PointEstimator('centre', FS), t, x, chunk=50)
+    updates, incidents, _ = feed(estimator(), t, x, chunk=50)
     # two runs of bad samples, two incidents; the holes they leave are not also 'gap's
     assert [i.kind for i in incidents] == ['non_finite', 'non_finite']
     assert [i.stamp_ns for i in incidents] == [t[30000], t[30020]]
@@ -126,30 +277,43 @@ def test_bad_stamps_dropped(kind):
     else:
         t = np.insert(t, 20000, t[19000])
     x = np.insert(x, 20000, G)
-    updates, incidents = feed(PointEstimator('front', FS), t, x)
+    updates, incidents, _ = feed(estimator('front'), t, x)
     assert [i.kind for i in incidents] == [kind]
     assert updates[-1].valid_blocks == len([u for u in updates if not math.isnan(u.block_rms)])
 
 
-def test_wrong_sample_rate():
-    t = stamps(int(400 * 60), fs=400.0)                   # 400 Hz data, 500 Hz configured
+def test_wrong_given_sample_rate():
+    t = stamps(int(400 * 60), fs=400.0)                   # 400 Hz data, 500 Hz given
     x = G + np.random.default_rng(1).normal(size=len(t)) * 0.1
-    updates, incidents = feed(PointEstimator('centre', FS), t, x)
+    updates, incidents, _ = feed(estimator(), t, x)
     assert [i.kind for i in incidents] == ['rate_mismatch']
     assert '400.0 Hz measured' in incidents[0].detail
     assert all(math.isnan(u.block_rms) for u in updates)
 
 
+def test_wrong_rate_is_fine_when_measured():
+    # the same 400 Hz data with the rate left to the stamps: no incident, valid blocks
+    t = stamps(int(400 * 60), fs=400.0)
+    x = G + np.random.default_rng(1).normal(size=len(t)) * 0.1
+    est = PointEstimator('centre', mounting=LEVEL)
+    updates, incidents, _ = feed(est, t, x)
+    assert not incidents and est.rate == 400.0
+    assert updates[-1].valid_blocks >= 8
+
+
 def test_one_point_problems_leave_others_alone():
-    monitor = ComfortMonitor(['centre', 'front', 'rear'], FS)
+    monitor = ComfortMonitor(['centre', 'front', 'rear'], FS,
+                             mountings={p: LEVEL for p in ('centre', 'front', 'rear')})
     t, x = noisy()
     bad = x.copy()
     bad[10000:12000] = np.nan
     results = {}
     for point, data in (('centre', x), ('front', bad), ('rear', x)):
         results[point] = monitor.step(point, t, data)
-    assert results['front'][1] and not results['centre'][1] and not results['rear'][1]
-    assert results['centre'][0][-1].n_mv_en12299 == results['rear'][0][-1].n_mv_en12299
+    assert results['front'].incidents and not results['centre'].incidents
+    assert not results['rear'].incidents
+    assert results['centre'].updates[-1].n_mv_en12299 == \
+        results['rear'].updates[-1].n_mv_en12299
 
 
 @pytest.mark.parametrize('chunk', [1, 500, 100000])
@@ -161,15 +325,15 @@ def test_incidents_do_not_depend_on_chunking(chunk):
     first = (t >= T0 + 30 * NS) & (t < T0 + 31 * NS)
     second = (t >= T0 + 45 * NS) & (t < T0 + 46 * NS)
     keep = ~(first | second)
-    _, incidents = feed(PointEstimator('centre', FS), t[keep], x[keep], chunk=chunk)
+    _, incidents, _ = feed(estimator(), t[keep], x[keep], chunk=chunk)
     assert sorted(i.kind for i in incidents) == ['gap', 'gap', 'non_finite', 'non_finite']
 
 
 def test_low_rate_is_a_rate_mismatch_not_gaps():
-    # 200 Hz against 500 Hz configured: every step is 2.5 periods, which is a wrong rate
+    # 200 Hz against 500 Hz given: every step is 2.5 periods, which is a wrong rate
     t = stamps(200 * 60, fs=200.0)
     x = G + np.random.default_rng(2).normal(size=len(t)) * 0.1
-    updates, incidents = feed(PointEstimator('centre', FS), t, x, chunk=50)
+    updates, incidents, _ = feed(estimator(), t, x, chunk=50)
     assert [i.kind for i in incidents] == ['rate_mismatch']
     assert '200.0 Hz from the stamps' in incidents[0].detail
     assert all(math.isnan(u.block_rms) for u in updates)
