@@ -45,14 +45,22 @@ class PointStatus:
 
 
 def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
-                 problem: str = '') -> PointStatus:
-    """Status of ``point`` after ``update`` (None: no block yet)."""
+                 problem: str = '', failure: str = '',
+                 extra: tuple[tuple[str, str], ...] = ()) -> PointStatus:
+    """
+    Status of ``point`` after ``update`` (None: no block yet).
+
+    ``failure``: the point cannot be evaluated at all (e.g. a refused sample rate): ERROR.
+    ``extra``: key-values appended (sample rate, mounting).
+    """
     name = f'ride_comfort: {point}'
     hardware_id = HARDWARE_ID_PREFIX + point
+    if failure:
+        return PointStatus(ERROR, name, failure, hardware_id, extra)
     if update is None or stale:
         why = 'no data' if update is None else 'data stopped'
         return PointStatus(STALE, name, why + (f'; {problem}' if problem else ''),
-                           hardware_id, ())
+                           hardware_id, extra)
     n_mv = update.n_mv_en12299
     cls = comfort_class(n_mv)
     level = LEVEL_OF_CLASS.get(cls, OK)
@@ -62,11 +70,12 @@ def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
     if problem:
         message += f'; {problem}'
     values = (('n_mv_en12299', f'{n_mv:.4f}'),
+              ('n_mv_vertical_en12299', f'{update.n_mv_vertical_en12299:.4f}'),
               ('n_mv_gaussian', f'{update.n_mv_gaussian:.4f}'),
               ('comfort_class_en12299', cls),
               ('comfort_class_gaussian', comfort_class(update.n_mv_gaussian)),
               ('block_rms_weighted', f'{update.block_rms:.5f}'),
               ('warming_up', str(update.warming_up).lower()),
               ('valid_blocks', str(update.valid_blocks)),
-              ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}'))
+              ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}')) + tuple(extra)
     return PointStatus(level, name, message, hardware_id, values)

@@ -19,7 +19,7 @@ Real IMUs never run at exactly their configured rate, and phone stamps wander (e
 interval 0.6-1.4 of nominal on Android). The digital weightings need uniform samples at
 a known rate, so:
 
-* ``measure_rate``: the nominal rate is the mean interval over the gap-free stretches of a
+* ``measure_rate``: the nominal rate is the mean interval over the loss-free stretches of a
   window of stamps (a stretch's intervals telescope, so jitter only enters through its two
   end stamps), rounded to four significant digits so that one filter design serves a
   sensor whose rate wanders in the fifth.
@@ -40,7 +40,9 @@ import math
 import numpy as np
 
 NS = 1_000_000_000
-GAP_FACTOR = 2.2              # an interval above 2.2 x the median is a gap, not jitter
+# measuring: an interval above 1.5 x the median is a lost sample or a gap, not jitter
+# (phone intervals reach 1.4 of nominal; one lost sample of a steady clock makes 2)
+GAP_FACTOR = 1.5
 
 
 def round_rate(rate: float) -> float:
@@ -55,7 +57,8 @@ def measure_rate(stamps_ns: np.ndarray) -> float:
     """
     Nominal sample rate (Hz) of increasing stamps, robust to jitter and gaps.
 
-    Intervals longer than ``GAP_FACTOR`` times the median are gaps and left out; the rate
+    Intervals longer than ``GAP_FACTOR`` times the median are gaps or lost samples and left
+    out; the rate
     is the number of the other intervals over their total length. NaN with fewer than
     two intervals.
     """

@@ -23,8 +23,27 @@ CYCLONEDDS_LOOPBACK = (
     '</Discovery></Domain></CycloneDDS>')
 
 
+def _has_package(name: str) -> bool:
+    try:
+        from ament_index_python.packages import get_package_prefix
+        get_package_prefix(name)
+        return True
+    except Exception:  # noqa: BLE001 - no ament index or no such package: not available
+        return False
+
+
 def use_loopback_dds() -> None:
-    """Keep discovery on localhost: interface lo, no multicast, peer 127.0.0.1."""
+    """
+    Keep DDS on this machine, for either RMW; Cyclone DDS where installed, else Fast DDS.
+
+    Cyclone: interface lo, no multicast, peer 127.0.0.1. Fast DDS (the pip wheels' RMW):
+    shared-memory transport only. Both: discovery range LOCALHOST, and a domain of the run's
+    own (from its process id) so that parallel runs do not meet.
+    """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ['RMW_IMPLEMENTATION'] = 'rmw_cyclonedds_cpp'
     os.environ['CYCLONEDDS_URI'] = CYCLONEDDS_LOOPBACK
+    os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
+    os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+    if 'RMW_IMPLEMENTATION' not in os.environ:
+        os.environ['RMW_IMPLEMENTATION'] = 'rmw_cyclonedds_cpp' \
+            if _has_package('rmw_cyclonedds_cpp') else 'rmw_fastrtps_cpp'

@@ -38,6 +38,7 @@ TOPICS = {'/carbody/centre/imu': 'sensor_msgs/msg/Imu',
           '/carbody/rear/imu': 'sensor_msgs/msg/Imu',
           '/track/irregularity': 'sensor_msgs/msg/JointState',
           '/comfort/n_mv': 'sensor_msgs/msg/JointState',
+          '/comfort/cc': 'sensor_msgs/msg/JointState',
           '/comfort/predicted_n_mv': 'sensor_msgs/msg/JointState',
           '/comfort/centre/n_mv': 'std_msgs/msg/Float64',
           '/comfort/front/n_mv': 'std_msgs/msg/Float64',
@@ -123,7 +124,7 @@ def test_comfort_topics(simulated):
     values = dict(zip(last.name, last.position))
     assert set(values) == {f'{p}/{f}' for p in ('centre', 'front', 'rear')
                            for f in ('n_mv_en12299', 'n_mv_gaussian', 'warming_up',
-                                     'block_rms')}
+                                     'block_rms', 'n_mv_vertical_en12299')}
     assert values['centre/warming_up'] == 1.0 and 0.5 < values['centre/n_mv_en12299'] < 4
     diag = [m for t, m in msgs if t == '/diagnostics'][-1]
     assert [s.hardware_id for s in diag.status] == ['ride_comfort/centre',
@@ -137,8 +138,23 @@ def test_replay_reproduces_simulated_estimate(simulated, capsys):
     assert main(['replay', str(next(simulated.glob('*.mcap'))), '--json']) == 0
     single = json.loads(capsys.readouterr().out)
     assert single['messages'] == {t: 35000 for t in list(TOPICS)[:3]}
-    assert single['warnings'] == [] and single['truncated'] is False
+    # 70 s is short of a 5-min evaluation period, and says so for every point; nothing else
+    assert single['warnings'] == [
+        f'{p}: short_record: 13 valid 5-s blocks of the 60 an evaluation period needs; the '
+        'values are not an EN 12299 N_MV (5-min evaluation period)'
+        for p in ('centre', 'front', 'rear')]
+    assert single['truncated'] is False and single['formats'] == ['mcap']
+    assert single['sample_rate'] == {'centre': 500.0, 'front': 500.0, 'rear': 500.0}
+    assert {m['source'] for m in single['mounting'].values()} == {'auto'}
+    # the simulated IMU sits level: the median force is gravity to within 0.01 deg
+    assert all(abs(m['roll_deg']) < 0.01 and abs(m['pitch_deg']) < 0.01
+               for m in single['mounting'].values())
     assert all(math.isfinite(v) for v in single['n_mv_en12299'].values())
+    # the three-axis value holds the vertical one and a small longitudinal part (pitch)
+    for p in ('centre', 'front', 'rear'):
+        assert single['n_mv_vertical_en12299'][p] <= single['n_mv_en12299'][p] \
+            < 1.01 * single['n_mv_vertical_en12299'][p]
+        assert single['a_p95'][p]['y'] < 1e-9 < single['a_p95'][p]['x']
     with Reader(simulated) as reader:
         conns = [c for c in reader.connections if c.topic == '/comfort/n_mv']
         last = [typestore().deserialize_cdr(d, c.msgtype)
@@ -153,6 +169,9 @@ def test_replay_out_dir(simulated, tmp_path, capsys):
     assert main(['replay', str(simulated), '--out', str(tmp_path)]) == 0
     lines = (tmp_path / 'comfort_series.csv').read_text().splitlines()
     assert lines[0].startswith('stamp_s,point,') and len(lines) == 1 + 3 * 14
+    assert lines[0].endswith(',cc_x,cc_y,cc_z')
+    cc = (tmp_path / 'comfort_cc.csv').read_text().splitlines()
+    assert cc[0] == 'stamp_s,point,cc_x,cc_y,cc_z' and len(cc) == 1 + 3 * 70
     assert (tmp_path / 'comfort_series.png').stat().st_size > 20_000
     with Reader(tmp_path / 'comfort_bag') as reader:
         assert {c.topic for c in reader.connections} >= {'/comfort/n_mv', '/diagnostics'}
@@ -228,3 +247,6 @@ def test_json_has_null_not_nan_when_no_block_is_valid(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out, parse_constant=refuse)
     assert out['n_mv_en12299'] == {'centre': None, 'front': None, 'rear': None}
     assert out['valid_blocks'] == {'centre': 0, 'front': 0, 'rear': 0}
+    # every null is explained, point by point
+    assert [w.split(':')[:2] for w in out['warnings']] == [
+        [p, ' no_valid_block'] for p in ('centre', 'front', 'rear')]

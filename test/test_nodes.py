@@ -38,7 +38,7 @@ from rclpy.parameter import Parameter  # noqa: E402, I100
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402, I100
 from sensor_msgs.msg import Imu, JointState  # noqa: E402, I100
 
-from ride_comfort_ros.errors import ParameterError  # noqa: E402, I100
+from ride_comfort_ros.errors import ParameterError, RateError  # noqa: E402, I100
 from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator  # noqa: E402, I100
 from ride_comfort_ros.nodes.track_vehicle_sim import TrackVehicleSim  # noqa: E402, I100
 from ride_comfort_ros.weighting import weighting_magnitude  # noqa: E402, I100
@@ -71,7 +71,9 @@ class Probe:
         qos = QoSProfile(depth=500, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.imu = {p: self.node.create_publisher(Imu, f'/carbody/{p}/imu', qos) for p in POINTS}
         self.comfort, self.diagnostics, self.predicted, self.track = [], [], [], []
+        self.cc = []
         self.node.create_subscription(JointState, '/comfort/n_mv', self.comfort.append, 10)
+        self.node.create_subscription(JointState, '/comfort/cc', self.cc.append, 10)
         self.node.create_subscription(DiagnosticArray, '/diagnostics',
                                       self.diagnostics.append, 10)
         self.node.create_subscription(JointState, '/track/irregularity', self.track.append, qos)
@@ -89,9 +91,10 @@ class Probe:
 
 
 def estimator_node(context, **overrides):
+    # a level sensor at a given rate, so that results come after seconds, not minutes
     params = [Parameter(k, value=v) for k, v in {
         'block_duration': 1.0, 'evaluation_blocks': 5, 'stale_timeout': 0.5,
-        **overrides}.items()]
+        'sample_rate': 500.0, 'mounting': ['0,0,0'], **overrides}.items()]
     return ComfortEstimator(context=context, parameter_overrides=params)
 
 
@@ -111,14 +114,15 @@ def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None):
 
 
 def test_estimator_publishes_rolling_n_mv(context):
-    estimator, probe = estimator_node(context), Probe(context)
+    # rate measured from the stamps (10 s), then 3 s settling and 5 blocks of 1 s
+    estimator, probe = estimator_node(context, sample_rate='auto'), Probe(context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(estimator)
     executor.add_node(probe.node)
     assert spin_until(executor, lambda: estimator.count_publishers('/carbody/centre/imu') >= 1
                       and probe.node.count_subscribers('/carbody/centre/imu') >= 1)
     spin_until(executor, lambda: False, timeout=1.0)   # let DDS finish matching endpoints
-    stream(executor, probe, 12.0)
+    stream(executor, probe, 22.0)
 
     def complete():
         return any(dict(zip(m.name, m.position)).get('rear/warming_up') == 0.0
@@ -128,8 +132,16 @@ def test_estimator_publishes_rolling_n_mv(context):
     expected = 6 * 0.4 / math.sqrt(2) * weighting_magnitude(np.array([4.0]))[0]
     for p in POINTS:       # sinusoid: 1 % as in test_estimator (digital filter, blocks)
         assert last[f'{p}/n_mv_en12299'] == pytest.approx(expected, rel=0.01)
+        assert last[f'{p}/n_mv_vertical_en12299'] == pytest.approx(expected, rel=0.01)
         assert last[f'{p}/n_mv_gaussian'] == pytest.approx(1.6448536 * expected, rel=0.01)
-    assert probe.comfort[-1].header.stamp.sec >= 1010          # header stamps, not wall time
+    assert probe.comfort[-1].header.stamp.sec >= 1018          # header stamps, not wall time
+    assert estimator.monitor.estimators['front'].rate == 500.0  # measured
+    # Cc every second of data; a second touched by a lost sample is NaN, the others hold
+    # the 5-s weighted rms of the sinusoid
+    assert spin_until(executor, lambda: len(probe.cc) > 5)
+    cc = [dict(zip(m.name, m.position))['centre/cc_z'] for m in probe.cc]
+    assert sum(math.isfinite(c) for c in cc) >= 3
+    assert all(c == pytest.approx(expected / 6, rel=0.01) for c in cc if math.isfinite(c))
     assert spin_until(executor, lambda: len(probe.diagnostics) > 0)
     statuses = {s.hardware_id: s for s in probe.diagnostics[-1].status}
     assert set(statuses) == {f'ride_comfort/{p}' for p in POINTS}
@@ -161,6 +173,10 @@ def test_estimator_rejects_bad_parameters(context):
         estimator_node(context, imu_topics=['/a', '/b'])
     with pytest.raises(ParameterError, match="'weighting'"):
         estimator_node(context, weighting='none')
+    with pytest.raises(RateError, match='sample rate 50 Hz'):
+        estimator_node(context, sample_rate=50.0)
+    with pytest.raises(ParameterError, match="mounting '1,2'"):
+        estimator_node(context, mounting=['1,2'])
 
 
 def sim_node(context, **overrides):

@@ -18,9 +18,13 @@
 The topics may come from live drivers, the simulator, or ``ros2 bag play``.
 
 Subscribes to ``imu_topics`` (best effort, sensor-data QoS); publishes ``/comfort/n_mv``
-(sensor_msgs/JointState, see ``topics.py``), ``/comfort/<point>/n_mv`` (std_msgs/Float64)
-and ``/diagnostics`` (one DiagnosticStatus per point, 1 Hz, STALE when a topic goes silent).
-Data problems are logged once per incident with topic and stamp, and never stop the node.
+(sensor_msgs/JointState, see ``topics.py``), ``/comfort/cc`` (continuous comfort, 1 Hz of
+data), ``/comfort/<point>/n_mv`` (std_msgs/Float64) and ``/diagnostics`` (one
+DiagnosticStatus per point, 1 Hz, STALE when a topic goes silent). With ``sample_rate: auto``
+the rate is measured from the first 10 s of stamps, with ``mounting: auto`` the mounting
+from the first 120 s; both are then frozen and logged. Data problems are logged once per
+incident with topic and stamp, and never stop the node; a measured rate the weightings
+cannot serve is a diagnostic ERROR for that point.
 """
 
 from __future__ import annotations
@@ -39,10 +43,11 @@ from std_msgs.msg import Float64
 from . import conversions, ros_parameters
 from .runner import run
 from ..diagnostics import point_status
+from ..errors import RateError
 from ..estimator import BlockCollator, ComfortMonitor, ComfortUpdate
-from ..parameters import (check_point_topics, ESTIMATOR_NODE, ESTIMATOR_PARAMETERS,
-                          load_config, SHARED_PARAMETERS)
-from ..topics import COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
+from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
+                          ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
+from ..topics import CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
 
 NS = 1_000_000_000
 DRAIN_PERIOD = 0.1          # s, wall time between estimator updates
@@ -59,19 +64,24 @@ class ComfortEstimator(Node):
         super().__init__(ESTIMATOR_NODE, **kwargs)
         config = load_config()
         names = [s.name for s in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS]
-        ros_parameters.declare(self, config.settings, names)
+        ros_parameters.declare(self, config.node(ESTIMATOR_NODE), names)
         given = ros_parameters.values(self, names)
         where = f'node {self.get_name()}'
         p = {spec.name: spec.check(given[spec.name], where)
              for spec in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS}
         topics, points = p['imu_topics'], p['point_names']
         check_point_topics(topics, points, where)
+        mountings = check_mountings(p['mounting'], points, where)
         self.points = list(points)
         self.stale_timeout = p['stale_timeout']
         self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
-                                      p['block_duration'], p['evaluation_blocks'])
+                                      p['block_duration'], p['evaluation_blocks'],
+                                      dict(zip(self.points, mountings)))
         self.collator = BlockCollator(self.points)
+        self.cc_collator = BlockCollator(self.points)
         self._buffers = {pt: ([], []) for pt in self.points}
+        self._failure: dict[str, str] = dict.fromkeys(self.points, '')
+        self._reported: dict[str, tuple] = dict.fromkeys(self.points, (None, None, 0))
         self._latest: dict[str, ComfortUpdate] = {}
         self._problem: dict[str, str] = dict.fromkeys(self.points, '')
         self._last_arrival: dict[str, float | None] = dict.fromkeys(self.points)
@@ -80,6 +90,7 @@ class ComfortEstimator(Node):
         for topic, point in zip(topics, self.points):
             self.create_subscription(Imu, topic, self._receiver(point), SENSOR_QOS)
         self._comfort = self.create_publisher(JointState, COMFORT_TOPIC, 10)
+        self._cc = self.create_publisher(JointState, CC_TOPIC, 10)
         self._per_point = {pt: self.create_publisher(Float64, point_comfort_topic(pt), 10)
                            for pt in self.points}
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
@@ -87,38 +98,80 @@ class ComfortEstimator(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(DRAIN_PERIOD, self._drain, clock=steady)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=steady)
-        self.get_logger().info(
-            f"N_MV of {', '.join(topics)} at {p['sample_rate']:g} Hz, {p['weighting']}")
+        rate = 'auto' if p['sample_rate'] is None else f"{p['sample_rate']:g} Hz"
+        self.get_logger().info(f"N_MV of {', '.join(topics)}, sample rate {rate}, "
+                               f"{p['weighting']} weighting, mounting {', '.join(p['mounting'])}")
 
     def _receiver(self, point: str):
         stamps, values = self._buffers[point]
 
         def receive(msg: Imu) -> None:
+            a = msg.linear_acceleration
             stamps.append(msg.header.stamp.sec * NS + msg.header.stamp.nanosec)
-            values.append(msg.linear_acceleration.z)
+            values.append((a.x, a.y, a.z))
             self._last_arrival[point] = time.monotonic()
         return receive
 
     def _drain(self) -> None:
         updates: list[ComfortUpdate] = []
+        continuous = []
         for point, (stamps, values) in self._buffers.items():
             if not stamps:
                 continue
-            t, x = np.array(stamps, dtype=np.int64), np.array(values, dtype=float)
+            t = np.array(stamps, dtype=np.int64)
+            x = np.array(values, dtype=float).reshape(-1, 3)
             stamps.clear()
             values.clear()
-            new, incidents = self.monitor.step(point, t, x)
-            if not incidents and any(np.isfinite(u.block_rms) for u in new):
+            if self._failure[point]:
+                continue
+            try:
+                result = self.monitor.step(point, t, x)
+            except RateError as exc:           # measured, and beyond what W_b/W_d can do
+                self._failure[point] = str(exc)
+                self.get_logger().error(f'{self._topics[point]}: {exc}; point not evaluated')
+                continue
+            if not result.incidents and any(np.isfinite(u.block_rms) for u in result.updates):
                 self._problem[point] = ''     # a valid block since: the problem is over
-            for incident in incidents:
+            for incident in result.incidents:
                 self._problem[point] = f'{incident.kind} at {incident.stamp_ns / NS:.3f} s'
                 self.get_logger().warning(f'{self._topics[point]}: {incident}')
-            updates += new
+            self._report(point)
+            updates += result.updates
+            continuous += result.continuous
         for u in updates:
             self._latest[u.point] = u
             self._per_point[u.point].publish(Float64(data=float(u.n_mv_en12299)))
         for stamp_ns, latest in self.collator.add(updates):
             self._comfort.publish(conversions.comfort_message(stamp_ns, latest))
+        for stamp_ns, latest in self.cc_collator.add(continuous):
+            self._cc.publish(conversions.cc_message(stamp_ns, latest))
+
+    def _report(self, point: str) -> None:
+        """Log the rate and mounting once each time they are settled."""
+        est = self.monitor.estimators[point]
+        state = (est.rate, est.mounting, len(est.notes))
+        if state == self._reported[point]:
+            return
+        if est.rate is not None and est.rate != self._reported[point][0]:
+            how = 'measured from the stamps' if est.fixed_rate is None else 'given'
+            self.get_logger().info(f'{self._topics[point]}: sample rate {est.rate:g} Hz ({how})')
+        if est.mounting is not None and est.mounting != self._reported[point][1]:
+            m = est.mounting
+            self.get_logger().info(
+                f'{self._topics[point]}: mounting roll {m.roll_deg:.2f} deg, pitch '
+                f'{m.pitch_deg:.2f} deg, yaw {m.yaw_deg:.2f} deg ({m.source}), frozen')
+        for note in est.notes[self._reported[point][2]:]:
+            self.get_logger().warning(note)
+        self._reported[point] = state
+
+    def _extra(self, point: str) -> tuple[tuple[str, str], ...]:
+        est = self.monitor.estimators[point]
+        out = [('sample_rate', f'{est.rate:g}' if est.rate is not None else 'measuring')]
+        if est.mounting is not None:
+            m = est.mounting
+            out.append(('mounting', f'roll {m.roll_deg:.2f} pitch {m.pitch_deg:.2f} yaw '
+                                    f'{m.yaw_deg:.2f} deg ({m.source})'))
+        return tuple(out)
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
@@ -131,7 +184,8 @@ class ComfortEstimator(Node):
                                           f'{self.stale_timeout:g} s')
             self._silent[point] = stale
             statuses.append(point_status(point, self._latest.get(point), stale,
-                                         self._problem[point]))
+                                         self._problem[point], self._failure[point],
+                                         self._extra(point)))
         self._diagnostics.publish(conversions.diagnostics_message(
             self.get_clock().now().nanoseconds, statuses))
 

@@ -23,10 +23,10 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from sensor_msgs.msg import Imu, JointState
 
 from ..diagnostics import PointStatus
-from ..estimator import ComfortUpdate
+from ..estimator import ComfortUpdate, ContinuousComfort
 from ..imu import ImuSamples, NOT_PROVIDED, UNKNOWN
 from ..messages import comfort_values
-from ..topics import AXLE_NAMES, COMFORT_FIELDS
+from ..topics import AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS
 
 NS = 1_000_000_000
 
@@ -72,6 +72,15 @@ def comfort_message(stamp_ns: int, updates: Sequence[ComfortUpdate]) -> JointSta
     for u in updates:
         msg.name.extend(f'{u.point}/{f}' for f in COMFORT_FIELDS)
         msg.position.extend(float(x) for x in comfort_values(u))
+    return msg
+
+
+def cc_message(stamp_ns: int, values: Sequence[ContinuousComfort]) -> JointState:
+    msg = JointState()
+    msg.header.stamp = stamp(stamp_ns)
+    for c in values:
+        msg.name.extend(f'{c.point}/{f}' for f in CC_FIELDS)
+        msg.position.extend(float(x) for x in c.cc)
     return msg
 
 

@@ -43,6 +43,10 @@ _TYPES = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER,
 def descriptor(spec: ParameterSpec, dynamic: bool) -> ParameterDescriptor:
     """Descriptor with description, unit, rule and range of one parameter."""
     unit = f' [{spec.unit}]' if spec.unit else ''
+    if spec.kind == 'rate':     # a number of Hz or the string auto: typed by its value
+        return ParameterDescriptor(name=spec.name, dynamic_typing=True,
+                                   description=spec.description + unit, read_only=not dynamic,
+                                   additional_constraints="finite, > 0, or 'auto'")
     d = ParameterDescriptor(name=spec.name, type=_TYPES[spec.kind].value,
                             description=spec.description + unit, read_only=not dynamic)
     if spec.choices:
@@ -65,6 +69,8 @@ def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
     for name in names:
         spec = SPECS[name]
         value = defaults.get(name)
+        if spec.kind == 'rate':
+            value = 'auto' if value is None else value
         try:
             node.declare_parameter(name, _TYPES[spec.kind] if value is None else value,
                                    descriptor(spec, name in dynamic))

@@ -36,6 +36,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from . import conversions, ros_parameters
 from .runner import run
+from ..errors import ParameterError
 from ..imu import imu_samples
 from ..parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE,
                           TRACK_QUALITIES, vehicle_from_mapping, VEHICLE_NAMES)
@@ -60,7 +61,7 @@ class TrackVehicleSim(Node):
     def __init__(self, **kwargs):
         super().__init__(SIMULATOR_NODE, **kwargs)
         config = load_config()
-        defaults = {**config.settings, **{k: getattr(config.vehicle, k)
+        defaults = {**config.node(SIMULATOR_NODE), **{k: getattr(config.vehicle, k)
                                           for k in VEHICLE_NAMES}}
         names = VEHICLE_NAMES + tuple(s.name for s in RUN_PARAMETERS + SHARED_PARAMETERS)
         # bending_frequency and EI are alternatives: both start unset, the package value
@@ -76,6 +77,9 @@ class TrackVehicleSim(Node):
         run = {spec.name: spec.check(given[spec.name], where)
                for spec in RUN_PARAMETERS + SHARED_PARAMETERS if spec.name in given}
         self.run = run
+        if run['sample_rate'] is None:
+            raise ParameterError(f"{where}: parameter 'sample_rate' = auto: the simulator "
+                                 'needs a rate in Hz')
         self.sample_rate = run['sample_rate']
         self.sim = TrackVehicleSimulation(self.vehicle, run['speed_kmh'] * KMH,
                                           self._roughness(run),
