@@ -109,7 +109,7 @@ def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None):
                 continue
             for p in points:
                 probe.publish(p, t[k], z[k])
-        for _ in range(90):        # one callback per spin_once: take every sample sent
+        for _ in range(200):       # one callback per spin_once: take every sample sent
             executor.spin_once(timeout_sec=0.0)
 
 
