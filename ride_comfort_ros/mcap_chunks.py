@@ -20,8 +20,9 @@ records inside a chunk are then split here with one ``struct.unpack_from`` each,
 building a record object per message (the library's own iteration) takes several times
 longer and replay must run at hundreds of thousands of messages per second. A complete
 file is read straight from its chunk index; one cut short (no summary) with the library's
-sequential ``StreamReader``, which needs no footer. Corruption raises (McapError, EOFError,
-ValueError, struct.error); the caller reports it and keeps what came before.
+sequential ``StreamReader``, which needs no footer. Every chunk with a CRC is checked
+against it. Corruption raises (McapError, EOFError, ValueError, struct.error); the caller
+reports it and keeps what came before.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from __future__ import annotations
 from io import BytesIO
 from pathlib import Path
 import struct
+import zlib
 from typing import Any, BinaryIO
 
 _MESSAGE_HEADER = struct.Struct('<BQHIQ')   # opcode, length, channel, sequence, log time
@@ -64,6 +66,10 @@ def iter_mcap(handle: BinaryIO, file: Path, bag: Any, wanted: set[str] | None,
         if isinstance(record, Chunk):
             stream, size = get_chunk_data_stream(record)
             data = stream.read(size)
+            # a CRC of 0 means "not written"; any other must match, or the chunk is damaged
+            if record.uncompressed_crc and zlib.crc32(data) != record.uncompressed_crc:
+                raise ValueError(f'chunk at log time {record.message_start_time / 1e9:.6f} s '
+                                 'fails its CRC')
             for topic, payloads, times in _split_chunk(data, channels, schemas, add_channel,
                                                        wanted):
                 yield topic, payloads, times, 'cdr'

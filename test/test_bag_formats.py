@@ -1,0 +1,218 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Every bag a user has: one record written by independent writers in every storage and
+compression (rosbags' rosbag2 and rosbag1 writers, the mcap library's writer), split bags
+and damaged files, each replayed with nothing but its path.
+"""
+
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import Writer as Writer2
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
+from rosbags.typesys import get_typestore, Stores
+from ride_comfort_ros.cli import main
+
+NS = 10 ** 9
+G = 9.80665
+FS = 400.0
+SECONDS = 40
+TOPICS = ('/train/front/imu', '/train/rear/imu')
+STORE2 = get_typestore(Stores.ROS2_JAZZY)
+STORE1 = get_typestore(Stores.ROS1_NOETIC)
+
+
+def imu_messages(store, seed, start_s=1_700_000_000):
+    """A phone-like record: 0.6-1.4 jittered stamps, tilted, noisy three-axis force."""
+    rng = np.random.default_rng(seed)
+    n = int(FS * SECONDS)
+    t = start_s * NS + np.cumsum((0.6 + 0.8 * rng.random(n)) * NS / FS).astype(np.int64)
+    f = np.array([0.3, -0.5, G]) + rng.normal(size=(n, 3)) * np.array([0.1, 0.2, 0.3])
+    T = store.types
+    out = []
+    for stamp, (x, y, z) in zip(t.tolist(), f.tolist()):
+        header = T['std_msgs/msg/Header'](
+            stamp=T['builtin_interfaces/msg/Time'](sec=stamp // NS, nanosec=stamp % NS),
+            frame_id='phone', **({'seq': 0} if store is STORE1 else {}))
+        vec = T['geometry_msgs/msg/Vector3']
+        out.append((stamp, T['sensor_msgs/msg/Imu'](
+            header=header, orientation=T['geometry_msgs/msg/Quaternion'](x=0, y=0, z=0, w=1),
+            orientation_covariance=np.array([-1.0] + [0.0] * 8),
+            angular_velocity=vec(x=0.0, y=0.0, z=0.0), angular_velocity_covariance=np.zeros(9),
+            linear_acceleration=vec(x=x, y=y, z=z), linear_acceleration_covariance=np.zeros(9))))
+    return out
+
+
+@pytest.fixture(scope='module')
+def records():
+    return {name: {topic: imu_messages(store, seed) for seed, topic in enumerate(TOPICS)}
+            for name, store in (('ros2', STORE2), ('ros1', STORE1))}
+
+
+def write_rosbag2(path, records, storage=StoragePlugin.MCAP, mode=None):
+    writer = Writer2(path, version=9, storage_plugin=storage)
+    if mode is not None:
+        writer.set_compression(mode, CompressionFormat.ZSTD)
+    with writer:
+        for topic in TOPICS:
+            conn = writer.add_connection(topic, 'sensor_msgs/msg/Imu', typestore=STORE2)
+            for stamp, msg in records['ros2'][topic]:
+                writer.write(conn, stamp, STORE2.serialize_cdr(msg, 'sensor_msgs/msg/Imu'))
+    return path
+
+
+def write_mcap(path, records, compression, topics=TOPICS, window=None):
+    """A rosbag2-style MCAP file by the mcap library itself (chunk compression lz4/zstd)."""
+    from mcap.writer import CompressionType, Writer
+    msgdef, _ = STORE2.generate_msgdef('sensor_msgs/msg/Imu', ros_version=2)
+    with open(path, 'wb') as handle:
+        writer = Writer(handle, compression=getattr(CompressionType, compression),
+                        chunk_size=64 * 1024)
+        writer.start(profile='ros2', library='test')
+        schema = writer.register_schema('sensor_msgs/msg/Imu', 'ros2msg', msgdef.encode())
+        for topic in topics:
+            channel = writer.register_channel(topic, 'cdr', schema)
+            for stamp, msg in records['ros2'][topic]:
+                if window is None or window[0] <= stamp < window[1]:
+                    data = bytes(STORE2.serialize_cdr(msg, 'sensor_msgs/msg/Imu'))
+                    writer.add_message(channel, stamp, data, stamp)
+        writer.finish()
+    return path
+
+
+def write_ros1(path, records):
+    with Writer1(path) as writer:
+        for topic in TOPICS:
+            conn = writer.add_connection(topic, 'sensor_msgs/msg/Imu', typestore=STORE1)
+            for stamp, msg in records['ros1'][topic]:
+                writer.write(conn, stamp, STORE1.serialize_ros1(msg, 'sensor_msgs/msg/Imu'))
+    return path
+
+
+def replay(path, capsys, *extra):
+    assert main(['replay', str(path), '--json', '--topics', ','.join(TOPICS), *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+VALUES = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95', 'sample_rate',
+          'mounting', 'valid_blocks', 'messages')
+
+
+@pytest.fixture(scope='module')
+def reference(records, tmp_path_factory):
+    path = write_rosbag2(tmp_path_factory.mktemp('ref') / 'plain', records)
+    return path
+
+
+def test_plain_mcap_replays_without_rate_or_points(reference, capsys):
+    out = replay(reference, capsys)
+    assert out['formats'] == ['mcap'] and out['truncated'] is False
+    # points named from the topics, rate measured (the 0.6-1.4 jitter averages to 400 Hz
+    # within 0.3 %), the tilt of the constant force (0.3, -0.5, g) found
+    assert set(out['n_mv_en12299']) == {'front', 'rear'}
+    assert all(r == pytest.approx(FS, rel=0.003) for r in out['sample_rate'].values())
+    roll, pitch = math.degrees(math.atan2(-0.5, G)), math.degrees(math.atan2(-0.3, math.hypot(
+        0.5, G)))
+    for m in out['mounting'].values():
+        assert m['source'] == 'auto' and m['yaw_deg'] == 0.0
+        assert m['roll_deg'] == pytest.approx(roll, abs=0.1)       # median of noisy force
+        assert m['pitch_deg'] == pytest.approx(pitch, abs=0.1)
+    assert out['messages'] == {t: int(FS * SECONDS) for t in TOPICS}
+    assert all(v > 0 for v in out['n_mv_en12299'].values())
+    # 40 s: short of a 5-min period; said for each point
+    assert sum('short_record' in w for w in out['warnings']) == 2
+
+
+@pytest.mark.parametrize('kind', ['sqlite3', 'sqlite3-message', 'mcap-message', 'mcap-file',
+                                  'sqlite3-file', 'mcap-lz4', 'mcap-zstd', 'ros1'])
+def test_every_storage_and_compression_gives_identical_results(kind, records, reference,
+                                                               tmp_path, capsys):
+    # the same messages in another storage or compression are the same samples: results
+    # equal to the last bit
+    if kind.startswith('mcap-lz4') or kind == 'mcap-zstd':
+        path = write_mcap(tmp_path / 'phone.mcap', records, kind.split('-')[1].upper())
+    elif kind == 'ros1':
+        path = write_ros1(tmp_path / 'phone.bag', records)
+    else:
+        storage, _, mode = kind.partition('-')
+        path = write_rosbag2(tmp_path / 'bag', records,
+                             StoragePlugin[storage.upper()],
+                             CompressionMode[mode.upper()] if mode else None)
+    expected = replay(reference, capsys)
+    got = replay(path, capsys)
+    assert {k: got[k] for k in VALUES} == {k: expected[k] for k in VALUES}
+    assert got['truncated'] is False
+
+
+def test_single_db3_and_zstd_files_replay(records, tmp_path, capsys):
+    bag = write_rosbag2(tmp_path / 'bag', records, StoragePlugin.SQLITE3)
+    expected = replay(bag, capsys)
+    single = next(bag.glob('*.db3'))
+    got = replay(single, capsys)
+    assert {k: got[k] for k in VALUES} == {k: expected[k] for k in VALUES}
+    zipped = write_rosbag2(tmp_path / 'zipped', records, StoragePlugin.MCAP, CompressionMode.FILE)
+    got = replay(next(zipped.glob('*.zstd')), capsys)
+    assert {k: got[k] for k in VALUES} == {k: expected[k] for k in VALUES}
+
+
+def split(records, directory, names):
+    """The record cut into len(names) consecutive files, named as given (no metadata)."""
+    directory.mkdir()
+    stamps = [s for t in TOPICS for s, _ in records['ros2'][t]]
+    first, last = min(stamps), max(stamps) + 1          # ints: float ns would round 256 ns
+    edges = [first + (last - first) * k // len(names) for k in range(len(names) + 1)]
+    for name, lo, hi in zip(names, edges[:-1], edges[1:]):
+        write_mcap(directory / name, records, 'ZSTD', window=(lo, hi))
+    return directory
+
+
+def test_split_bag_without_metadata_is_read_in_recording_order(records, reference, tmp_path,
+                                                               capsys):
+    # run_10 follows run_2 (name order would put it first); zz_first.mcap holds the start
+    expected = replay(reference, capsys)
+    bag = split(records, tmp_path / 'split', ['zz_first.mcap', 'run_2.mcap', 'run_10.mcap'])
+    got = replay(bag, capsys)
+    assert {k: got[k] for k in VALUES} == {k: expected[k] for k in VALUES}
+    assert not any('out_of_order' in w for w in got['warnings'])
+    assert any('zz_first.mcap, run_2.mcap, run_10.mcap in the order of their first message'
+               in w for w in got['warnings'])
+
+
+def test_damaged_file_in_the_middle_is_skipped_and_later_files_read(records, tmp_path, capsys):
+    bag = split(records, tmp_path / 'split', ['a.mcap', 'b.mcap', 'c.mcap'])
+    whole = replay(bag, capsys)
+    middle = bag / 'b.mcap'
+    data = bytearray(middle.read_bytes())
+    data[len(data) // 3:len(data) // 3 + 64] = b'\xff' * 64       # corrupt a chunk
+    middle.write_bytes(bytes(data))
+    got = replay(bag, capsys)
+    assert got['truncated'] is True
+    assert any('b.mcap: truncated or corrupt' in w and 'later files are still read' in w
+               for w in got['warnings'])
+    # the messages of c.mcap are all there: more than two thirds of the record is kept
+    n = int(FS * SECONDS)
+    assert all(2 * n / 3 < got['messages'][t] < whole['messages'][t] for t in TOPICS)
+    assert all(v > 0 for v in got['n_mv_en12299'].values())
+
+
+def test_bag_with_metadata_missing_a_file_is_refused(records, tmp_path):
+    bag = write_rosbag2(tmp_path / 'bag', records)
+    shutil.move(str(next(bag.glob('*.mcap'))), str(tmp_path / 'elsewhere.mcap'))
+    assert main(['replay', str(bag)]) == 2
