@@ -33,12 +33,13 @@ import tempfile
 import time
 
 import numpy as np
-from ride_comfort_ros.bag import iter_batches, open_bag, typestore
+from ride_comfort_ros.bag import typestore
+from ride_comfort_ros.bag_reader import iter_batches, open_bag
 from ride_comfort_ros.estimator import ComfortMonitor
 from ride_comfort_ros.imu import imu_samples
 from ride_comfort_ros.messages import imu_template, ImuEncoder
 from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import replay, simulate
+from ride_comfort_ros.pipeline import EstimatorSettings, replay, simulate
 from ride_comfort_ros.simulation import TrackVehicleSimulation
 from ride_comfort_ros.track import KMH, ROUGHNESS_A
 from ride_comfort_ros.vehicle import POINT_NAMES
@@ -122,7 +123,7 @@ def main():
 
         topics = [f'/carbody/{p}/imu' for p in POINT_NAMES]
         t = time.perf_counter()
-        imu = sum(len(p) for topic, p, _ in iter_batches(open_bag(bag), topics))
+        imu = sum(len(p) for topic, p, _, _ in iter_batches(open_bag(bag), topics))
         read_only = imu / (time.perf_counter() - t)
         t = time.perf_counter()
         with Reader(bag) as reader:
@@ -130,7 +131,7 @@ def main():
             count = sum(1 for _ in reader.messages(connections=conns))
         rosbags_rate = count / (time.perf_counter() - t)
         t = time.perf_counter()
-        replay(bag, topics, list(POINT_NAMES), FS)
+        replay(bag, topics, list(POINT_NAMES), EstimatorSettings())
         replay_rate = imu / (time.perf_counter() - t)
         print(f'3. replay: {replay_rate:,.0f} IMU msg/s; read only: {read_only:,.0f} msg/s '
               f'(chunk reader), {rosbags_rate:,.0f} msg/s (rosbags Reader); replay / read '
@@ -143,7 +144,7 @@ def main():
     for s in range(int(hours * 3600)):
         c = sim.step(int(FS))
         for i, p in enumerate(POINT_NAMES):
-            monitor.step(p, c.stamps_ns, imu_samples(c.carbody, i).linear_acceleration[:, 2])
+            monitor.step(p, c.stamps_ns, imu_samples(c.carbody, i).linear_acceleration)
         if s in (600, 3600, hours * 3600 - 1):
             marks[s] = rss_mb()
     print('4. RSS, simulation + estimator without bag: ' + ', '.join(

@@ -51,7 +51,7 @@ import numpy as np
 from .comfort import comfort_class, gaussian_n_mv
 from .mounting import estimate_mounting, Mounting, MountingSpec
 from .sampling import measure_rate, UniformResampler
-from .weighting import AXES, rate_assessment, WeightingFilter
+from .weighting import AXES, CarbodyWeighting, rate_assessment
 
 NS = 1_000_000_000
 GAP_PERIODS = 2.0            # a stamp step longer than this many sample periods is a gap
@@ -147,10 +147,18 @@ class _Bin:
     count: int = 0
     excluded: bool = False
 
+    _total: np.ndarray | None = None
+
     @property
     def sum_squares(self) -> np.ndarray:
         """Per-axis sum over the whole bin at once: the same bits however it was chunked."""
-        return np.concatenate(self.squares).sum(axis=0) if self.squares else np.zeros(3)
+        if self._total is None or self._total_pieces != len(self.squares):
+            self._total = np.concatenate(self.squares).sum(axis=0) if self.squares \
+                else np.zeros(3)
+            self._total_pieces = len(self.squares)
+        return self._total
+
+    _total_pieces = 0
 
 
 class _Bins:
@@ -173,8 +181,8 @@ class _Bins:
         for index in np.unique(np.asarray(stamps, dtype=np.int64) // self.width):
             self.exclude(int(index) * self.width)
 
-    def add(self, stamps: np.ndarray, y: np.ndarray, settling: np.ndarray) -> list[_Bin]:
-        """Accumulate weighted samples ``y`` (n, 3); return the bins this closed."""
+    def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray) -> list[_Bin]:
+        """Accumulate squared weighted samples (n, 3); return the bins this closed."""
         closed = []
         index = stamps // self.width
         cuts = np.flatnonzero(np.diff(index)) + 1
@@ -187,7 +195,7 @@ class _Bins:
                 self._excluded = {i for i in self._excluded if i > b}
             if settling[lo:hi].any():
                 self.open.excluded = True
-            self.open.squares.append(np.square(y[lo:hi]))
+            self.open.squares.append(squares[lo:hi])
             self.open.count += hi - lo
         return closed
 
@@ -225,7 +233,7 @@ class PointEstimator:
         self.rate: float | None = None             # nominal rate in use (Hz)
         self.rates: list[float] = []               # every rate used, in order
         self.notes: list[str] = []                 # warnings that are not incidents
-        self._filters: list[WeightingFilter] = []
+        self._filters: CarbodyWeighting | None = None
         self._resampler: UniformResampler | None = None
         self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
         self._last_stamp: int | None = None
@@ -267,7 +275,7 @@ class PointEstimator:
         self.rate = float(rate)
         if rate not in self.rates:
             self.rates.append(float(rate))
-        self._filters = [WeightingFilter(self.weighting, rate, axis) for axis in AXES]
+        self._filters = CarbodyWeighting(self.weighting, rate)
 
     @property
     def _period_ns(self) -> float:
@@ -479,8 +487,7 @@ class PointEstimator:
     def _chain(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
         if self._resampler is None:
             self._resampler = UniformResampler(self.rate, 3)
-            for f in self._filters:
-                f.reset()
+            self._filters.reset()
             self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
         g, v = self._resampler.step(stamps, values)
         self._weigh(g, v, out)
@@ -489,11 +496,11 @@ class PointEstimator:
         if len(stamps) == 0:
             return
         carbody = values @ self._rotation.T
-        y = np.stack([f.step(carbody[:, i]) for i, f in enumerate(self._filters)], axis=1)
+        squares = np.square(self._filters.step(carbody))
         settling = stamps < self._settle_until
-        for b in self._blocks.add(stamps, y, settling):
+        for b in self._blocks.add(stamps, squares, settling):
             self._close_block(b, out)
-        for s in self._seconds.add(stamps, y, settling):
+        for s in self._seconds.add(stamps, squares, settling):
             self._close_second(s, out)
 
     # -- blocks -----------------------------------------------------------------------

@@ -117,7 +117,7 @@ def _split_chunk(data: bytes, channels: dict[int, str], schemas: dict[int, str],
                  add_channel, wanted: set[str] | None):
     from mcap.data_stream import ReadDataStream
     from mcap.records import Channel, Schema
-    by_channel: dict[int, tuple[list[bytes], list[int]]] = {}
+    by_channel: dict[int, tuple[list[bytes], list[int]] | None] = {}
     view = memoryview(data)
     end = len(data)
     pos = 0
@@ -125,11 +125,15 @@ def _split_chunk(data: bytes, channels: dict[int, str], schemas: dict[int, str],
     while pos < end:
         if data[pos] == _OP_MESSAGE:
             _, length, channel, _, log_time = unpack(data, pos)
-            group = by_channel.get(channel)
-            if group is None:
-                group = by_channel[channel] = ([], [])
-            group[0].append(view[pos + 31:pos + 9 + length])
-            group[1].append(log_time)
+            try:
+                group = by_channel[channel]
+            except KeyError:      # first message of a channel here: wanted or skipped
+                topic = channels.get(channel)
+                group = by_channel[channel] = ([], []) if topic is not None and (
+                    wanted is None or topic in wanted) else None
+            if group is not None:
+                group[0].append(view[pos + 31:pos + 9 + length])
+                group[1].append(log_time)
         else:
             op, length = data[pos], int.from_bytes(data[pos + 1:pos + 9], 'little')
             body = ReadDataStream(BytesIO(data[pos + 9:pos + 9 + length]))
@@ -141,7 +145,6 @@ def _split_chunk(data: bytes, channels: dict[int, str], schemas: dict[int, str],
         pos += 9 + length
     if pos != end:
         raise ValueError('chunk records overrun the chunk')
-    for channel, (payloads, times) in by_channel.items():
-        topic = channels.get(channel)
-        if topic is not None and (wanted is None or topic in wanted):
-            yield topic, payloads, times
+    for channel, group in by_channel.items():
+        if group is not None:
+            yield channels[channel], group[0], group[1]

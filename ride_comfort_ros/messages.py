@@ -200,13 +200,16 @@ class ImuDecoder:
         for length in np.unique(lengths):
             idx = np.flatnonzero(lengths == length)
             codec = self._codec(int(length), raw[idx[0]], problems)
-            rows = np.frombuffer(b''.join(raw[i] for i in idx), np.uint8).reshape(len(idx), -1)
+            joined = b''.join(raw) if len(idx) == len(raw) else b''.join(raw[i] for i in idx)
+            rows = np.frombuffer(joined, np.uint8).reshape(len(idx), -1)
             batch = np.all(rows[:, :4] == np.frombuffer(LITTLE_ENDIAN_CDR, np.uint8), axis=1) \
                 if codec is not None else np.zeros(len(idx), bool)
             if batch.any():
-                cols = codec.decode(rows[batch], list(STAMP_FIELDS + ACCELERATION_FIELDS))
-                stamps[idx[batch]] = joined_stamps(cols)
-                values[idx[batch]] = np.stack([cols[f] for f in ACCELERATION_FIELDS], axis=1)
+                good = rows[batch] if not batch.all() else rows
+                stamps[idx[batch]] = joined_stamps(codec.decode(good, list(STAMP_FIELDS)))
+                # x, y, z are consecutive float64 in the layout: one (n, 3) view
+                x = codec.offsets['linear_acceleration.x']
+                values[idx[batch]] = np.ascontiguousarray(good[:, x:x + 24]).view('<f8')
             for i in idx[~batch]:
                 stamps[i], values[i] = self._one(raw[i], 'cdr')
 
@@ -227,6 +230,9 @@ class ImuDecoder:
             try:
                 message = typestore().deserialize_cdr(bytes(example), IMU_TYPE)
                 codec = imu_codec(message.header.frame_id)
+                x, y, z = (codec.offsets[f] for f in ACCELERATION_FIELDS)
+                if (y, z) != (x + 8, x + 16):      # CDR aligns Vector3: never seen otherwise
+                    raise ValueError('linear_acceleration fields not consecutive')
                 self._codecs[length] = codec if codec.size == length else None
             except Exception as exc:   # noqa: BLE001 - any undecodable message is reported
                 problems.append(f'{self.topic}: message of {length} bytes is not a valid '

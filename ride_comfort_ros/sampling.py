@@ -137,6 +137,10 @@ class UniformResampler:
             return empty
         self._k += len(g)
         i = np.searchsorted(t, g, side='right') - 1          # t[i] <= g < t[i+1]
+        if np.array_equal(t[i], g):
+            # every grid time is a sample's stamp (regular data): the interpolation would
+            # return those samples bit for bit (weights 1 and 0), so take them directly
+            return g, x[i]
         j = np.clip(i - 1, 0, n - 4)
         idx = j[:, None] + np.arange(4)[None, :]
         w = lagrange_weights(t[idx], g)

@@ -141,12 +141,25 @@ WARN_DEVIATION = 0.02          # between 2 % and the ISO tolerance: usable, with
 
 
 def _bilinear(b: np.ndarray, a: np.ndarray, sample_rate: float,
-              prewarp: float) -> np.ndarray:
-    """One section through the bilinear transform made exact at ``prewarp`` (rad/s)."""
-    from scipy import signal
-    k = prewarp / math.tan(prewarp / (2.0 * sample_rate))   # s = k (z - 1) / (z + 1)
-    bz, az = signal.bilinear(b, a, fs=k / 2.0)
-    return np.concatenate([bz, az]) / az[0]
+              prewarp: np.ndarray) -> np.ndarray:
+    """
+    One second-order section through the bilinear transform made exact at each ``prewarp``
+    (rad/s): rows (m, 6), normalised to a0 = 1.
+
+    With s = k (z - 1)/(z + 1), k = w / tan(w T / 2), a quadratic c0 s^2 + c1 s + c2 becomes
+    (c0 k^2 + c1 k + c2) + 2 (c2 - c0 k^2) z^-1 + (c0 k^2 - c1 k + c2) z^-2 (times
+    (1 + z^-1)^-2). Written out because ``scipy.signal.bilinear`` takes one k per call (1 ms)
+    and the prewarp search needs 80 per section; the rows equal scipy's to 1e-12 (tests).
+    """
+    k = np.atleast_1d(prewarp) / np.tan(np.atleast_1d(prewarp) / (2.0 * sample_rate))
+
+    def mapped(c: np.ndarray) -> np.ndarray:
+        c0, c1, c2 = np.concatenate([np.zeros(3 - len(c)), c])
+        k2 = k * k
+        return np.stack([c0 * k2 + c1 * k + c2, 2.0 * (c2 - c0 * k2), c0 * k2 - c1 * k + c2],
+                        axis=1)
+    num, den = mapped(np.asarray(b, dtype=float)), mapped(np.asarray(a, dtype=float))
+    return np.concatenate([num, den], axis=1) / den[:, :1]
 
 
 def _matched_z(b: np.ndarray, a: np.ndarray, sample_rate: float) -> np.ndarray:
@@ -184,7 +197,7 @@ def digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
         matched = _matched_z(b, a, sample_rate)
         r = _biquad_magnitude(matched[None, :], band, sample_rate)[0] / analogue
         matched[:3] /= math.sqrt(r.min() * r.max())      # minimax gain
-        options = np.array([_bilinear(b, a, sample_rate, w) for w in candidates] + [matched])
+        options = np.vstack([_bilinear(b, a, sample_rate, candidates), matched[None, :]])
         error = np.abs(_biquad_magnitude(options, band, sample_rate) / analogue - 1.0)
         rows.append(options[int(np.argmin(error.max(axis=1)))])
     return _refined(np.array(rows), name, sample_rate, axis)
@@ -214,13 +227,27 @@ def _refined(sos: np.ndarray, name: str, sample_rate: float, axis: str) -> np.nd
         rows[1:, :3] = numerators.reshape(-1, 3)
         return np.sum(np.log(_biquad_magnitude(rows, frequency, sample_rate)), axis=0)
 
+    def gradient(numerators: np.ndarray, frequency: np.ndarray) -> np.ndarray:
+        """d log|H| / d numerator coefficients, (f, 3 m): Re(z^-j / N(z)) per section."""
+        z = np.exp(-1j * TWO_PI * frequency / sample_rate)[:, None]
+        powers = np.hstack([np.ones_like(z), z, z * z])               # (f, 3)
+        cols = []
+        for c in numerators.reshape(-1, 3):
+            cols.append(np.real(powers / (powers @ c)[:, None]))
+        return np.hstack(cols)
+
     def residuals(numerators: np.ndarray) -> np.ndarray:
         d = log_magnitude(numerators, above) - target_above
         return np.concatenate([log_magnitude(numerators, inside) - target_in,
                                0.3 * np.maximum(d, 0.0) + 0.1 * np.minimum(d, 0.0)])
 
+    def jacobian(numerators: np.ndarray) -> np.ndarray:
+        d = log_magnitude(numerators, above) - target_above
+        weight = np.where(d > 0.0, 0.3, 0.1)[:, None]
+        return np.vstack([gradient(numerators, inside), weight * gradient(numerators, above)])
+
     start = sos[1:, :3].ravel()
-    fit = least_squares(residuals, start, x_scale='jac', max_nfev=400)
+    fit = least_squares(residuals, start, jac=jacobian, x_scale='jac', max_nfev=400)
     before = np.max(np.abs(log_magnitude(start, inside) - target_in))
     after = np.max(np.abs(log_magnitude(fit.x, inside) - target_in))
     if not (np.all(np.isfinite(fit.x)) and after < before):
@@ -244,7 +271,7 @@ _SOS_CACHE: dict[tuple[str, float, str], np.ndarray] = {}
 
 def cached_digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
     """``digital_sos`` computed once per (set, rate, axis): the prewarp search takes ~0.2 s."""
-    key = (name, float(sample_rate), axis)
+    key = (name, float(sample_rate), 'x' if axis == 'y' else axis)    # x, y share W_d
     if key not in _SOS_CACHE:
         _SOS_CACHE[key] = digital_sos(name, sample_rate, axis)
     return _SOS_CACHE[key].copy()
@@ -318,4 +345,37 @@ class WeightingFilter:
         if self._state is None:
             self._state = self._steady * x[0]
         y, self._state = signal.sosfilt(self.sos, x, zi=self._state)
+        return y
+
+
+class CarbodyWeighting:
+    """
+    The three axes at once: W_d on x and y (one ``sosfilt`` call for both), W_ab on z.
+
+    ``step(f) -> y`` with ``f`` (n, 3) in the carbody frame; state as ``WeightingFilter``
+    (steady state of the first sample, ``reset`` after a gap).
+    """
+
+    def __init__(self, name: str, sample_rate: float):
+        from scipy import signal
+        self.sos_xy = cached_digital_sos(name, sample_rate, 'x')
+        self.sos_z = cached_digital_sos(name, sample_rate, 'z')
+        self._steady_xy = signal.sosfilt_zi(self.sos_xy)[:, :, None]   # (sections, 2, 1)
+        self._steady_z = signal.sosfilt_zi(self.sos_z)
+        self._xy: np.ndarray | None = None
+        self._z: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self._xy = self._z = None
+
+    def step(self, f: np.ndarray) -> np.ndarray:
+        from scipy import signal
+        if len(f) == 0:
+            return np.zeros((0, 3))
+        if self._xy is None:
+            self._xy = self._steady_xy * f[0, :2][None, None, :]
+            self._z = self._steady_z * f[0, 2]
+        y = np.empty((len(f), 3))
+        y[:, :2], self._xy = signal.sosfilt(self.sos_xy, f[:, :2], axis=0, zi=self._xy)
+        y[:, 2], self._z = signal.sosfilt(self.sos_z, f[:, 2], zi=self._z)
         return y
