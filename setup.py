@@ -39,6 +39,7 @@ setup(
         'matplotlib>=3.6',
         'rosbags>=0.11',
         'mcap>=1.1',
+        'zstandard>=0.21',
     ],
     extras_require={'test': ['pytest>=7']},
     zip_safe=True,

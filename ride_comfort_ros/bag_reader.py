@@ -35,7 +35,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 import re
-import sys
 import tempfile
 from typing import Any, Iterator, Sequence
 
@@ -205,18 +204,16 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
                                 + later)
 
 
-def _zstd():
-    if sys.version_info >= (3, 14):
-        from compression import zstd
-    else:
-        from backports import zstd
-    return zstd
+def _zstd_stream(path: Path):
+    """A file-compressed bag file as a readable stream (``zstandard``, the mcap library's)."""
+    import zstandard
+    return zstandard.ZstdDecompressor().stream_reader(path.open('rb'), closefd=True)
 
 
 def _iter_file(file: BagFile, wanted: set[str] | None, bag: BagMessages):
     if file.storage == MCAP:
         if file.file_compressed:
-            with _zstd().open(file.path, 'rb') as stream:
+            with _zstd_stream(file.path) as stream:
                 batches = iter_mcap(stream, file.path, bag, wanted, seekable=False)
                 yield from _decompressed(batches, file)
         else:
@@ -226,7 +223,7 @@ def _iter_file(file: BagFile, wanted: set[str] | None, bag: BagMessages):
     if file.file_compressed:
         with tempfile.TemporaryDirectory() as tmp:
             plain = Path(tmp) / file.path.name[:-len('.zstd')]
-            with _zstd().open(file.path, 'rb') as src, plain.open('wb') as dst:
+            with _zstd_stream(file.path) as src, plain.open('wb') as dst:
                 while block := src.read(1 << 20):
                     dst.write(block)
             yield from _decompressed(_iter_rosbags(BagFile(plain, file.storage), wanted, bag),
@@ -236,13 +233,19 @@ def _iter_file(file: BagFile, wanted: set[str] | None, bag: BagMessages):
 
 
 def _decompressed(batches, file: BagFile):
-    """Undo rosbag2 message compression (each payload a zstd frame)."""
+    """
+    Undo rosbag2 message compression (each payload a zstd frame with its size).
+
+    ``zstandard``'s one decompressor for all payloads: 9x faster here than a module-level
+    ``zstd.decompress``, which sets one up per call.
+    """
     if not file.message_compressed:
         yield from batches
         return
-    decompress = _zstd().decompress
+    import zstandard
+    decompress = zstandard.ZstdDecompressor().decompress
     for topic, payloads, times, encoding in batches:
-        yield topic, [decompress(bytes(p)) for p in payloads], times, encoding
+        yield topic, [decompress(p) for p in payloads], times, encoding
 
 
 def _rosbags_reader(file: BagFile):

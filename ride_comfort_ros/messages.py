@@ -184,8 +184,7 @@ class ImuDecoder:
         stamps = np.empty(len(raw), dtype=np.int64)
         values = np.empty((len(raw), 3))
         if encoding == 'ros1':
-            for i, data in enumerate(raw):
-                stamps[i], values[i] = self._one(data, 'ros1')
+            self._batch_ros1(raw, stamps, values)
         else:
             self._batch(raw, stamps, values, problems)
         good = stamps >= 0
@@ -212,6 +211,30 @@ class ImuDecoder:
                 values[idx[batch]] = np.ascontiguousarray(good[:, x:x + 24]).view('<f8')
             for i in idx[~batch]:
                 stamps[i], values[i] = self._one(raw[i], 'cdr')
+
+    def _batch_ros1(self, raw: list[bytes], stamps: np.ndarray, values: np.ndarray) -> None:
+        """
+        ROS 1 Imu, packed little-endian: seq, secs, nsecs (uint32), frame_id (uint32 length
+        + bytes), then 4 + 9 + 3 + 9 float64 before linear_acceleration. A frame id of L
+        bytes makes every message 312 + L long, so same-length messages share one layout;
+        rosbags deserialises one message per call (24 000 msg/s here), far too slow for
+        archives. Checked against rosbags' ``deserialize_ros1`` in the tests.
+        """
+        lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
+        for length in np.unique(lengths):
+            idx = np.flatnonzero(lengths == length)
+            joined = b''.join(raw) if len(idx) == len(raw) else b''.join(raw[i] for i in idx)
+            rows = np.frombuffer(joined, np.uint8).reshape(len(idx), -1)
+            frame = rows[:, 12:16].copy().view('<u4')[:, 0] if length >= 16 else None
+            fits = frame is not None and np.all(frame == length - 312)
+            if not fits:
+                for i in idx:
+                    stamps[i], values[i] = self._one(raw[i], 'ros1')
+                continue
+            time = rows[:, 4:12].copy().view('<u4')
+            stamps[idx] = time[:, 0].astype(np.int64) * NS + time[:, 1].astype(np.int64)
+            x = int(length) - 312 + 216
+            values[idx] = rows[:, x:x + 24].copy().view('<f8')
 
     @staticmethod
     def _one(data: bytes, encoding: str) -> tuple[int, tuple[float, float, float]]:

@@ -216,3 +216,29 @@ def test_bag_with_metadata_missing_a_file_is_refused(records, tmp_path):
     bag = write_rosbag2(tmp_path / 'bag', records)
     shutil.move(str(next(bag.glob('*.mcap'))), str(tmp_path / 'elsewhere.mcap'))
     assert main(['replay', str(bag)]) == 2
+
+
+@pytest.mark.parametrize('encoding', ['cdr', 'ros1'])
+def test_batch_decoders_equal_rosbags(encoding):
+    # the hand-written batch layouts (CDR and ROS 1) against rosbags' own deserialisers,
+    # message by message, for frame ids of several lengths (each its own layout)
+    from ride_comfort_ros.messages import ImuDecoder
+    store = STORE1 if encoding == 'ros1' else STORE2
+    rng = np.random.default_rng(7)
+    raw, expected = [], []
+    for k in range(60):
+        stamp = int(rng.integers(0, 2 ** 31 - 1)) * NS + int(rng.integers(0, NS))
+        _, msg = imu_messages(store, k, start_s=0)[0]
+        msg.header.stamp.sec, msg.header.stamp.nanosec = stamp // NS, stamp % NS
+        msg.header.frame_id = 'f' * (k % 4)
+        msg.orientation_covariance[:] = rng.normal(size=9)
+        raw.append(bytes(store.serialize_ros1(msg, 'sensor_msgs/msg/Imu') if encoding == 'ros1'
+                         else store.serialize_cdr(msg, 'sensor_msgs/msg/Imu')))
+        back = store.deserialize_ros1(raw[-1], 'sensor_msgs/msg/Imu') if encoding == 'ros1' \
+            else store.deserialize_cdr(raw[-1], 'sensor_msgs/msg/Imu')
+        a = back.linear_acceleration
+        expected.append((back.header.stamp.sec * NS + back.header.stamp.nanosec, a.x, a.y, a.z))
+    stamps, values, problems = ImuDecoder('/t').decode(raw, encoding)
+    assert problems == []
+    np.testing.assert_array_equal(stamps, [e[0] for e in expected])
+    np.testing.assert_array_equal(values, [e[1:] for e in expected])
