@@ -237,7 +237,7 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
     written += _write_table(out, 'table4_traction_stiffness',
                             f'Table 4. N_MV against k_xc (traction_stiffness = 2 k_xc), 8 Hz '
                             f'bending, {speed_kmh:g} km/h, {weighting}; paper columns relabelled '
-                            'per ERRATA',
+                            'as in README, The model',
                             *_beside_paper('k_xc [MN/m]', [f'{k / 1e6:g}' for k in
                                                            paper.TABLE4_KXC], t4, paper.TABLE4))
 

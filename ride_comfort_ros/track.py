@@ -15,7 +15,7 @@
 """
 Vertical track irregularity: the ORE B176 spectrum (eq. 35-37).
 
-Convention (ERRATA item 7): Omega is the wavenumber (rad/m) and S is two-sided in the Fourier
+Convention (README 'The model'): Omega is the wavenumber (rad/m) and S is two-sided in the Fourier
 convention ``sigma^2 = (1/2pi) int_{-inf}^{inf} S dOmega = (1/pi) int_0^inf S dOmega``.
 """
 
@@ -68,7 +68,7 @@ def shaping_filter(roughness: float) -> tuple[np.ndarray, np.ndarray]:
 
     ``X = [eta, d eta/dx]``; ``w`` is unit white noise in distance (two-sided PSD 1). The
     transfer function ``Omega_c sqrt(A) / ((i Omega + Omega_r)(i Omega + Omega_c))`` gives
-    ``|H|^2 = S(Omega)`` in the convention of ERRATA item 7.
+    ``|H|^2 = S(Omega)`` in the convention of README 'The model'.
     """
     f = np.array([[0.0, 1.0], [-OMEGA_R * OMEGA_C, -(OMEGA_R + OMEGA_C)]])
     g = np.array([0.0, OMEGA_C * np.sqrt(roughness)])

@@ -18,10 +18,10 @@ The 7-degree-of-freedom flexible-carbody vehicle (paper section 2-3): one source
 Coordinates ``p = [z_c, theta_c, T_c, z_b1, theta_b1, z_b2, theta_b2]``: carbody bounce (m),
 pitch (rad), bending modal coordinate (m), and bounce/pitch of bogie 1 (the front, leading
 bogie) and bogie 2. Pitch angles are nose-up positive, so a point ``s`` metres ahead of the
-carbody centre moves by ``+s * theta`` (ERRATA item 5). Axle 1 is the leading axle.
+carbody centre moves by ``+s * theta`` (README 'The model'). Axle 1 is the leading axle.
 
 The equations of motion (23), ``M p'' + C p' + K p = R eta + P eta'``, are assembled from the
-potential energy of every spring and the dissipation of every damper (ERRATA item 4): each
+potential energy of every spring and the dissipation of every damper (README 'The model'): each
 element has an elongation ``e . p + g . eta`` and contributes ``k e e^T`` to K and ``-k e g^T``
 to R. This gives the corrected, symmetric eq. (15)-(22) without transcribing matrix A.
 The spectral prediction and the time-domain simulator both import these matrices.
@@ -60,7 +60,7 @@ class Element:
 
 @dataclass(frozen=True)
 class BendingModal:
-    """Modal properties of the carbody bending mode (eq. 11-14, ERRATA)."""
+    """Modal properties of the carbody bending mode (eq. 11-14, README 'The model')."""
 
     shape: BendingModeShape
     mass: float                 # kg, m_mc
@@ -85,7 +85,7 @@ def bending_modal(params: VehicleParameters) -> BendingModal:
     mass = params.modal_mass if params.modal_mass is not None \
         else rho * shape.integral_of_square()
     if params.EI is not None:
-        stiffness = params.EI * shape.integral_of_curvature_square()   # ERRATA item 1
+        stiffness = params.EI * shape.integral_of_curvature_square()   # README 'The model'
     else:
         stiffness = mass * (2.0 * math.pi * params.bending_frequency) ** 2
     damping = 2.0 * params.bending_damping_ratio * math.sqrt(stiffness * mass)
@@ -230,12 +230,12 @@ def primary_damping_ratio(params: VehicleParameters) -> float:
 
 
 def with_secondary_damping_ratio(params: VehicleParameters, ratio: float) -> VehicleParameters:
-    """Parameters with 2c_zc set for damping ratio ``ratio`` at fixed k and m (ERRATA 9)."""
+    """Parameters with 2c_zc set for damping ratio ``ratio`` at fixed k and m (README 'The model')."""
     return params.replace(secondary_vertical_damping=params.secondary_vertical_damping
                           * ratio / secondary_damping_ratio(params))
 
 
 def with_primary_damping_ratio(params: VehicleParameters, ratio: float) -> VehicleParameters:
-    """Parameters with 4c_zb set for damping ratio ``ratio`` at fixed k and m (ERRATA 9)."""
+    """Parameters with 4c_zb set for damping ratio ``ratio`` at fixed k and m (README 'The model')."""
     return params.replace(primary_vertical_damping=params.primary_vertical_damping
                           * ratio / primary_damping_ratio(params))

@@ -46,5 +46,5 @@ def model(vehicle):
 
 @pytest.fixture(scope='session')
 def low_track():
-    """Section 7 uses the low-level track (ERRATA)."""
+    """Section 7 uses the low-level track (README 'The model')."""
     return ROUGHNESS_A['low']

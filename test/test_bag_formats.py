@@ -226,9 +226,9 @@ def test_batch_decoders_equal_rosbags(encoding):
     store = STORE1 if encoding == 'ros1' else STORE2
     rng = np.random.default_rng(7)
     raw, expected = [], []
-    for k in range(60):
+    messages = imu_messages(store, 0, start_s=0)[:60]
+    for k, (_, msg) in enumerate(messages):
         stamp = int(rng.integers(0, 2 ** 31 - 1)) * NS + int(rng.integers(0, NS))
-        _, msg = imu_messages(store, k, start_s=0)[0]
         msg.header.stamp.sec, msg.header.stamp.nanosec = stamp // NS, stamp % NS
         msg.header.frame_id = 'f' * (k % 4)
         msg.orientation_covariance[:] = rng.normal(size=9)

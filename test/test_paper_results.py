@@ -15,7 +15,7 @@
 """
 The paper's printed results, reproduced by the spectral model (eq. 47, EN 12299, low track).
 
-Tolerances: the paper prints two decimals (rounding +-0.005); ERRATA.md states that a correct
+Tolerances: the paper prints two decimals (rounding +-0.005); the project's reading of the paper (README, The model) states that a correct
 implementation lands within about +-0.01 (+-0.03 for Table 4). The issue's acceptance bounds
 are +-0.02 of N_MV and +-0.035 for Table 4, which are used here.
 """
@@ -25,8 +25,8 @@ import pytest
 from ride_comfort_ros import paper, study
 from ride_comfort_ros.track import KMH
 
-N_MV_TOLERANCE = 0.02        # issue 2 acceptance; ERRATA expects ~0.01
-TABLE4_TOLERANCE = 0.035     # issue 2 acceptance; ERRATA expects ~0.03
+N_MV_TOLERANCE = 0.02        # issue 2 acceptance; the reading of the paper expects ~0.01
+TABLE4_TOLERANCE = 0.035     # issue 2 acceptance; the reading of the paper expects ~0.03
 ZETA_TOLERANCE = 0.01        # printed to 0.01; the minimum is flat, +-0.005 rounding + search
 
 
@@ -37,7 +37,7 @@ def test_fig4_quoted_values(vehicle, low_track, bending):
 
 
 def test_table4_traction_stiffness(vehicle, low_track):
-    # ERRATA: the ten columns are k_xc = 0.1, 1, ..., 9 MN/m and traction_stiffness = 2 k_xc
+    # README 'The model': the ten columns are k_xc = 0.1, 1, ..., 9 MN/m and traction_stiffness = 2 k_xc
     n_mv = study.traction_sweep(vehicle, [8.0], 2.0 * np.asarray(paper.TABLE4_KXC),
                                 paper.STUDY_SPEED_KMH * KMH, low_track)[0]
     np.testing.assert_allclose(n_mv.T, paper.TABLE4, atol=TABLE4_TOLERANCE)

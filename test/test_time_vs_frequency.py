@@ -57,7 +57,7 @@ def test_20_minutes_at_250_kmh_match_predict(vehicle, runs):
 
 
 def test_en12299_is_markedly_smaller_than_gaussian(runs):
-    # ERRATA: for stationary random data the 95th percentile of 5-s block rms values is far
+    # README 'The model': for stationary random data the 95th percentile of 5-s block rms values is far
     # below 1.645 x the rms (measured ~0.75); bounds 0.6-0.9 leave room for seed scatter
     for r in runs:
         ratio = r['n_mv_en12299'] / r['n_mv_gaussian']

@@ -18,14 +18,15 @@ import math
 
 import numpy as np
 import pytest
-from ride_comfort_ros.errors import ParameterError
-from ride_comfort_ros.weighting import (digital_sos, sections_response, wb_sections,
+from ride_comfort_ros.errors import ParameterError, RateError
+from ride_comfort_ros.weighting import (_bilinear, digital_sos, rate_assessment,
+                                        sections_response, wb_sections, weighting_sections,
                                         weighting_magnitude, WeightingFilter)
 from scipy import signal
 
 
 def eq45_46(f):
-    """Evaluate the paper's eq. (45) and (46) typed in directly, Q_3 = 0.8 (ERRATA 8)."""
+    """Evaluate the paper's eq. (45) and (46) typed in directly, Q_3 = 0.8 (README 'The model')."""
     s = 2j * math.pi * np.asarray(f)
     tp = 2 * math.pi
     f1, f2, q1 = 0.4, 100.0, 0.71
@@ -44,7 +45,7 @@ def test_en12299_sections_equal_eq45_46():
                                rtol=1e-12)
 
 
-# ISO 8041-1 Annex B magnitudes of W_b (ERRATA lists them; the formula gives 4 digits)
+# ISO 8041-1 Annex B magnitudes of W_b (README lists them; the formula gives 4 digits)
 ISO_8041_WB = [(1.0, 0.3853), (3.981, 0.8850), (6.310, 1.054), (10.0, 0.9745),
                (15.85, 0.8144), (100.0, 0.1154)]
 
@@ -57,7 +58,7 @@ def test_iso_wb_against_iso8041_annex_b(frequency, magnitude):
 
 
 def test_en_differs_from_iso_as_documented():
-    # ERRATA: the EN set differs from the ISO set by -7.5 % at 4 Hz and +13 % at 16 Hz
+    # README 'The model': the EN set differs from the ISO set by -7.5 % at 4 Hz and +13 % at 16 Hz
     ratio = np.abs(sections_response(wb_sections('en12299'), [4.0, 16.0])
                    / sections_response(wb_sections('iso2631'), [4.0, 16.0]))
     assert ratio[0] - 1 == pytest.approx(-0.075, abs=0.005)
@@ -71,22 +72,59 @@ def test_unknown_weighting_is_a_parameter_error():
 
 # --- the digital filter (issue 3) -------------------------------------------------------
 
-def digital_error(name, fs):
+def digital_error(name, fs, axis='z'):
     f = np.linspace(0.5, 30.0, 2000)
-    _, h = signal.sosfreqz(digital_sos(name, fs), worN=f, fs=fs)
-    return float(np.max(np.abs(np.abs(h) / weighting_magnitude(f, name) - 1)))
+    _, h = signal.sosfreqz(digital_sos(name, fs, axis), worN=f, fs=fs)
+    return float(np.max(np.abs(np.abs(h) / weighting_magnitude(f, name, axis) - 1)))
 
 
+# the README's figures (largest of W_d, W_ab over 0.5-30 Hz): 0.7 % at 100 Hz, 0.45 % at
+# 200 Hz, 0.14 % at 432 Hz, 0.11 % at 500 Hz, 0.03 % at 1000 Hz; each bound ~1.3x its figure
+@pytest.mark.parametrize('fs,bound', [(100.0, 0.009), (200.0, 0.006), (432.0, 0.002),
+                                      (500.0, 0.0015), (1000.0, 0.0005)])
 @pytest.mark.parametrize('name', ['en12299', 'iso2631'])
-def test_digital_within_1_percent_at_500_hz(name):
-    # bilinear sections, each prewarped where its error over the band is smallest: 0.33 %
-    assert digital_error(name, 500.0) < 0.01
+@pytest.mark.parametrize('axis', ['x', 'z'])
+def test_digital_follows_the_analogue(name, fs, bound, axis):
+    assert digital_error(name, fs, axis) < bound
 
 
-@pytest.mark.parametrize('name', ['en12299', 'iso2631'])
-def test_digital_at_200_hz(name):
-    # the same design at 200 Hz: 2.0 % (EN) / 1.8 % (ISO), stated in the README
-    assert digital_error(name, 200.0) < 0.025
+def test_refinement_keeps_the_out_of_band_gain_down():
+    # from 30 to 80 Hz the refined filter may fall below the analogue but not rise more
+    # than 6 % above it (measured: +5 % at worst, 100-200 Hz)
+    for fs in (100.0, 200.0, 500.0):
+        for axis in 'xz':
+            f = np.linspace(30.0, min(80.0, 0.45 * fs), 300)
+            _, h = signal.sosfreqz(digital_sos('en12299', fs, axis), worN=f, fs=fs)
+            assert np.max(np.abs(h) / weighting_magnitude(f, 'en12299', axis)) < 1.06
+
+
+def test_vectorised_bilinear_equals_scipy():
+    for b, a in weighting_sections('en12299', 'z') + weighting_sections('iso2631', 'x'):
+        prewarps = np.array([2.0, 60.0, 500.0])
+        rows = _bilinear(b, a, 432.0, prewarps)
+        for row, w in zip(rows, prewarps):
+            k = w / np.tan(w / (2 * 432.0))
+            bz, az = signal.bilinear(b, a, fs=k / 2)
+            np.testing.assert_allclose(row, np.concatenate([bz, az]) / az[0], rtol=0,
+                                       atol=1e-12)
+
+
+def test_wd_is_the_iso_2631_transition():
+    # W_d: |H_t| = |1 + s/w3| / |1 + s/(Q4 w4) + (s/w4)^2| with f3 = f4 = 2 Hz, Q4 = 0.63,
+    # times the band limiting; at 2 Hz |H_t| = |1 + j| / |j / 0.63| = 0.63 sqrt(2)
+    f = np.array([2.0])
+    band = np.abs(sections_response(weighting_sections('en12299', 'x')[:2], f))[0]
+    assert weighting_magnitude(f, 'en12299', 'x')[0] / band == pytest.approx(
+        0.63 * np.sqrt(2), rel=1e-12)
+
+
+def test_rates_refused_warned_or_accepted():
+    # <= 60 Hz cannot represent 30 Hz: refused; 61-65 Hz within ISO 8041 but > 2 %: warned
+    with pytest.raises(RateError, match='60 Hz'):
+        rate_assessment('en12299', 60.0)
+    worst, warning = rate_assessment('en12299', 62.0)
+    assert 0.02 < worst < 0.11 and 'within ISO 8041' in warning
+    assert rate_assessment('en12299', 200.0)[1] == ''
 
 
 def test_gravity_gives_no_transient():
