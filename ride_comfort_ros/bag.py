@@ -33,7 +33,7 @@ _TYPESTORES: dict[str, Any] = {}
 
 
 def typestore(store: str = 'ROS2_JAZZY') -> Any:
-    """Return a rosbags type store (built once): ROS 2 Jazzy, or ``ROS1_NOETIC``."""
+    """Return the rosbags type store of ROS 2 Jazzy, or of ``ROS1_NOETIC`` (built once)."""
     if store not in _TYPESTORES:
         from rosbags.typesys import get_typestore, Stores
         _TYPESTORES[store] = get_typestore(Stores[store])

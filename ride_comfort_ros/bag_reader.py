@@ -205,7 +205,7 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
 
 
 def _zstd_stream(path: Path):
-    """A file-compressed bag file as a readable stream (``zstandard``, the mcap library's)."""
+    """Open a file-compressed bag file as a readable stream (``zstandard``, as mcap uses)."""
     import zstandard
     return zstandard.ZstdDecompressor().stream_reader(path.open('rb'), closefd=True)
 
@@ -288,5 +288,3 @@ def _iter_rosbags(file: BagFile, wanted: set[str] | None, bag: BagMessages):
             yield topic, payloads, times, encoding
     finally:
         reader.close()
-
-

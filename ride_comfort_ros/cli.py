@@ -96,7 +96,7 @@ def _grid(assignments: dict[str, list[str]], allowed: Sequence[str]) -> list[dic
     """Cartesian product of the --set lists, each value checked against its rule."""
     for name in assignments:
         if name not in allowed:
-            raise ParameterError(f"--set {name}: not a parameter this command varies")
+            raise ParameterError(f'--set {name}: not a parameter this command varies')
     names = list(assignments)
     checked = [[SPECS[n].check(raw, f'--set {n}') for raw in assignments[n]] for n in names]
     return [dict(zip(names, combo)) for combo in itertools.product(*checked)] if names else []
@@ -187,7 +187,7 @@ def _print_summary(title: str, summary: dict, points: Sequence[str]) -> None:
                        ('n_mv_gaussian', 'eq. 47 vertical (6 x 1.645 x rms)'),
                        ('predicted', 'spectral prediction, eq. 47')):
         if key in summary:
-            cells = [f"{p} {summary[key][p]:.3f} ({comfort_class(summary[key][p])})"
+            cells = [f'{p} {summary[key][p]:.3f} ({comfort_class(summary[key][p])})'
                      for p in points if p in summary[key]]
             print(f'  {label:32s} ' + '   '.join(cells))
 
@@ -232,7 +232,7 @@ def _point_of(topic: str) -> str:
 
 def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any = None,
                         mounting: str | None = None, points: Sequence[str] = ()):
-    """The estimator's settings: its config section, then the command line's choices."""
+    """Return the estimator's settings: its config section, then the command line's."""
     from .pipeline import EstimatorSettings
     node = config.node(ESTIMATOR_NODE)
     rate = node['sample_rate'] if sample_rate is None else \
@@ -351,9 +351,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help='IMU sample rate in Hz, or auto: measured from the header stamps '
                    '(default from config: auto)')
     p.add_argument('--mounting', metavar='SPEC[;SPEC...]',
-                   help="sensor-to-carbody rotation, one for all points or one per point: "
+                   help='sensor-to-carbody rotation, one for all points or one per point: '
                    "auto (roll, pitch from the median specific force), 'auto yaw=DEG', or "
-                   "ROLL,PITCH,YAW in degrees (default from config: auto)")
+                   'ROLL,PITCH,YAW in degrees (default from config: auto)')
     common(p)
     p.set_defaults(func=cmd_replay)
 

@@ -57,8 +57,9 @@ NS = 1_000_000_000
 GAP_PERIODS = 2.0            # a stamp step longer than this many sample periods is a gap
 JITTER_ALLOWANCE = 1.1       # ... with 10 % allowance for stamp jitter
 RATE_TOLERANCE = 0.02        # given rate: a block whose sample count is off by 2 % is wrong
-RATE_CHANGE = 0.05           # measured rate: a block off by 5 % is a new rate (phone stamps
-                             # wander by ~1 % per block, so 2 % would flag jitter)
+# measured rate: a block off by 5 % is a new rate (phone stamps wander by ~1 % per block,
+# so 2 % would flag jitter)
+RATE_CHANGE = 0.05
 SETTLE_TIME = 3.0            # s after a (re)start excluded: 5 time constants of the 0.4 Hz HP
 RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
 MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
@@ -130,7 +131,7 @@ def n_mv_en12299(p95: np.ndarray) -> float:
 
 
 def n_mv_vertical_en12299(block_rms_z: np.ndarray) -> float:
-    """The vertical part: 6 x the 95th percentile of vertical 5-s block rms values."""
+    """Return the vertical part: 6 x the 95th percentile of vertical 5-s block rms values."""
     return 6.0 * float(np.percentile(block_rms_z, 95.0)) if len(block_rms_z) else math.nan
 
 
@@ -285,7 +286,7 @@ class PointEstimator:
         return self._pending is not None
 
     def _need(self) -> int:
-        """ns of samples the pending measurements need (rate and/or mounting)."""
+        """Return the ns of samples the pending measurements need (rate and/or mounting)."""
         need = 0
         if self.rate is None or self.fixed_rate is None and self._remeasure:
             need = self._rate_ns
@@ -383,7 +384,7 @@ class PointEstimator:
 
     # -- the rate-known path ----------------------------------------------------------
     def _run(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
-        """Samples with a known rate and mounting: gaps, raw block counts, then the chain."""
+        """Run samples of known rate and mounting: gaps, raw block counts, then the chain."""
         previous = np.concatenate([[self._last_stamp if self._last_stamp is not None
                                     else stamps[0]], stamps[:-1]])
         step = stamps - previous
@@ -537,8 +538,10 @@ class PointEstimator:
 
     def finish(self) -> StepResult:
         """
-        End of data: run what waits for a measurement, flush the resampler, and close the
-        open block (and second) if its data reach its end, else drop it.
+        End of data: run what waits, flush the resampler, close the last block if complete.
+
+        What waits for a measurement is measured with what there is; the open block (and
+        second) counts if its data reach its end, else it is dropped.
 
         A block closes when a sample of the next block arrives, so without this the last
         complete block of a record would never count.

@@ -91,7 +91,7 @@ def figure_psd(config: Config, out: Path, weighting: str, weighted: bool) -> Pat
     psd = result.weighted_psd if weighted else result.acceleration_psd
     number = 3 if weighted else 2
     what = f'W_ab-weighted ({weighting}) acceleration' if weighted else 'Acceleration'
-    fig, axes = _panels(f"Fig. {number}. {what} power spectral density, track "
+    fig, axes = _panels(f'Fig. {number}. {what} power spectral density, track '
                         f"{config['track_quality']}")
     band = result.frequency <= 20.0
     for j, speed_kmh in enumerate(PSD_SPEEDS_KMH):
@@ -268,8 +268,10 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
 
 def write_rolling(record, out: Path) -> list[Path]:
     """
-    Write the rolling series of a replay: CSV per block (with the Cc at each block end),
-    CSV of Cc every second, and a PNG per point of N_MV (Table 1 bands) and Cc.
+    Write the rolling series of a replay: two CSVs and a PNG.
+
+    ``comfort_series.csv`` per block (with the Cc at each block end), ``comfort_cc.csv``
+    every second, and a PNG per point of N_MV (labelled Table 1 bands) and Cc.
     """
     out = Path(out)
     cc_at = {(c.point, c.stamp_ns): c.cc for c in record.continuous}

@@ -30,8 +30,8 @@ from __future__ import annotations
 from io import BytesIO
 from pathlib import Path
 import struct
-import zlib
 from typing import Any, BinaryIO
+import zlib
 
 _MESSAGE_HEADER = struct.Struct('<BQHIQ')   # opcode, length, channel, sequence, log time
 _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE = 0x03, 0x04, 0x05

@@ -214,6 +214,8 @@ class ImuDecoder:
 
     def _batch_ros1(self, raw: list[bytes], stamps: np.ndarray, values: np.ndarray) -> None:
         """
+        Decode ROS 1 Imu messages in batches of one layout.
+
         ROS 1 Imu, packed little-endian: seq, secs, nsecs (uint32), frame_id (uint32 length
         + bytes), then 4 + 9 + 3 + 9 float64 before linear_acceleration. A frame id of L
         bytes makes every message 312 + L long, so same-length messages share one layout;

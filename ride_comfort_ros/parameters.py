@@ -187,7 +187,7 @@ ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('block_duration', 's', 'EN 12299 rms block length'),
     S('evaluation_blocks', '', 'blocks in one EN 12299 evaluation period', kind='int'),
     S('stale_timeout', 's', 'silence on a topic before its diagnostics go STALE'),
-    S('mounting', 'deg', "sensor-to-carbody rotation per point, in the order of imu_topics: "
+    S('mounting', 'deg', 'sensor-to-carbody rotation per point, in the order of imu_topics: '
       "'auto' (roll and pitch from the median specific force, yaw 0), 'auto yaw=DEG', or "
       "'ROLL,PITCH,YAW' (intrinsic Z-Y-X)", kind='str_list', rule='any'),
     SAMPLE_RATE,
@@ -274,7 +274,7 @@ def _check_geometry(v: Mapping[str, float], where: str) -> None:
     if not v['bogie_pivot_distance'] < v['carbody_length']:
         raise ParameterError(
             f"{where}: parameter 'bogie_pivot_distance' = {v['bogie_pivot_distance']:g} m: "
-            f"bogie pivots must lie inside the carbody (carbody_length = "
+            f'bogie pivots must lie inside the carbody (carbody_length = '
             f"{v['carbody_length']:g} m)")
     if not v['bogie_wheelbase'] < v['bogie_pivot_distance']:
         raise ParameterError(
@@ -391,7 +391,7 @@ def check_mountings(mountings: list[str], points: list[str], where: str) -> list
     from .mounting import parse_mounting
     if len(mountings) not in (1, len(points)):
         raise ParameterError(f"{where}: 'mounting' has {len(mountings)} entries for "
-                             f"{len(points)} points (give one, or one per point)")
+                             f'{len(points)} points (give one, or one per point)')
     specs = [parse_mounting(m, f"{where}: parameter 'mounting'") for m in mountings]
     return specs * len(points) if len(specs) == 1 else specs
 

@@ -71,7 +71,7 @@ class ComfortRecord:
 
 
 class ComfortOutputs:
-    """Writes the estimator's outputs to a bag: /comfort/n_mv, /comfort/cc, per point, /diagnostics."""
+    """Writes the estimator's outputs to a bag: /comfort/n_mv and /cc, per point, /diagnostics."""
 
     def __init__(self, writer: BagWriter, points: Sequence[str]):
         self.writer = writer

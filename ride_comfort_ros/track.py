@@ -38,7 +38,7 @@ def roughness_for(track_quality: str) -> float:
     try:
         return ROUGHNESS_A[track_quality]
     except KeyError:
-        raise ParameterError(f"track quality {track_quality!r}: must be one of "
+        raise ParameterError(f'track quality {track_quality!r}: must be one of '
                              f"{', '.join(TRACK_QUALITIES)}") from None
 
 

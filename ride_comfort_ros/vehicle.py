@@ -230,12 +230,12 @@ def primary_damping_ratio(params: VehicleParameters) -> float:
 
 
 def with_secondary_damping_ratio(params: VehicleParameters, ratio: float) -> VehicleParameters:
-    """Parameters with 2c_zc set for damping ratio ``ratio`` at fixed k and m (README 'The model')."""
+    """Parameters with 2c_zc set for damping ratio ``ratio`` at fixed k and m (eq. 48)."""
     return params.replace(secondary_vertical_damping=params.secondary_vertical_damping
                           * ratio / secondary_damping_ratio(params))
 
 
 def with_primary_damping_ratio(params: VehicleParameters, ratio: float) -> VehicleParameters:
-    """Parameters with 4c_zb set for damping ratio ``ratio`` at fixed k and m (README 'The model')."""
+    """Parameters with 4c_zb set for damping ratio ``ratio`` at fixed k and m (eq. 48)."""
     return params.replace(primary_vertical_damping=params.primary_vertical_damping
                           * ratio / primary_damping_ratio(params))

@@ -143,8 +143,9 @@ WARN_DEVIATION = 0.02          # between 2 % and the ISO tolerance: usable, with
 def _bilinear(b: np.ndarray, a: np.ndarray, sample_rate: float,
               prewarp: np.ndarray) -> np.ndarray:
     """
-    One second-order section through the bilinear transform made exact at each ``prewarp``
-    (rad/s): rows (m, 6), normalised to a0 = 1.
+    Map one second-order section through the bilinear transform, once per prewarp.
+
+    Each ``prewarp`` (rad/s) gives one row of the result (m, 6), normalised to a0 = 1.
 
     With s = k (z - 1)/(z + 1), k = w / tan(w T / 2), a quadratic c0 s^2 + c1 s + c2 becomes
     (c0 k^2 + c1 k + c2) + 2 (c2 - c0 k^2) z^-1 + (c0 k^2 - c1 k + c2) z^-2 (times
@@ -164,7 +165,7 @@ def _bilinear(b: np.ndarray, a: np.ndarray, sample_rate: float,
 
 def _matched_z(b: np.ndarray, a: np.ndarray, sample_rate: float) -> np.ndarray:
     """
-    One section by the matched-z transform: poles and finite zeros mapped by z = e^{sT}.
+    Map one section by the matched-z transform: poles and finite zeros by z = e^{sT}.
 
     Zeros at infinity go to z = 0 (a delay) rather than to Nyquist as in the bilinear
     transform, which keeps the magnitude near the 100 Hz band limit and W_d's roll-off
@@ -180,7 +181,7 @@ def _matched_z(b: np.ndarray, a: np.ndarray, sample_rate: float) -> np.ndarray:
 
 def digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
     """
-    The axis's weighting as digital second-order sections (scipy ``sos``, shape (n, 6)).
+    Design the axis's weighting as digital second-order sections (scipy ``sos``, (n, 6)).
 
     For each analogue section the candidate with the smallest largest magnitude error over
     the comfort band is kept: ``scipy.signal.bilinear`` prewarped at 80 frequencies (a 1-D
@@ -208,7 +209,9 @@ UPPER_CHECK = 80.0          # Hz: above the comfort band, W_b still matters up t
 
 def _refined(sos: np.ndarray, name: str, sample_rate: float, axis: str) -> np.ndarray:
     """
-    Section-wise designs refined as a whole: the numerators of every section but the high
+    Refine the section-wise design as a whole.
+
+    The numerators of every section but the high
     pass (whose zeros at z = 1 reject gravity exactly) fitted by ``scipy.optimize
     .least_squares`` to the analogue log magnitude over 0.5-30 Hz, with a weaker pull
     towards it from 30 to 80 Hz (weight 0.3 above, 0.1 below the analogue, so that no
@@ -228,7 +231,7 @@ def _refined(sos: np.ndarray, name: str, sample_rate: float, axis: str) -> np.nd
         return np.sum(np.log(_biquad_magnitude(rows, frequency, sample_rate)), axis=0)
 
     def gradient(numerators: np.ndarray, frequency: np.ndarray) -> np.ndarray:
-        """d log|H| / d numerator coefficients, (f, 3 m): Re(z^-j / N(z)) per section."""
+        """Return d log|H| / d numerators, (f, 3 m): Re(z^-j / N(z)) per section."""
         z = np.exp(-1j * TWO_PI * frequency / sample_rate)[:, None]
         powers = np.hstack([np.ones_like(z), z, z * z])               # (f, 3)
         cols = []

@@ -137,7 +137,7 @@ def test_replay_reproduces_simulated_estimate(simulated, capsys):
     capsys.readouterr()
     assert main(['replay', str(next(simulated.glob('*.mcap'))), '--json']) == 0
     single = json.loads(capsys.readouterr().out)
-    assert single['messages'] == {t: 35000 for t in list(TOPICS)[:3]}
+    assert single['messages'] == dict.fromkeys(list(TOPICS)[:3], 35000)
     # 70 s is short of a 5-min evaluation period, and says so for every point; nothing else
     assert single['warnings'] == [
         f'{p}: short_record: 13 valid 5-s blocks of the 60 an evaluation period needs; the '

@@ -13,9 +13,10 @@
 # limitations under the License.
 
 """
-Every bag a user has: one record written by independent writers in every storage and
-compression (rosbags' rosbag2 and rosbag1 writers, the mcap library's writer), split bags
-and damaged files, each replayed with nothing but its path.
+Every bag a user has, each replayed with nothing but its path.
+
+One record written by independent writers in every storage and compression (rosbags'
+rosbag2 and rosbag1 writers, the mcap library's writer), split bags and damaged files.
 """
 
 import json
@@ -24,11 +25,11 @@ import shutil
 
 import numpy as np
 import pytest
+from ride_comfort_ros.cli import main
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import Writer as Writer2
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
 from rosbags.typesys import get_typestore, Stores
-from ride_comfort_ros.cli import main
 
 NS = 10 ** 9
 G = 9.80665
@@ -40,7 +41,7 @@ STORE1 = get_typestore(Stores.ROS1_NOETIC)
 
 
 def imu_messages(store, seed, start_s=1_700_000_000):
-    """A phone-like record: 0.6-1.4 jittered stamps, tilted, noisy three-axis force."""
+    """Make a phone-like record: 0.6-1.4 jittered stamps, tilted, noisy three-axis force."""
     rng = np.random.default_rng(seed)
     n = int(FS * SECONDS)
     t = start_s * NS + np.cumsum((0.6 + 0.8 * rng.random(n)) * NS / FS).astype(np.int64)
@@ -79,7 +80,7 @@ def write_rosbag2(path, records, storage=StoragePlugin.MCAP, mode=None):
 
 
 def write_mcap(path, records, compression, topics=TOPICS, window=None):
-    """A rosbag2-style MCAP file by the mcap library itself (chunk compression lz4/zstd)."""
+    """Write a rosbag2-style MCAP file with the mcap library (chunk compression lz4/zstd)."""
     from mcap.writer import CompressionType, Writer
     msgdef, _ = STORE2.generate_msgdef('sensor_msgs/msg/Imu', ros_version=2)
     with open(path, 'wb') as handle:
@@ -173,7 +174,7 @@ def test_single_db3_and_zstd_files_replay(records, tmp_path, capsys):
 
 
 def split(records, directory, names):
-    """The record cut into len(names) consecutive files, named as given (no metadata)."""
+    """Cut the record into len(names) consecutive files, named as given (no metadata)."""
     directory.mkdir()
     stamps = [s for t in TOPICS for s, _ in records['ros2'][t]]
     first, last = min(stamps), max(stamps) + 1          # ints: float ns would round 256 ns

@@ -13,8 +13,10 @@
 # limitations under the License.
 
 """
-The rolling comfort estimator: EN 12299 three-axis blocks, eq. (47), Cc, warm-up, rate from
-the stamps, resampling, mounting, data problems.
+The rolling comfort estimator, three axes.
+
+EN 12299 blocks, eq. (47), Cc, warm-up, rate from the stamps, resampling, mounting, data
+problems.
 """
 
 import math
@@ -57,7 +59,7 @@ def feed(estimator, t, x, chunk=10):
 
 
 def force(t, axis, a, frequency):
-    """Specific force (n, 3): gravity on z plus a sine on ``axis``."""
+    """Return gravity on z plus a sine on ``axis`` as specific force, shape (n, 3)."""
     f = np.zeros((len(t), 3))
     f[:, 2] = G
     f[:, 'xyz'.index(axis)] += a * np.sin(2 * np.pi * frequency * (t - t[0]) / 1e9)

@@ -15,9 +15,10 @@
 """
 The paper's printed results, reproduced by the spectral model (eq. 47, EN 12299, low track).
 
-Tolerances: the paper prints two decimals (rounding +-0.005); the project's reading of the paper (README, The model) states that a correct
-implementation lands within about +-0.01 (+-0.03 for Table 4). The issue's acceptance bounds
-are +-0.02 of N_MV and +-0.035 for Table 4, which are used here.
+Tolerances: the paper prints two decimals (rounding +-0.005); the project's reading of the
+paper (README, The model) finds that a correct implementation lands within about +-0.01
+(+-0.03 for Table 4). The issue's acceptance bounds are +-0.02 of N_MV and +-0.035 for
+Table 4, which are used here.
 """
 
 import numpy as np
@@ -37,7 +38,8 @@ def test_fig4_quoted_values(vehicle, low_track, bending):
 
 
 def test_table4_traction_stiffness(vehicle, low_track):
-    # README 'The model': the ten columns are k_xc = 0.1, 1, ..., 9 MN/m and traction_stiffness = 2 k_xc
+    # README 'The model': the ten columns are k_xc = 0.1, 1, ..., 9 MN/m and
+    # traction_stiffness = 2 k_xc
     n_mv = study.traction_sweep(vehicle, [8.0], 2.0 * np.asarray(paper.TABLE4_KXC),
                                 paper.STUDY_SPEED_KMH * KMH, low_track)[0]
     np.testing.assert_allclose(n_mv.T, paper.TABLE4, atol=TABLE4_TOLERANCE)

@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ride_comfort_ros.cli import main
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.enums import StoragePlugin
 from rosbags.typesys import get_typestore, Stores
-from ride_comfort_ros.cli import main
 
 DATA = Path(__file__).parent / 'data' / 'pyridy_phone_acc.npz'
 NS = 10 ** 9

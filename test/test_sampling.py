@@ -96,5 +96,5 @@ def test_rate_is_robust_to_jitter_gaps_and_lost_samples():
 
 
 def test_rate_rounding_to_four_digits():
-    assert [round_rate(r) for r in (431.73, 500.02, 99.996, 1234.5)] == [431.7, 500.0, 100.0,
-                                                                        1234.0]
+    rates = [round_rate(r) for r in (431.73, 500.02, 99.996, 1234.5)]
+    assert rates == [431.7, 500.0, 100.0, 1234.0]

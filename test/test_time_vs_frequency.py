@@ -29,14 +29,16 @@ SEEDS = (0, 1, 2)
 def run(vehicle, seed, minutes=20, speed_kmh=250.0, fs=500.0):
     sim = TrackVehicleSimulation(vehicle, speed_kmh * KMH, ROUGHNESS_A['low'], seed, fs,
                                  start_ns=10 ** 12)
-    monitor = ComfortMonitor(list(POINT_NAMES), fs)
+    # the estimator as a measured bag meets it: rate from the stamps, auto mounting, 3 axes
+    monitor = ComfortMonitor(list(POINT_NAMES))
     for _ in range(int(minutes * 60)):
         chunk = sim.step(int(fs))
         for i, point in enumerate(POINT_NAMES):
             monitor.step(point, chunk.stamps_ns,
-                         imu_samples(chunk.carbody, i).linear_acceleration[:, 2])
+                         imu_samples(chunk.carbody, i).linear_acceleration)
+    monitor.finish()
     return {k: np.array([monitor.estimators[p].record_summary()[k] for p in POINT_NAMES])
-            for k in ('n_mv_gaussian', 'n_mv_en12299')}
+            for k in ('n_mv_gaussian', 'n_mv_en12299', 'n_mv_vertical_en12299')}
 
 
 @pytest.fixture(scope='module')
@@ -57,8 +59,18 @@ def test_20_minutes_at_250_kmh_match_predict(vehicle, runs):
 
 
 def test_en12299_is_markedly_smaller_than_gaussian(runs):
-    # README 'The model': for stationary random data the 95th percentile of 5-s block rms values is far
-    # below 1.645 x the rms (measured ~0.75); bounds 0.6-0.9 leave room for seed scatter
+    # README 'The model': for stationary random data the 95th percentile of 5-s block rms
+    # values is far below 1.645 x the rms (measured ~0.75); bounds 0.6-0.9 leave room for
+    # seed scatter
     for r in runs:
-        ratio = r['n_mv_en12299'] / r['n_mv_gaussian']
+        ratio = r['n_mv_vertical_en12299'] / r['n_mv_gaussian']
         assert np.all((ratio > 0.6) & (ratio < 0.9))
+
+
+def test_three_axes_add_little_on_the_simulated_car(runs):
+    # the simulated sensor sees the vertical motion plus (g + a_z) sin(phi) on x from the
+    # carbody's pitch and bending rotation, and nothing on y: the standard method's value is
+    # at least its vertical part and, the rotation being small, within 1 % of it
+    for r in runs:
+        assert np.all(r['n_mv_en12299'] >= r['n_mv_vertical_en12299'])
+        np.testing.assert_allclose(r['n_mv_en12299'], r['n_mv_vertical_en12299'], rtol=0.01)

@@ -25,7 +25,8 @@ from ride_comfort_ros.vehicle import VehicleModel
 
 
 def test_mode_shape_constants(vehicle):
-    # README 'The model', mode shape: beta L = 4.7300, X_c(L/2) ~ 1.237, eps ~ -0.724, rho int X^2 = 35.2 t
+    # README 'The model', mode shape: beta L = 4.7300, X_c(L/2) ~ 1.237, eps ~ -0.724,
+    # rho int X^2 = 35.2 t
     assert first_free_free_root() == pytest.approx(4.730040745, abs=1e-9)
     model = VehicleModel(vehicle)
     assert model.bending.centre_value == pytest.approx(1.237, abs=5e-4)   # printed 3 decimals

@@ -61,8 +61,8 @@ class TrackVehicleSim(Node):
     def __init__(self, **kwargs):
         super().__init__(SIMULATOR_NODE, **kwargs)
         config = load_config()
-        defaults = {**config.node(SIMULATOR_NODE), **{k: getattr(config.vehicle, k)
-                                          for k in VEHICLE_NAMES}}
+        defaults = {**config.node(SIMULATOR_NODE),
+                    **{k: getattr(config.vehicle, k) for k in VEHICLE_NAMES}}
         names = VEHICLE_NAMES + tuple(s.name for s in RUN_PARAMETERS + SHARED_PARAMETERS)
         # bending_frequency and EI are alternatives: both start unset, the package value
         # of bending_frequency applies only when neither is given
