@@ -59,17 +59,24 @@ def _panels(title: str):
 
 
 def _comfort_bands(ax, labels: bool = False) -> None:
-    """Shade Table 1's comfort classes; with ``labels``, name each at the right edge."""
+    """
+    Shade Table 1's comfort classes; with ``labels``, name each at the right edge.
+
+    Call after the y limits are set: a label sits in the middle of its band's visible part.
+    """
     lower = 0.0
     colours = ('#d9f0d3', '#f0f7d0', '#fff3cc', '#fde0c5', '#f9c9c9')
+    bottom, top = ax.get_ylim()
     for (upper, name), colour in zip(COMFORT_CLASSES, colours):
         ax.axhspan(lower, min(upper, 1e3), color=colour, alpha=0.6, lw=0, zorder=0)
-        if labels:
-            # axes-fraction x, data y: the label stays at the right edge, clipped to the view
-            ax.text(0.995, min((lower + min(upper, lower + 1.0)) / 2, 1e3), name,
-                    transform=ax.get_yaxis_transform(), ha='right', va='center',
-                    fontsize=7, color='#555555', zorder=1, clip_on=True)
+        seen = (max(lower, bottom), min(upper, top))
+        if labels and seen[1] - seen[0] > 0.04 * (top - bottom):
+            # axes-fraction x, data y: the label stays at the right edge of the plot
+            ax.text(0.995, sum(seen) / 2, name, transform=ax.get_yaxis_transform(),
+                    ha='right', va='center', fontsize=7, color='#555555', zorder=1)
         lower = upper
+    if labels:
+        ax.set_ylim(bottom, top)        # the spans reach 1e3; keep the view that was set
 
 
 def _save(fig, path: Path) -> Path:
@@ -310,10 +317,10 @@ def write_rolling(record, out: Path) -> list[Path]:
         vert = np.array([u.n_mv_vertical_en12299 for u in series])
         ga = np.array([u.n_mv_gaussian for u in series])
         warm = np.array([u.warming_up for u in series], dtype=bool)
-        _comfort_bands(ax, labels=True)
-        ax.plot(t, en, lw=1.5, label='EN 12299 standard method, 3 axes')
-        ax.plot(t, vert, lw=1.0, label='EN 12299 vertical part, 6 a_ZP95')
-        ax.plot(t, ga, lw=1.0, ls='--', label='eq. (47), vertical (6 × 1.645 × rms)')
+        ax.plot(t, en, lw=2.2, color='C0', label='EN 12299 standard method, 3 axes')
+        ax.plot(t, vert, lw=1.2, ls=':', color='C1', label='EN 12299 vertical part, 6 a_ZP95')
+        ax.plot(t, ga, lw=1.0, ls='--', color='C2',
+                label='eq. (47), vertical (6 × 1.645 × rms)')
         if warm.any():
             ax.axvspan(0, t[warm].max() if len(t) else 0, color='grey', alpha=0.15,
                        label='warming up (< 5 min)')
@@ -321,6 +328,7 @@ def write_rolling(record, out: Path) -> list[Path]:
         ax.set_ylabel('N_MV')
         finite = np.concatenate([x[np.isfinite(x)] for x in (en, vert, ga)] + [[1.0]])
         ax.set_ylim(0, max(2.5, finite.max() * 1.15))
+        _comfort_bands(ax, labels=True)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0))
         cc = [c for c in record.continuous if c.point == point]
