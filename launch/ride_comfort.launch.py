@@ -39,8 +39,8 @@ from ride_comfort_ros.launch_support import config_parameter, package_file
 PACKAGE = 'ride_comfort_ros'
 POINTS = ('centre', 'front', 'rear')
 TOPICS = [f'/carbody/{p}/imu' for p in POINTS] + [
-    '/track/irregularity', '/comfort/n_mv', '/comfort/predicted_n_mv', '/diagnostics',
-    '/clock'] + [f'/comfort/{p}/n_mv' for p in POINTS]
+    '/track/irregularity', '/comfort/n_mv', '/comfort/cc', '/comfort/predicted_n_mv',
+    '/diagnostics', '/clock'] + [f'/comfort/{p}/n_mv' for p in POINTS]
 OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,
              'publish_clock': lambda v: v.lower() in ('true', '1'), 'rate_factor': float}
 
@@ -55,9 +55,12 @@ def _actions(context):
     simulator = Node(package=PACKAGE, executable='track_vehicle_sim',
                      name='track_vehicle_sim', namespace='', output='screen',
                      emulate_tty=True, parameters=[config, given])
+    # the simulator's IMUs sit level in the carbody frame by construction: no 120-s
+    # mounting estimate (the rate is still measured from the stamps, as for any sensor)
     estimator = Node(package=PACKAGE, executable='comfort_estimator',
                      name='comfort_estimator', namespace='', output='screen',
-                     emulate_tty=True, parameters=[config, {'use_sim_time': sim_time}])
+                     emulate_tty=True, parameters=[config, {'use_sim_time': sim_time,
+                                                            'mounting': ['0,0,0']}])
     actions = [estimator, simulator, RegisterEventHandler(OnProcessExit(
         target_action=simulator,
         on_exit=[EmitEvent(event=Shutdown(reason='simulation finished'))]))]

@@ -31,9 +31,9 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import ParameterError, RideComfortError
-from .parameters import (check_mountings, Config, ESTIMATOR_NODE, load_config,
-                         parse_assignments, SIMULATOR_NODE, SPECS, VEHICLE_NAMES,
-                         VehicleParameters)
+from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
+                         load_config, parse_assignments, SIMULATOR_NODE, SPECS,
+                         VEHICLE_NAMES, VehicleParameters)
 from .spectral import predict
 from .track import KMH, roughness_for
 from .vehicle import POINT_NAMES, VehicleModel
@@ -258,6 +258,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
         points = config['point_names'][:len(topics)]
     if len(points) != len(topics):
         raise ParameterError(f'--points: {len(points)} names for {len(topics)} topics')
+    check_point_topics(topics, points, '--topics/--points' if args.topics or args.points
+                       else f'config file {config.path}')
     estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
                                     points)
     out = Path(args.out) if args.out else None

@@ -148,18 +148,17 @@ class _Bin:
     count: int = 0
     excluded: bool = False
 
-    _total: np.ndarray | None = None
+    _total: np.ndarray | None = None       # cached sum, valid for _counted pieces
+    _counted: int = -1
 
     @property
     def sum_squares(self) -> np.ndarray:
         """Per-axis sum over the whole bin at once: the same bits however it was chunked."""
-        if self._total is None or self._total_pieces != len(self.squares):
+        if self._counted != len(self.squares):
             self._total = np.concatenate(self.squares).sum(axis=0) if self.squares \
                 else np.zeros(3)
-            self._total_pieces = len(self.squares)
+            self._counted = len(self.squares)
         return self._total
-
-    _total_pieces = 0
 
 
 class _Bins:
@@ -237,7 +236,9 @@ class PointEstimator:
         self._filters: CarbodyWeighting | None = None
         self._resampler: UniformResampler | None = None
         self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
-        self._last_stamp: int | None = None
+        self._last_stamp: int | None = None        # last sample run through the chain
+        self._screened: int | None = None          # last sample accepted by screening
+        self._remeasure = False                    # a rate change: measure again
         self._settle_until = 0
         self._blocks = _Bins(self.block_ns)
         self._seconds = _Bins(CC_STEP * NS)
@@ -296,8 +297,6 @@ class PointEstimator:
 
     def _ready(self, span: int) -> bool:
         return span >= self._need()
-
-    _remeasure = False
 
     def _release(self, out: StepResult) -> None:
         """Measure what is pending (rate, mounting) and run the buffered samples."""
@@ -370,8 +369,6 @@ class PointEstimator:
         if good.any():
             self._screened = int(stamps[good][-1])
         return good
-
-    _screened: int | None = None
 
     def _exclude_stamps(self, stamps: np.ndarray) -> None:
         if len(stamps):

@@ -402,6 +402,10 @@ def check_point_topics(topics: list[str], points: list[str], where: str) -> None
         raise ParameterError(
             f"{where}: 'imu_topics' and 'point_names' differ in length ('imu_topics' has "
             f"{len(topics)} entries, 'point_names' {len(points)})")
+    for name, values in (('imu_topics', topics), ('point_names', points)):
+        twice = sorted({v for v in values if values.count(v) > 1})
+        if twice:      # merged silently, two sensors' samples would interleave
+            raise ParameterError(f"{where}: '{name}' lists {twice[0]!r} twice")
 
 
 def parse_assignments(items: Iterable[str], where: str = '--set') -> dict[str, list[str]]:

@@ -243,3 +243,53 @@ def test_batch_decoders_equal_rosbags(encoding):
     assert problems == []
     np.testing.assert_array_equal(stamps, [e[0] for e in expected])
     np.testing.assert_array_equal(values, [e[1:] for e in expected])
+
+
+def low_rate_bag(path, fs):
+    """A rosbag2 MCAP bag of one level IMU at ``fs`` Hz, 30 s."""
+    records = {'ros2': {TOPICS[0]: []}}
+    for k, (_, msg) in enumerate(imu_messages(STORE2, 9)[:int(30 * fs)]):
+        stamp = 1_700_000_000 * NS + round(k * NS / fs)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = stamp // NS, stamp % NS
+        records['ros2'][TOPICS[0]].append((stamp, msg))
+    writer = Writer2(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    with writer:
+        conn = writer.add_connection(TOPICS[0], 'sensor_msgs/msg/Imu', typestore=STORE2)
+        for stamp, msg in records['ros2'][TOPICS[0]]:
+            writer.write(conn, stamp, STORE2.serialize_cdr(msg, 'sensor_msgs/msg/Imu'))
+    return path
+
+
+@pytest.mark.parametrize('argv,message', [
+    ([], 'sample rate 50 Hz: cannot represent the comfort band up to 30 Hz'),
+    (['--sample-rate', '50'], 'sample rate 50 Hz: cannot represent'),
+    (['--sample-rate', 'fast'], "parameter 'sample_rate' = 'fast': must be a number"),
+    (['--mounting', '1,2'], "mounting '1,2': expected 'auto'"),
+    (['--mounting', 'auto;auto'], "'mounting' has 2 entries for 1 points"),
+])
+def test_refused_rate_and_bad_mounting_are_one_line_errors(argv, message, tmp_path):
+    import subprocess
+    import sys
+    bag = low_rate_bag(tmp_path / 'slow', 50.0)
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay', str(bag),
+                           '--topics', TOPICS[0], *argv], capture_output=True, text=True)
+    assert done.returncode == 2, done.stderr
+    assert message in done.stderr and 'Traceback' not in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_rate_near_the_limit_is_replayed_with_a_warning(tmp_path, capsys):
+    bag = low_rate_bag(tmp_path / 'phone', 62.0)
+    out = replay(bag, capsys, '--mounting', '0,0,0')
+    assert out['sample_rate'] == {'front': 62.0}
+    assert any('deviates up to 4.1 %' in w and 'within ISO 8041' in w for w in out['warnings'])
+
+
+@pytest.mark.parametrize('argv,message', [
+    (['--topics', f'{TOPICS[0]},{TOPICS[0]}'], f"'imu_topics' lists '{TOPICS[0]}' twice"),
+    (['--topics', ','.join(TOPICS), '--points', 'a,a'], "'point_names' lists 'a' twice"),
+])
+def test_duplicate_topics_or_points_are_refused(argv, message, reference, capsys):
+    # two entries for one sensor (or one name for two) would interleave their samples
+    assert main(['replay', str(reference), *argv]) == 2
+    assert message in capsys.readouterr().err

@@ -95,11 +95,11 @@ class TestAfterShutdown(unittest.TestCase):
         launch_testing.asserts.assertExitCodes(proc_info)
 
     def test_bag_is_closed_and_readable(self):
-        from ride_comfort_ros.pipeline import replay
+        from ride_comfort_ros.pipeline import EstimatorSettings, replay
         self.assertTrue(os.path.isfile(os.path.join(BAG, 'metadata.yaml')))
         record = replay(__import__('pathlib').Path(BAG),
                         [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')],
-                        ['centre', 'front', 'rear'], 500.0)
+                        ['centre', 'front', 'rear'], EstimatorSettings())
         self.assertFalse(record.truncated)
         # 40 s at 500 Hz, less what went out before the recorder had subscribed
         self.assertGreater(record.counts['/carbody/centre/imu'], 19000)
