@@ -168,6 +168,38 @@ def test_data_problem_is_reported_and_other_points_go_on(context):
     estimator.destroy_node()
 
 
+def test_measured_rate_too_low_is_a_diagnostic_error(context):
+    # rate measured from the stamps (auto): 50 Hz on the rear IMU cannot carry 30 Hz, so
+    # that point goes to ERROR with the reason and is no longer evaluated; the node and the
+    # other points go on
+    estimator, probe = estimator_node(context, sample_rate='auto', stale_timeout=30.0), \
+        Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: probe.node.count_subscribers('/carbody/rear/imu') >= 1)
+    spin_until(executor, lambda: False, timeout=1.0)
+    for k in range(50 * 12):                       # 12 s at 50 Hz
+        probe.publish('rear', 1000 * NS + k * 20_000_000, G)
+        if k % 25 == 0:
+            for _ in range(60):
+                executor.spin_once(timeout_sec=0.0)
+    stream(executor, probe, 12.0, points=('centre',))
+
+    def rear_error():
+        if not probe.diagnostics:
+            return False
+        status = {s.hardware_id: s for s in probe.diagnostics[-1].status}
+        return status['ride_comfort/rear'].level == bytes([2])
+    assert spin_until(executor, rear_error, timeout=15)
+    status = {s.hardware_id: s for s in probe.diagnostics[-1].status}
+    assert 'sample rate 50 Hz' in status['ride_comfort/rear'].message
+    assert status['ride_comfort/centre'].level != bytes([2])
+    assert estimator.monitor.estimators['centre'].rate == 500.0
+    executor.shutdown()
+    estimator.destroy_node()
+
+
 def test_estimator_rejects_bad_parameters(context):
     with pytest.raises(ParameterError, match="'imu_topics' has 2 entries"):
         estimator_node(context, imu_topics=['/a', '/b'])
