@@ -44,6 +44,7 @@ from .errors import BagError
 from .mcap_chunks import iter_mcap, read_summary
 
 BATCH = 5000                 # messages per batch from the rosbags readers
+ZSTD_MAGIC = b'\x28\xb5\x2f\xfd'   # the first bytes of a zstd frame
 MCAP, SQLITE3, ROS1 = 'mcap', 'sqlite3', 'ros1'
 # suffixes of bag files -> (storage, file-compressed)
 SUFFIXES = {'.mcap': (MCAP, False), '.mcap.zstd': (MCAP, True), '.db3': (SQLITE3, False),
@@ -236,16 +237,19 @@ def _decompressed(batches, file: BagFile):
     """
     Undo rosbag2 message compression (each payload a zstd frame with its size).
 
-    ``zstandard``'s one decompressor for all payloads: 9x faster here than a module-level
+    Known from metadata.yaml, or, for a file read without it, from the zstd magic number
+    that starts a compressed payload (a CDR payload starts 00 01 00 00). ``zstandard``'s
+    one decompressor for all payloads: 9x faster here than a module-level
     ``zstd.decompress``, which sets one up per call.
     """
-    if not file.message_compressed:
-        yield from batches
-        return
     import zstandard
     decompress = zstandard.ZstdDecompressor().decompress
+    compressed = file.message_compressed
     for topic, payloads, times, encoding in batches:
-        yield topic, [decompress(p) for p in payloads], times, encoding
+        if not compressed and payloads and bytes(payloads[0][:4]) == ZSTD_MAGIC:
+            compressed = file.message_compressed = True
+        yield topic, ([decompress(p) for p in payloads] if compressed else payloads), times, \
+            encoding
 
 
 def _rosbags_reader(file: BagFile):
@@ -277,14 +281,21 @@ def _iter_rosbags(file: BagFile, wanted: set[str] | None, bag: BagMessages):
         if not connections:
             return
         groups: dict[str, tuple[list[bytes], list[int]]] = {}
-        for connection, stamp, data in reader.messages(connections=connections):
-            payloads, times = groups.setdefault(connection.topic, ([], []))
-            payloads.append(data)
-            times.append(stamp)
-            if len(payloads) >= BATCH:
-                yield connection.topic, payloads, times, encoding
-                del groups[connection.topic]
+        damage = None
+        try:
+            for connection, stamp, data in reader.messages(connections=connections):
+                payloads, times = groups.setdefault(connection.topic, ([], []))
+                payloads.append(data)
+                times.append(stamp)
+                if len(payloads) >= BATCH:
+                    yield connection.topic, payloads, times, encoding
+                    del groups[connection.topic]
+        except Exception as exc:   # noqa: BLE001 - a damaged file, raised again below
+            damage = exc
+        # what was read before any damage is still delivered, then the damage reported
         for topic, (payloads, times) in groups.items():
             yield topic, payloads, times, encoding
+        if damage is not None:
+            raise damage
     finally:
         reader.close()

@@ -60,6 +60,7 @@ RATE_TOLERANCE = 0.02        # given rate: a block whose sample count is off by 
 # measured rate: a block off by 5 % is a new rate (phone stamps wander by ~1 % per block,
 # so 2 % would flag jitter)
 RATE_CHANGE = 0.05
+SLOW_STEPS = 5               # gap steps in a row: the stream is slower than the rate
 SETTLE_TIME = 3.0            # s after a (re)start excluded: 5 time constants of the 0.4 Hz HP
 RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
 MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
@@ -239,6 +240,8 @@ class PointEstimator:
         self._last_stamp: int | None = None        # last sample run through the chain
         self._screened: int | None = None          # last sample accepted by screening
         self._remeasure = False                    # a rate change: measure again
+        self._gap_run = 0                          # consecutive gap steps so far
+        self._pending_gap: DataIncident | None = None   # reported when its run ends
         self._settle_until = 0
         self._blocks = _Bins(self.block_ns)
         self._seconds = _Bins(CC_STEP * NS)
@@ -298,8 +301,14 @@ class PointEstimator:
     def _ready(self, span: int) -> bool:
         return span >= self._need()
 
-    def _release(self, out: StepResult) -> None:
-        """Measure what is pending (rate, mounting) and run the buffered samples."""
+    def _release(self, out: StepResult, final: bool = False) -> None:
+        """
+        Measure what is pending (rate, mounting) and run the buffered samples.
+
+        A window too sparse for a rate (a stray sample, then a long silence) loses its
+        leading samples, reported as a gap, and the rest waits for more; at the end of
+        data what cannot be measured is dropped.
+        """
         chunks, self._pending = self._pending, None
         if not chunks:
             return
@@ -310,7 +319,19 @@ class PointEstimator:
         if self.rate is None or (self.fixed_rate is None and self._remeasure):
             rate = measure_rate(t[window])
             if not math.isfinite(rate):
-                return                      # too few samples to say anything (end of data)
+                if final or len(t) == 1:
+                    if not final:
+                        self._pending = [(t, f)]
+                    return
+                k = int(np.argmax(np.diff(t))) + 1      # after the longest silence
+                out.incidents.append(DataIncident(
+                    self.point, 'gap', int(t[k - 1]),
+                    f'{k} sample(s) before {(t[k] - t[k - 1]) / NS:.3f} s without data '
+                    'dropped: too few to measure a sample rate'))
+                self._pending = [(t[k:], f[k:])]
+                if self._ready(int(t[-1] - t[k])):
+                    self._release(out)
+                return
             if self.rate is not None and abs(rate / self.rate - 1.0) > RATE_CHANGE:
                 out.incidents.append(DataIncident(
                     self.point, 'rate_change', int(t[0]),
@@ -354,7 +375,11 @@ class PointEstimator:
             incidents.append(DataIncident(self.point, 'non_finite', int(stamps[start]),
                                           f'{stop - start} NaN/inf sample(s) dropped'))
         self._exclude_stamps(stamps[bad])
-        self._dropped = np.sort(np.concatenate([self._dropped[-1:], stamps[bad]]))
+        # keep the dropped stamps the chain has not passed yet (samples may wait for a
+        # measurement): the holes they leave are that incident, not gaps
+        kept = self._dropped[self._dropped >= self._last_stamp] if self._last_stamp is not None \
+            else self._dropped
+        self._dropped = np.sort(np.concatenate([kept, stamps[bad]]))
         start = self._screened if self._screened is not None else np.iinfo(np.int64).min
         running = np.maximum.accumulate(np.concatenate([[start], stamps]))[:-1]
         late = (stamps <= running) & ~bad
@@ -386,35 +411,44 @@ class PointEstimator:
                                     else stamps[0]], stamps[:-1]])
         step = stamps - previous
         threshold = GAP_PERIODS * JITTER_ALLOWANCE * self._period_ns
-        if len(step) >= 5 and np.median(step) > threshold:
+        gap = step > threshold
+        # consecutive gap steps ending at each sample, carried across chunks: SLOW_STEPS in a
+        # row are a stream slower than the rate, not gaps (decided per sample, so the
+        # answer does not depend on chunking)
+        run = self._gap_steps(gap)
+        slow = run >= SLOW_STEPS
+        if slow.any():
+            k = int(np.argmax(slow))
+            self._pending_gap = None        # not a gap: a rate
             if self.fixed_rate is None:
-                # the stream slowed down beyond gap size: a new rate, measured anew
-                self._restart(int(stamps[0]), out)
+                if k:
+                    self._run(stamps[:k], values[:k], out)
+                self._pending_gap = None    # the run's first step was slowness, not a gap
+                # a new rate, measured anew from here (the slower samples before it made
+                # one-sample segments, which give nothing)
+                self._restart(int(stamps[k]) - 1, out)
+                self._raw_block = None
+                self._gap_run = 0
                 self._remeasure = True
-                self._pending = [(stamps, values)]
+                self._pending = [(stamps[k:], values[k:])]
+                if self._ready(int(stamps[-1] - stamps[k])):
+                    self._release(out)
                 return
-            # samples arrive too slowly everywhere: a wrong sample rate, not a row of gaps
             if not self._active.get('slow_rate'):
-                rate = NS / float(np.median(step))
+                rate = NS / float(step[k])
                 out.incidents.append(DataIncident(
-                    self.point, 'rate_mismatch', int(stamps[0]),
+                    self.point, 'rate_mismatch', int(previous[k]),
                     f'{rate:.1f} Hz from the stamps, {self.fixed_rate:g} Hz given'))
             self._active['slow_rate'] = True
-            self._exclude_stamps(stamps)
-            self._last_stamp = int(stamps[-1])
-            self._chain(stamps, values, out)
-            return
-        self._active['slow_rate'] = False
-        gap = step > threshold
+        elif not gap[-1]:
+            self._active['slow_rate'] = False
         # a hole left by dropped NaN samples is that incident, not a second one
         i = np.searchsorted(self._dropped, previous, side='right')
         explained = (i < len(self._dropped)) & \
             (self._dropped[np.minimum(i, len(self._dropped) - 1)] < stamps) \
             if len(self._dropped) else np.zeros(len(stamps), bool)
-        for k in self._run_starts('gap', gap & ~explained):
-            out.incidents.append(DataIncident(
-                self.point, 'gap', int(previous[k]), f'no samples for {step[k] / NS:.3f} s '
-                f'(until t = {stamps[k] / NS:.6f} s)'))
+        self._report_gaps(gap & ~explained, gap, run, previous, step, out)
+        self._gap_run = int(run[-1])
         # pieces: cut at gaps and at raw block boundaries (where the count is checked)
         block = stamps // self.block_ns
         cuts = np.flatnonzero(gap | (block != np.concatenate([[self._raw_block
@@ -427,6 +461,7 @@ class PointEstimator:
                 self._raw_gap = True
             if self._raw_block is not None and block[lo] != self._raw_block:
                 if self._raw_block_done(out, int(stamps[lo])):
+                    self._raw_block = None          # judged; the new rate starts afresh
                     self._remeasure = True
                     self._pending = [(stamps[lo:], values[lo:])]
                     if self._ready(int(stamps[-1] - stamps[lo])):
@@ -439,6 +474,33 @@ class PointEstimator:
             self._raw_count += hi - lo
             self._last_stamp = int(stamps[hi - 1])
             self._chain(stamps[lo:hi], values[lo:hi], out)
+
+    def _gap_steps(self, gap: np.ndarray) -> np.ndarray:
+        """Number of consecutive gap steps ending at each sample (carried over chunks)."""
+        index = np.arange(len(gap))
+        last_normal = np.maximum.accumulate(np.where(gap, -1 - self._gap_run, index))
+        return np.where(gap, index - last_normal, 0)
+
+    def _report_gaps(self, unexplained: np.ndarray, gap: np.ndarray, run: np.ndarray,
+                     previous: np.ndarray, step: np.ndarray, out: StepResult) -> None:
+        """
+        Report one ``gap`` per run of gap steps, once the run is known not to be slowness.
+
+        The incident of a run's first step waits until a normal step ends the run (or the
+        data end); a run that reaches SLOW_STEPS is a rate instead and drops it.
+        """
+        after_gap = np.concatenate([[True], gap[:-1]])
+        for k in np.flatnonzero(gap | after_gap):       # only where a run starts or ends
+            if not gap[k] and self._pending_gap is not None:
+                out.incidents.append(self._pending_gap)
+                self._pending_gap = None
+            if gap[k] and run[k] == 1 and unexplained[k] and not self._active.get('slow_rate'):
+                self._pending_gap = DataIncident(
+                    self.point, 'gap', int(previous[k]),
+                    f'no samples for {step[k] / NS:.3f} s (until t = '
+                    f'{(previous[k] + step[k]) / NS:.6f} s)')
+            if run[k] >= SLOW_STEPS:
+                self._pending_gap = None
 
     def _raw_block_done(self, out: StepResult, next_stamp: int | None) -> bool:
         """
@@ -493,7 +555,10 @@ class PointEstimator:
     def _weigh(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
         if len(stamps) == 0:
             return
-        carbody = values @ self._rotation.T
+        # R f row by row, element-wise: a BLAS product picks another kernel for one-row
+        # chunks and would change the last bits with the chunking
+        r = self._rotation
+        carbody = values[:, 0:1] * r[:, 0] + values[:, 1:2] * r[:, 1] + values[:, 2:3] * r[:, 2]
         squares = np.square(self._filters.step(carbody))
         settling = stamps < self._settle_until
         for b in self._blocks.add(stamps, squares, settling):
@@ -544,8 +609,11 @@ class PointEstimator:
         complete block of a record would never count.
         """
         out = StepResult([], [], [])
-        if self._measuring():
-            self._release(out)
+        while self._measuring():                 # a release may find a rate change
+            self._release(out, final=True)
+        if self._pending_gap is not None:
+            out.incidents.append(self._pending_gap)
+            self._pending_gap = None
         if self._raw_block is not None and self._last_stamp is not None and \
                 (self._raw_block + 1) * self.block_ns - self._last_stamp <= 1.5 * self._period_ns:
             self._raw_block_done(out, None)      # the last block's count is judged too

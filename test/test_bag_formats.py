@@ -293,3 +293,32 @@ def test_duplicate_topics_or_points_are_refused(argv, message, reference, capsys
     # two entries for one sensor (or one name for two) would interleave their samples
     assert main(['replay', str(reference), *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_damaged_ros1_file_keeps_what_came_before_the_damage(records, tmp_path, capsys):
+    # rosbags reads a damaged ROS 1 bag up to the damage; every message it delivered before
+    # the error is evaluated (a batch still being filled once was dropped)
+    path = write_ros1(tmp_path / 'phone.bag', records)
+    data = bytearray(path.read_bytes())
+    data[2 * len(data) // 3:2 * len(data) // 3 + 200] = b'\x00' * 200
+    path.write_bytes(bytes(data))
+    from rosbags.rosbag1 import Reader as Reader1
+    delivered = 0
+    try:
+        with Reader1(path) as reader:
+            for _ in reader.messages():
+                delivered += 1
+    except Exception:   # noqa: BLE001 - the damage; what came before is the reference
+        pass
+    out = replay(path, capsys)
+    assert out['truncated'] is True
+    assert sum(out['messages'].values()) == delivered > 0
+
+
+def test_message_compressed_file_without_metadata(records, tmp_path, capsys):
+    # a .db3 of a message-compressed bag, on its own: the zstd frames are recognised
+    bag = write_rosbag2(tmp_path / 'bag', records, StoragePlugin.SQLITE3, CompressionMode.MESSAGE)
+    got = replay(next(bag.glob('*.db3')), capsys)
+    expected = replay(bag, capsys)
+    assert {k: got[k] for k in VALUES} == {k: expected[k] for k in VALUES}
+    assert got['formats'] == ['sqlite3+message-zstd']

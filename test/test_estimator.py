@@ -339,3 +339,77 @@ def test_low_rate_is_a_rate_mismatch_not_gaps():
     assert [i.kind for i in incidents] == ['rate_mismatch']
     assert '200.0 Hz from the stamps' in incidents[0].detail
     assert all(math.isnan(u.block_rms) for u in updates)
+
+
+# --- streaming corner cases found in review: each once broke the estimator ----------------
+
+def two_rates(first_s, first_fs, second_s, second_fs, seed=6):
+    a = stamps(int(first_s * first_fs), fs=first_fs)
+    b = a[-1] + stamps(int(second_s * second_fs), start=round(NS / second_fs), fs=second_fs)
+    t = np.concatenate([a, b])
+    x = np.array([0.0, 0.0, G]) + np.random.default_rng(seed).normal(size=(len(t), 3)) * 0.1
+    return t, x
+
+
+@pytest.mark.parametrize('chunk', [7, 100, 10 ** 6])
+def test_rate_change_inside_a_block_is_one_change(chunk):
+    # 100 Hz for 152.5 s then 200 Hz: the change falls mid-block (it once recursed forever)
+    t, x = two_rates(152.5, 100.0, 100.0, 200.0)
+    est = PointEstimator('p', mounting=LEVEL)
+    updates, incidents, _ = feed(est, t, x, chunk=chunk)
+    assert [i.kind for i in incidents] == ['rate_change'] and est.rates == [100.0, 200.0]
+    assert sum(math.isfinite(u.block_rms) for u in updates) >= 40
+
+
+@pytest.mark.parametrize('chunk', [333, 10 ** 6])
+def test_a_rate_change_found_at_the_end_loses_no_sample(chunk):
+    # 100 Hz for 50 s then 200 Hz for 8 s, auto mounting: everything waits for the 120-s
+    # window; at the end the release finds the change and the 200 Hz part is run too
+    t, x = two_rates(50.0, 100.0, 8.0, 200.0)
+    est = PointEstimator('p')
+    _, _, cc = feed(est, t, x, chunk=chunk)
+    assert est.rates[-1] == 200.0
+    assert cc[-1].stamp_ns >= (t[-1] // NS) * NS       # Cc up to the last whole second
+
+
+@pytest.mark.parametrize('chunk', [1, 1000, 10 ** 6])
+def test_a_stray_sample_before_a_silence_is_dropped_not_fatal(chunk):
+    # one sample, 130 s of nothing, then 300 s at 100 Hz: the stray sample cannot give a
+    # rate; it is dropped with a gap incident and the record is evaluated
+    t = np.concatenate([[T0], stamps(30000, start=T0 + 130 * NS, fs=100.0)])
+    x = np.array([0.0, 0.0, G]) + np.random.default_rng(8).normal(size=(len(t), 3)) * 0.1
+    est = PointEstimator('p')
+    updates, incidents, _ = feed(est, t, x, chunk=chunk)
+    assert est.rate == 100.0 and [i.kind for i in incidents] == ['gap']
+    assert sum(math.isfinite(u.block_rms) for u in updates) >= 55
+
+
+def test_one_sample_chunks_give_the_same_bits_with_a_mounting():
+    # a rotation as a BLAS product would use another kernel for 1-row chunks
+    rng = np.random.default_rng(9)
+    t = stamps(int(FS * 130))
+    x = np.array([0.5, -0.8, G]) + rng.normal(size=(len(t), 3)) * 0.2
+    a = feed(PointEstimator('c', FS), t, x, chunk=1)
+    b = feed(PointEstimator('c', FS), t, x, chunk=len(t))
+    np.testing.assert_array_equal([u.n_mv_en12299 for u in a[0]], [u.n_mv_en12299 for u in b[0]])
+    np.testing.assert_array_equal([c.cc for c in a[2]], [c.cc for c in b[2]])
+
+
+@pytest.mark.parametrize('chunk', [100, 1000, 20000])
+def test_holes_of_dropped_samples_waiting_for_a_measurement_are_not_gaps(chunk):
+    t, x = noisy(60)
+    x[15000:15005] = np.nan                   # at 30 s, inside the 120-s mounting window
+    _, incidents, _ = feed(PointEstimator('c', FS), t, x, chunk=chunk)
+    assert [i.kind for i in incidents] == ['non_finite']
+
+
+@pytest.mark.parametrize('chunk', [4, 1000, 75000])
+def test_a_slowing_stream_is_one_rate_change_whatever_the_chunking(chunk):
+    # 400 Hz, then 150 Hz (every step 2.7 periods of 400 Hz): a new rate, not a gap
+    t, x = two_rates(150.0, 400.0, 40.0, 150.0)
+    est = PointEstimator('p', mounting=LEVEL)
+    updates, incidents, _ = feed(est, t, x, chunk=chunk)
+    assert [i.kind for i in incidents] == ['rate_change'] and est.rates == [400.0, 150.0]
+    # 29 valid blocks before (the first settles), 6 of the 8 after (the block of the change
+    # and the 3-s settling go): the same count for every chunking
+    assert sum(math.isfinite(u.block_rms) for u in updates) == 29 + 6
