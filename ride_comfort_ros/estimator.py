@@ -476,7 +476,7 @@ class PointEstimator:
             self._chain(stamps[lo:hi], values[lo:hi], out)
 
     def _gap_steps(self, gap: np.ndarray) -> np.ndarray:
-        """Number of consecutive gap steps ending at each sample (carried over chunks)."""
+        """Count the consecutive gap steps ending at each sample (carried over chunks)."""
         index = np.arange(len(gap))
         last_normal = np.maximum.accumulate(np.where(gap, -1 - self._gap_run, index))
         return np.where(gap, index - last_normal, 0)

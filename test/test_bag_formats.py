@@ -246,7 +246,7 @@ def test_batch_decoders_equal_rosbags(encoding):
 
 
 def low_rate_bag(path, fs):
-    """A rosbag2 MCAP bag of one level IMU at ``fs`` Hz, 30 s."""
+    """Write a rosbag2 MCAP bag of one level IMU at ``fs`` Hz, 30 s."""
     records = {'ros2': {TOPICS[0]: []}}
     for k, (_, msg) in enumerate(imu_messages(STORE2, 9)[:int(30 * fs)]):
         stamp = 1_700_000_000 * NS + round(k * NS / fs)
