@@ -22,8 +22,8 @@ Per point, in order:
 * **Sample rate**: given, or measured from the first ``RATE_WINDOW`` s of stamps
   (``sampling.measure_rate``); the weightings are designed for it (``rate_assessment``
   refuses rates where they leave ISO 8041's tolerance and warns above 2 %). In auto mode a
-  5-s block whose sample count is more than 5 % off the nominal rate, or a stream whose
-  median step is a gap, starts a new measurement (``rate_change``, reported once).
+  5-s block whose sample count is more than 5 % off the nominal rate, or SLOW_STEPS gap
+  steps in a row, starts a new measurement (``rate_change``, reported once).
 * **Resampling** onto a uniform grid at the nominal rate (``sampling.UniformResampler``).
 * **Mounting**: a constant rotation into the carbody frame, given or estimated from the
   median specific force of the first ``MOUNTING_WINDOW`` s (``mounting``), then frozen.
