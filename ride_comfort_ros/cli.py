@@ -32,8 +32,8 @@ import numpy as np
 
 from .errors import ParameterError, RideComfortError
 from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
-                         load_config, parse_assignments, SIMULATOR_NODE, SPECS,
-                         VEHICLE_NAMES, VehicleParameters)
+                         load_config, parse_assignments, replace_vehicle, SIMULATOR_NODE,
+                         SPECS, VEHICLE_NAMES, VehicleParameters)
 from .spectral import predict
 from .track import KMH, roughness_for
 from .vehicle import POINT_NAMES, VehicleModel
@@ -89,7 +89,7 @@ def _roughness(config: Config, track: str | None, point: dict[str, Any]) -> tupl
 def _vehicle_with(config: Config, point: dict[str, Any]) -> VehicleParameters:
     """Return the config's vehicle with a --set grid point's vehicle parameters applied."""
     changes = {k: v for k, v in point.items() if k in VEHICLE_NAMES}
-    return config.vehicle.replace('--set', **changes) if changes else config.vehicle
+    return replace_vehicle(config.vehicle, '--set', **changes) if changes else config.vehicle
 
 
 def _grid(assignments: dict[str, list[str]], allowed: Sequence[str]) -> list[dict[str, Any]]:

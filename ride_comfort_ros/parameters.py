@@ -33,6 +33,7 @@ import yaml
 
 from .errors import ParameterError
 from .track import TRACK_QUALITIES
+from .vehicle_parameters import VehicleParameters
 from .weighting import WEIGHTINGS
 
 PACKAGE_NAME = 'ride_comfort_ros'
@@ -204,50 +205,18 @@ SECTIONS = {
 }
 
 
-@dataclass(frozen=True)
-class VehicleParameters:
-    """The vehicle of the paper's Table 2, in the public parameter names (SI units)."""
+def replace_vehicle(vehicle: VehicleParameters, where: str, **changes: Any
+                    ) -> VehicleParameters:
+    """
+    Return ``vehicle`` with ``changes`` applied and validated (errors name ``where``).
 
-    carbody_mass: float
-    carbody_pitch_inertia: float
-    carbody_length: float
-    bogie_pivot_distance: float
-    bending_damping_ratio: float
-    bogie_mass: float
-    bogie_pitch_inertia: float
-    bogie_wheelbase: float
-    traction_height_carbody: float
-    traction_height_bogie: float
-    traction_stiffness: float
-    traction_damping: float
-    secondary_vertical_stiffness: float
-    secondary_vertical_damping: float
-    secondary_pitch_stiffness: float
-    secondary_pitch_damping: float
-    primary_vertical_stiffness: float
-    primary_vertical_damping: float
-    bending_frequency: float | None = None
-    EI: float | None = None
-    modal_mass: float | None = None
-
-    def replace(self, where: str = 'override', /, **changes: Any) -> 'VehicleParameters':
-        """
-        Return a copy with ``changes`` applied and validated (errors name ``where``).
-
-        Setting ``EI`` drops ``bending_frequency`` and vice versa: the two are alternative
-        specifications of one stiffness, so an override of one replaces the other.
-        """
-        if 'EI' in changes and 'bending_frequency' in changes:
-            raise ParameterError(
-                f"{where}: parameters 'EI' and 'bending_frequency' both set: give one only")
-        values = dataclasses.asdict(self)
-        if 'EI' in changes:
-            values['bending_frequency'] = None
-        if 'bending_frequency' in changes:
-            values['EI'] = None
-        values.update(changes)
-        return vehicle_from_mapping(
-            {k: v for k, v in values.items() if v is not None}, where)
+    Setting ``EI`` drops ``bending_frequency`` and vice versa (``VehicleParameters.replace``).
+    """
+    if 'EI' in changes and 'bending_frequency' in changes:
+        raise ParameterError(
+            f"{where}: parameters 'EI' and 'bending_frequency' both set: give one only")
+    values = dataclasses.asdict(vehicle.replace(**changes))
+    return vehicle_from_mapping({k: v for k, v in values.items() if v is not None}, where)
 
 
 def vehicle_from_mapping(values: Mapping[str, Any], where: str) -> VehicleParameters:

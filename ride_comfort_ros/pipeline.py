@@ -36,13 +36,13 @@ from .imu import imu_samples
 from .messages import (cc_message, comfort_message, diagnostics_message, float64_message,
                        ImuDecoder, ImuEncoder, predicted_message, TrackEncoder)
 from .mounting import MountingSpec
-from .parameters import VehicleParameters
 from .simulation import TrackVehicleSimulation
 from .spectral import predict
 from .topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
                      imu_topic, IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC,
                      TRACK_TOPIC)
 from .vehicle import POINT_NAMES
+from .vehicle_parameters import VehicleParameters
 
 NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)

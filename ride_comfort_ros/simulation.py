@@ -25,10 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import VehicleParameters
 from .state_space import CarbodyOutputs, DiscreteVehicle
 from .track import AxleTrackInput, TrackProfile
 from .vehicle import VehicleModel
+from .vehicle_parameters import VehicleParameters
 
 NS = 1_000_000_000
 PREROLL = 20.0   # s run before the first sample: ~18 time constants of the slowest mode

@@ -27,9 +27,9 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy import optimize
 
-from .parameters import VehicleParameters
 from .spectral import predict
 from .vehicle import VehicleModel, with_primary_damping_ratio, with_secondary_damping_ratio
+from .vehicle_parameters import VehicleParameters
 
 BENDING_FREQUENCIES = (6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0)   # Hz, Fig. 4-6
 

@@ -37,7 +37,7 @@ import numpy as np
 from scipy.linalg import eigh
 
 from .mode_shape import BendingModeShape
-from .parameters import VehicleParameters
+from .vehicle_parameters import VehicleParameters
 
 DOF_NAMES = ('carbody_bounce', 'carbody_pitch', 'carbody_bending',
              'bogie1_bounce', 'bogie1_pitch', 'bogie2_bounce', 'bogie2_pitch')
