@@ -13,9 +13,10 @@
 # limitations under the License.
 
 import pytest
+from ros_required import import_or_skip
 
-main_with_errors = pytest.importorskip(
-    'ament_flake8.main', reason='ament_flake8 is part of a ROS 2 install; absent here'
+main_with_errors = import_or_skip(
+    'ament_flake8.main', 'ament_flake8 is part of a ROS 2 install; absent here'
 ).main_with_errors
 
 

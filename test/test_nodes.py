@@ -26,10 +26,11 @@ import time
 import pytest
 
 from loopback_dds import use_loopback_dds  # noqa: I100
+from ros_required import import_or_skip  # noqa: I100
 
 use_loopback_dds()   # before rclpy (or a launched node) starts DDS
 
-rclpy = pytest.importorskip('rclpy', reason='rclpy not importable: no ROS 2 install here')
+rclpy = import_or_skip('rclpy', 'rclpy not importable: no ROS 2 install here')
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402, I100
 import numpy as np  # noqa: E402, I100

@@ -13,9 +13,10 @@
 # limitations under the License.
 
 import pytest
+from ros_required import import_or_skip
 
-main = pytest.importorskip(
-    'ament_pep257.main', reason='ament_pep257 is part of a ROS 2 install; absent here').main
+main = import_or_skip(
+    'ament_pep257.main', 'ament_pep257 is part of a ROS 2 install; absent here').main
 
 
 @pytest.mark.linter
