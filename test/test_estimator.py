@@ -75,10 +75,10 @@ def test_sine_through_each_axis_gives_the_weighted_rms(fs, irregular, axis, weig
     # digital filters (<= 0.45 % at 200 Hz), the cubic resampling of the 0.6-1.4 jittered
     # 432 Hz stamps (<= 0.1 % at 25 Hz) and a block holding a non-integer number of periods.
     a = 0.3
-    n = int(fs * 80)
+    n = int(fs * 45)       # 10 s rate window, 3 s settling, then 5 full blocks and more
     t = jittered(n, fs) if irregular else stamps(n, fs=fs)
     for frequency in (1.0, 4.0, 25.0):
-        est = PointEstimator('centre', None, weighting, evaluation_blocks=10, mounting=LEVEL)
+        est = PointEstimator('centre', None, weighting, evaluation_blocks=5, mounting=LEVEL)
         updates, incidents, _ = feed(est, t, force(t, axis, a, frequency), chunk=997)
         expected = 6 * a / math.sqrt(2) * weighting_magnitude(np.array([frequency]),
                                                               weighting, axis)[0]
@@ -374,23 +374,25 @@ def test_a_rate_change_found_at_the_end_loses_no_sample(chunk):
 
 @pytest.mark.parametrize('chunk', [1, 1000, 10 ** 6])
 def test_a_stray_sample_before_a_silence_is_dropped_not_fatal(chunk):
-    # one sample, 130 s of nothing, then 300 s at 100 Hz: the stray sample cannot give a
-    # rate; it is dropped with a gap incident and the record is evaluated
-    t = np.concatenate([[T0], stamps(30000, start=T0 + 130 * NS, fs=100.0)])
+    # one sample, 130 s of nothing, then 100 s at 100 Hz: the stray sample cannot give a
+    # rate; it is dropped with a gap incident and the record is evaluated (mounting window
+    # 20 s to keep the test short)
+    t = np.concatenate([[T0], stamps(10000, start=T0 + 130 * NS, fs=100.0)])
     x = np.array([0.0, 0.0, G]) + np.random.default_rng(8).normal(size=(len(t), 3)) * 0.1
-    est = PointEstimator('p')
+    est = PointEstimator('p', mounting_window=20.0)
     updates, incidents, _ = feed(est, t, x, chunk=chunk)
     assert est.rate == 100.0 and [i.kind for i in incidents] == ['gap']
-    assert sum(math.isfinite(u.block_rms) for u in updates) >= 55
+    assert sum(math.isfinite(u.block_rms) for u in updates) >= 18
 
 
 def test_one_sample_chunks_give_the_same_bits_with_a_mounting():
     # a rotation as a BLAS product would use another kernel for 1-row chunks
     rng = np.random.default_rng(9)
-    t = stamps(int(FS * 130))
+    t = stamps(100 * 40, fs=100.0)
     x = np.array([0.5, -0.8, G]) + rng.normal(size=(len(t), 3)) * 0.2
-    a = feed(PointEstimator('c', FS), t, x, chunk=1)
-    b = feed(PointEstimator('c', FS), t, x, chunk=len(t))
+    a = feed(PointEstimator('c', 100.0, mounting_window=20.0), t, x, chunk=1)
+    b = feed(PointEstimator('c', 100.0, mounting_window=20.0), t, x, chunk=len(t))
+    assert b[0][-1].valid_blocks >= 5
     np.testing.assert_array_equal([u.n_mv_en12299 for u in a[0]], [u.n_mv_en12299 for u in b[0]])
     np.testing.assert_array_equal([c.cc for c in a[2]], [c.cc for c in b[2]])
 
@@ -406,10 +408,10 @@ def test_holes_of_dropped_samples_waiting_for_a_measurement_are_not_gaps(chunk):
 @pytest.mark.parametrize('chunk', [4, 1000, 75000])
 def test_a_slowing_stream_is_one_rate_change_whatever_the_chunking(chunk):
     # 400 Hz, then 150 Hz (every step 2.7 periods of 400 Hz): a new rate, not a gap
-    t, x = two_rates(150.0, 400.0, 40.0, 150.0)
+    t, x = two_rates(60.0, 400.0, 40.0, 150.0)
     est = PointEstimator('p', mounting=LEVEL)
     updates, incidents, _ = feed(est, t, x, chunk=chunk)
     assert [i.kind for i in incidents] == ['rate_change'] and est.rates == [400.0, 150.0]
-    # 29 valid blocks before (the first settles), 6 of the 8 after (the block of the change
+    # 11 valid blocks before (the first settles), 6 of the 8 after (the block of the change
     # and the 3-s settling go): the same count for every chunking
-    assert sum(math.isfinite(u.block_rms) for u in updates) == 29 + 6
+    assert sum(math.isfinite(u.block_rms) for u in updates) == 11 + 6
