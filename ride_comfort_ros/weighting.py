@@ -325,9 +325,10 @@ class WeightingFilter:
     """
     Causal streaming W_ab filter (never filtfilt: that would square the weighting).
 
-    ``step(x) -> y`` over chunks with persistent state. The state starts at the steady
-    state of the first sample, so a constant offset (gravity on a real accelerometer) gives
-    no start-up transient: W_ab has no DC gain. ``reset`` does the same after a gap.
+    ``step(x) -> y`` over chunks with persistent state; ``x`` is (n,) or (n, channels), the
+    channels filtered alike in one call. The state starts at the steady state of the first
+    sample, so a constant offset (gravity on a real accelerometer) gives no start-up
+    transient: W_ab has no DC gain. ``reset`` does the same after a gap.
     """
 
     def __init__(self, name: str, sample_rate: float, axis: str = 'z'):
@@ -346,8 +347,10 @@ class WeightingFilter:
         if x.size == 0:
             return x.copy()
         if self._state is None:
-            self._state = self._steady * x[0]
-        y, self._state = signal.sosfilt(self.sos, x, zi=self._state)
+            first = np.asarray(x[0])
+            self._state = self._steady[..., None] * first if first.ndim else \
+                self._steady * first
+        y, self._state = signal.sosfilt(self.sos, x, axis=0, zi=self._state)
         return y
 
 
@@ -355,30 +358,20 @@ class CarbodyWeighting:
     """
     The three axes at once: W_d on x and y (one ``sosfilt`` call for both), W_ab on z.
 
-    ``step(f) -> y`` with ``f`` (n, 3) in the carbody frame; state as ``WeightingFilter``
-    (steady state of the first sample, ``reset`` after a gap).
+    ``step(f) -> y`` with ``f`` (n, 3) in the carbody frame; two ``WeightingFilter``s.
     """
 
     def __init__(self, name: str, sample_rate: float):
-        from scipy import signal
-        self.sos_xy = cached_digital_sos(name, sample_rate, 'x')
-        self.sos_z = cached_digital_sos(name, sample_rate, 'z')
-        self._steady_xy = signal.sosfilt_zi(self.sos_xy)[:, :, None]   # (sections, 2, 1)
-        self._steady_z = signal.sosfilt_zi(self.sos_z)
-        self._xy: np.ndarray | None = None
-        self._z: np.ndarray | None = None
+        self.xy = WeightingFilter(name, sample_rate, 'x')
+        self.z = WeightingFilter(name, sample_rate, 'z')
 
     def reset(self) -> None:
-        self._xy = self._z = None
+        self.xy.reset()
+        self.z.reset()
 
     def step(self, f: np.ndarray) -> np.ndarray:
-        from scipy import signal
-        if len(f) == 0:
-            return np.zeros((0, 3))
-        if self._xy is None:
-            self._xy = self._steady_xy * f[0, :2][None, None, :]
-            self._z = self._steady_z * f[0, 2]
         y = np.empty((len(f), 3))
-        y[:, :2], self._xy = signal.sosfilt(self.sos_xy, f[:, :2], axis=0, zi=self._xy)
-        y[:, 2], self._z = signal.sosfilt(self.sos_z, f[:, 2], zi=self._z)
+        if len(f):
+            y[:, :2] = self.xy.step(f[:, :2])
+            y[:, 2] = self.z.step(f[:, 2])
         return y
