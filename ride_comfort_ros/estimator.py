@@ -301,6 +301,18 @@ class PointEstimator:
     def _ready(self, span: int) -> bool:
         return span >= self._need()
 
+    def _wait(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        """Hold samples for a measurement; measure and run them once the window is full."""
+        self._pending = [(stamps, values)]
+        if self._ready(int(stamps[-1] - stamps[0])):
+            self._release(out)
+
+    def _measure_again(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        """A new rate from ``stamps[0]`` on: its block counts start afresh, then wait."""
+        self._raw_block = None
+        self._remeasure = True
+        self._wait(stamps, values, out)
+
     def _release(self, out: StepResult, final: bool = False) -> None:
         """
         Measure what is pending (rate, mounting) and run the buffered samples.
@@ -328,9 +340,7 @@ class PointEstimator:
                     self.point, 'gap', int(t[k - 1]),
                     f'{k} sample(s) before {(t[k] - t[k - 1]) / NS:.3f} s without data '
                     'dropped: too few to measure a sample rate'))
-                self._pending = [(t[k:], f[k:])]
-                if self._ready(int(t[-1] - t[k])):
-                    self._release(out)
+                self._wait(t[k:], f[k:], out)
                 return
             if self.rate is not None and abs(rate / self.rate - 1.0) > RATE_CHANGE:
                 out.incidents.append(DataIncident(
@@ -427,12 +437,8 @@ class PointEstimator:
                 # a new rate, measured anew from here (the slower samples before it made
                 # one-sample segments, which give nothing)
                 self._restart(int(stamps[k]) - 1, out)
-                self._raw_block = None
                 self._gap_run = 0
-                self._remeasure = True
-                self._pending = [(stamps[k:], values[k:])]
-                if self._ready(int(stamps[-1] - stamps[k])):
-                    self._release(out)
+                self._measure_again(stamps[k:], values[k:], out)
                 return
             if not self._active.get('slow_rate'):
                 rate = NS / float(step[k])
@@ -461,11 +467,7 @@ class PointEstimator:
                 self._raw_gap = True
             if self._raw_block is not None and block[lo] != self._raw_block:
                 if self._raw_block_done(out, int(stamps[lo])):
-                    self._raw_block = None          # judged; the new rate starts afresh
-                    self._remeasure = True
-                    self._pending = [(stamps[lo:], values[lo:])]
-                    if self._ready(int(stamps[-1] - stamps[lo])):
-                        self._release(out)
+                    self._measure_again(stamps[lo:], values[lo:], out)
                     return
             if self._raw_block is None or block[lo] != self._raw_block:
                 self._raw_block, self._raw_count = int(block[lo]), 0
