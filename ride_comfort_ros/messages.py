@@ -165,6 +165,15 @@ ACCELERATION_FIELDS = ('linear_acceleration.x', 'linear_acceleration.y',
                        'linear_acceleration.z')
 
 
+def _same_length_rows(raw: list[bytes]):
+    """(length, indices, rows (m, length) uint8) for each message length in ``raw``."""
+    lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
+    for length in np.unique(lengths):
+        idx = np.flatnonzero(lengths == length)
+        joined = b''.join(raw) if len(idx) == len(raw) else b''.join(raw[i] for i in idx)
+        yield int(length), idx, np.frombuffer(joined, np.uint8).reshape(len(idx), -1)
+
+
 class ImuDecoder:
     """
     Header stamps and specific force (n, 3) from raw Imu messages of one topic.
@@ -195,12 +204,8 @@ class ImuDecoder:
 
     def _batch(self, raw: list[bytes], stamps: np.ndarray, values: np.ndarray,
                problems: list[str]) -> None:
-        lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
-        for length in np.unique(lengths):
-            idx = np.flatnonzero(lengths == length)
-            codec = self._codec(int(length), raw[idx[0]], problems)
-            joined = b''.join(raw) if len(idx) == len(raw) else b''.join(raw[i] for i in idx)
-            rows = np.frombuffer(joined, np.uint8).reshape(len(idx), -1)
+        for length, idx, rows in _same_length_rows(raw):
+            codec = self._codec(length, raw[idx[0]], problems)
             batch = np.all(rows[:, :4] == np.frombuffer(LITTLE_ENDIAN_CDR, np.uint8), axis=1) \
                 if codec is not None else np.zeros(len(idx), bool)
             if batch.any():
@@ -222,11 +227,7 @@ class ImuDecoder:
         rosbags deserialises one message per call (24 000 msg/s here), far too slow for
         archives. Checked against rosbags' ``deserialize_ros1`` in the tests.
         """
-        lengths = np.fromiter(map(len, raw), dtype=np.int64, count=len(raw))
-        for length in np.unique(lengths):
-            idx = np.flatnonzero(lengths == length)
-            joined = b''.join(raw) if len(idx) == len(raw) else b''.join(raw[i] for i in idx)
-            rows = np.frombuffer(joined, np.uint8).reshape(len(idx), -1)
+        for length, idx, rows in _same_length_rows(raw):
             frame = rows[:, 12:16].copy().view('<u4')[:, 0] if length >= 16 else None
             fits = frame is not None and np.all(frame == length - 312)
             if not fits:
