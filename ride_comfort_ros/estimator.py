@@ -308,7 +308,7 @@ class PointEstimator:
             self._release(out)
 
     def _measure_again(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
-        """A new rate from ``stamps[0]`` on: its block counts start afresh, then wait."""
+        """Measure a new rate from ``stamps[0]`` on: block counts start afresh, then wait."""
         self._raw_block = None
         self._remeasure = True
         self._wait(stamps, values, out)
