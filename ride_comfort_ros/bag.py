@@ -15,21 +15,43 @@
 """
 Writing rosbag2 bags in MCAP storage (reading is ``bag_reader``).
 
-``rosbags.rosbag2.Writer(version=9, storage_plugin=MCAP)``, cdr encoding; such bags are
-accepted by Jazzy's ``ros2 bag info`` / ``ros2 bag play``. The writer is a context manager
-that closes the bag on any exit, so an error or Ctrl-C never loses what was already written.
+The bag is a directory with one MCAP file (profile ``ros2``, ``cdr`` messages, ``ros2msg``
+schemas from the rosbags type store, each channel's offered QoS) and ``metadata.yaml``
+(rosbag2 version 9, as Jazzy's ``ros2 bag info`` / ``ros2 bag play`` read it). The MCAP is
+written by ``mcap_writer`` (chunks committed whole, flushed at least every second, CRCs);
+the directory follows ``outputs``: built as ``NAME.partial`` and renamed when closed.
+
+Every write and the close run with SIGINT/SIGTERM held (``interrupts``), so an interrupt
+at any instant leaves whole records; ``with BagWriter(...)`` closes the bag on any exit.
+A failed write (disk full) cuts the file back to its last whole chunk and closes it
+without a summary; nothing already in the file is lost.
 """
 
 from __future__ import annotations
 
+from importlib import metadata as _metadata
+from io import StringIO
 from pathlib import Path
+import sys
 from typing import Any
 
 import numpy as np
 
+from . import interrupts
 from .errors import BagError
+from .mcap_writer import COMPRESSIONS, McapWriter
+from .outputs import StagedOutput
 
+ROS_DISTRO = 'jazzy'
 _TYPESTORES: dict[str, Any] = {}
+
+
+def package_version() -> str:
+    """The installed version of this package ('unknown' when run from a bare source tree)."""
+    try:
+        return _metadata.version('ride_comfort_ros')
+    except _metadata.PackageNotFoundError:
+        return 'unknown'
 
 
 def typestore(store: str = 'ROS2_JAZZY') -> Any:
@@ -50,50 +72,160 @@ def _qos(reliable: bool, transient_local: bool = False, depth: int = 10) -> Any:
                zero, zero, QosLiveliness.AUTOMATIC, zero, False)
 
 
-class BagWriter:
-    """A new rosbag2 bag (MCAP, cdr) at ``path``; use as a context manager."""
+def _yaml(value: Any) -> str:
+    import yaml
+    return yaml.safe_dump(value, default_flow_style=False, sort_keys=False)
 
-    def __init__(self, path: str | Path):
-        from rosbags.rosbag2 import StoragePlugin, Writer
-        self.path = Path(path)
-        if self.path.exists():
-            raise BagError(f'bag {self.path}: exists already; not overwriting')
-        if not self.path.parent.is_dir():
-            raise BagError(f'bag {self.path}: directory {self.path.parent} does not exist')
-        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
-        self._connections: dict[str, Any] = {}
+
+class BagWriter:
+    """
+    A new rosbag2 bag (MCAP, cdr) at ``path``; use as a context manager.
+
+    ``compression``: MCAP chunk compression, one of ``COMPRESSIONS``. ``custom_data``:
+    strings stored in ``metadata.yaml`` and in an MCAP metadata record ``ride_comfort``
+    (how the bag was made). ``force`` replaces an existing ``path``.
+    """
+
+    def __init__(self, path: str | Path, compression: str = 'none',
+                 custom_data: dict[str, str] | None = None, force: bool = False,
+                 what: str = 'bag', flush_interval: float = 1.0):
+        if compression not in COMPRESSIONS:
+            raise BagError(f'compression {compression!r}: one of {", ".join(COMPRESSIONS)}')
+        self._stage = StagedOutput(path, force, what)
+        self.path = self._stage.path
+        self.custom_data = dict(custom_data or {})
+        self.ending = ''
         self.count = 0
+        self._topics: dict[str, tuple[int, str, Any, int]] = {}    # channel, type, qos, n
+        self._schemas: dict[str, int] = {}
+        self._file = None
+        self._file_name = f'{self.path.name}.mcap'
+        try:
+            with interrupts.uninterrupted():
+                self._stage.partial.mkdir()
+                self._file = open(self._stage.partial / self._file_name, 'xb')
+                self._mcap = McapWriter(self._file, 'ros2',
+                                        f'ride_comfort_ros {package_version()}', compression,
+                                        flush_interval=flush_interval)
+                # what rosbag2 itself writes first: the distribution it recorded with
+                self._mcap.add_metadata('rosbag2', {'ROS_DISTRO': ROS_DISTRO})
+        except BaseException:       # interrupted or failed before a message: no bag
+            if self._file is not None:
+                self._file.close()
+                self._file = None
+            self._stage.discard()
+            raise
+        self.compression = compression
 
     def add_topic(self, topic: str, msgtype: str, reliable: bool = True,
                   transient_local: bool = False) -> None:
         """Declare a topic with the QoS its publisher offers (replayed by ``ros2 bag play``)."""
-        if topic not in self._connections:
-            self._connections[topic] = self._writer.add_connection(
-                topic, msgtype, typestore=typestore(),
-                offered_qos_profiles=[_qos(reliable, transient_local)])
+        if topic in self._topics:
+            return
+        from rosbags.rosbag2.metadata import dump_qos_v9
+        qos = [_qos(reliable, transient_local)]
+        with interrupts.uninterrupted():
+            if msgtype not in self._schemas:
+                msgdef, _ = typestore().generate_msgdef(msgtype, ros_version=2)
+                self._schemas[msgtype] = self._mcap.add_schema(msgtype, 'ros2msg',
+                                                               msgdef.encode())
+            type_hash = typestore().hash_rihs01(msgtype)
+            channel = self._mcap.add_channel(topic, 'cdr', self._schemas[msgtype], {
+                'offered_qos_profiles': _yaml(dump_qos_v9(qos)).strip(),
+                'topic_type_hash': type_hash})
+            self._topics[topic] = (channel, msgtype, qos, type_hash)
+
+    def _channel(self, topic: str) -> int:
+        try:
+            return self._topics[topic][0]
+        except KeyError:
+            raise BagError(f'bag {self.path}: topic {topic} was not declared') from None
 
     def write_rows(self, topic: str, stamps_ns: np.ndarray, rows: np.ndarray) -> None:
         """Write pre-serialised messages: ``rows`` (n, size) uint8, one per stamp."""
-        connection = self._connections[topic]
-        write = self._writer.write
-        data = memoryview(np.ascontiguousarray(rows)).cast('B')
-        size = rows.shape[1]
-        for i, stamp in enumerate(stamps_ns.tolist()):
-            write(connection, stamp, data[i * size:(i + 1) * size])
-        self.count += len(stamps_ns)
+        if len(stamps_ns) == 0:
+            return
+        channel = self._channel(topic)
+        with interrupts.uninterrupted():
+            self._guard(lambda: self._mcap.add_rows(channel, np.asarray(stamps_ns, np.int64),
+                                                    np.ascontiguousarray(rows, np.uint8)))
+            self.count += len(stamps_ns)
 
     def write(self, topic: str, stamp_ns: int, message: Any) -> None:
         """Serialise and write one rosbags message."""
-        connection = self._connections[topic]
-        self._writer.write(connection, int(stamp_ns),
-                           typestore().serialize_cdr(message, connection.msgtype))
-        self.count += 1
+        channel = self._channel(topic)
+        data = typestore().serialize_cdr(message, self._topics[topic][1])
+        with interrupts.uninterrupted():
+            self._guard(lambda: self._mcap.add_message(channel, int(stamp_ns), bytes(data)))
+            self.count += 1
 
-    def close(self) -> None:
-        if self._writer is not None:
-            self._writer.close()
-            self._writer = None
+    def _guard(self, write) -> None:
+        try:
+            write()
+        except OSError as exc:
+            raise BagError(f'bag {self.path}: cannot write ({exc.strerror or exc}); the '
+                           f'{self._mcap.message_count} messages already written are kept') \
+                from None
+
+    def close(self) -> Path:
+        """Finish the MCAP and metadata.yaml, and put the bag under its name."""
+        if self._file is None:
+            return self.path
+        with interrupts.uninterrupted():
+            if self.custom_data:
+                try:
+                    self._mcap.add_metadata('ride_comfort', dict(self.custom_data))
+                except OSError:
+                    pass
+            try:
+                self._mcap.add_metadata('rosbag2', {'serialized_metadata': _yaml(
+                    self._metadata()['rosbag2_bagfile_information']).strip()})
+            except OSError:
+                pass
+            self.ending = self._mcap.close()
+            self._file.close()
+            self._file = None
+            try:
+                tmp = self._stage.partial / 'metadata.yaml.tmp'
+                tmp.write_text(_yaml(self._metadata()), 'utf8')
+                tmp.replace(self._stage.partial / 'metadata.yaml')
+            except OSError:
+                self.ending += ', no metadata.yaml'
+            path = self._stage.commit()
+        if self.ending != 'complete':
+            print(f'warning: bag {path}: a write failed ({self.ending}); it holds the '
+                  f'{self._mcap.message_count} messages written before', file=sys.stderr)
+        return path
+
+    def _metadata(self) -> dict:
+        """rosbag2's metadata.yaml (version 9) for what the MCAP file holds."""
+        from rosbags.rosbag2.metadata import dump_qos_v9
+        m = self._mcap
+        count = m.message_count
+        start = m.start_time or 0
+        duration = m.end_time - start if count else 0
+        files = [{'path': self._file_name, 'starting_time': {'nanoseconds_since_epoch': start},
+                  'duration': {'nanoseconds': duration}, 'message_count': count}]
+        return {'rosbag2_bagfile_information': {
+            'version': 9,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': count,
+            'topics_with_message_count': [
+                {'topic_metadata': {'name': topic, 'type': msgtype,
+                                    'serialization_format': 'cdr',
+                                    'offered_qos_profiles': dump_qos_v9(qos),
+                                    'type_description_hash': type_hash},
+                 'message_count': m.counts.get(channel, 0)}
+                for topic, (channel, msgtype, qos, type_hash) in self._topics.items()],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [self._file_name],
+            'files': files,
+            'custom_data': dict(self.custom_data) or None,
+            'ros_distro': ROS_DISTRO,
+        }}
 
     def __enter__(self) -> 'BagWriter':
         return self

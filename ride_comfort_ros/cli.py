@@ -30,7 +30,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from . import interrupts, outputs
 from .errors import ParameterError, RideComfortError
+from .outputs import StagedOutput
 from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
                          load_config, parse_assignments, replace_vehicle, SIMULATOR_NODE,
                          SPECS, VEHICLE_NAMES, VehicleParameters)
@@ -156,8 +158,17 @@ def cmd_figures(args: argparse.Namespace) -> int:
     """Write the paper's Figures 2-7 (PNG) and Tables 3-6 (Markdown and CSV)."""
     from .figures import write_all
     config = load_config(args.config)
-    for path in write_all(config, args.out, weighting=args.weighting or config['weighting']):
-        print(path)
+    weighting = args.weighting or config['weighting']
+    stage = StagedOutput(args.out, args.force, '--out')
+    try:
+        stage.partial.mkdir()
+        written = write_all(config, stage.partial, weighting=weighting)
+    except BaseException:       # figures are recomputed in seconds: no half set is kept
+        stage.discard()
+        raise
+    out = stage.commit()
+    for path in written:
+        print(out / path.relative_to(stage.partial))
     return 0
 
 
@@ -207,19 +218,25 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
     estimator = _estimator_settings(config, args.weighting)
     weighting = estimator.weighting
-    try:
-        record = simulate(vehicle, speed[0] * KMH, duration, roughness, seed, sample_rate,
-                          Path(args.out), estimator)
-    except KeyboardInterrupt:
-        print(f'\n{PROG}: interrupted; bag {args.out} closed with what was recorded',
-              file=sys.stderr)
-        return 130
-    _print_summary(f'{args.out}: {duration:g} s at {speed[0]:g} km/h, track {label}, '
+    record = simulate(vehicle, speed[0] * KMH, duration, roughness, seed, sample_rate,
+                      args.out, estimator, compression=args.compression, force=args.force)
+    _print_summary(f'{args.out}: {record.duration:g} s at {speed[0]:g} km/h, track {label}, '
                    f'seed {seed}, {sample_rate:g} Hz, weighting {weighting}',
                    record.summary, record.points)
     for w in record.warnings:
         print(f'warning: {w}', file=sys.stderr)
-    return 0
+    return _interrupted(record, f'after {record.duration:g} of {duration:g} s simulated; bag '
+                        f'{args.out} closed with its {record.messages_written} messages')
+
+
+def _interrupted(record: Any, what: str) -> int:
+    """0, or the one line and exit status (128 + signal) of a run a signal cut short."""
+    if not record.interrupted:
+        return 0
+    import signal
+    print(f'{PROG}: interrupted by {signal.Signals(record.interrupted).name} {what}',
+          file=sys.stderr)
+    return 128 + record.interrupted
 
 
 def _point_of(topic: str) -> str:
@@ -262,20 +279,24 @@ def cmd_replay(args: argparse.Namespace) -> int:
                        else f'config file {config.path}')
     estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
                                     points)
-    out = Path(args.out) if args.out else None
-    if out is not None:
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ParameterError(f'--out {out}: cannot create directory ({exc.strerror})') \
-                from None
-        if (out / 'comfort_bag').exists():
-            raise ParameterError(f"--out {out}: {out / 'comfort_bag'} exists already")
-    record = replay(Path(args.bag), topics, points, estimator,
-                    out / 'comfort_bag' if out else None)
-    if out is not None:
+    stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
+    try:
+        if stage is not None:
+            stage.partial.mkdir()
+        # replay() itself stops reading at an interrupt and returns what it evaluated;
+        # anything raised here means nothing was evaluated, so there is no output
+        record = replay(Path(args.bag), topics, points, estimator,
+                        stage.partial / 'comfort_bag' if stage else None)
+    except BaseException:
+        if stage is not None:
+            stage.discard()
+        raise
+    if stage is not None:
         from .figures import write_rolling
-        for path in write_rolling(record, out):
+        written = write_rolling(record, stage.partial)
+        out = stage.commit()
+        for path in [out / 'comfort_bag'] + [out / p.relative_to(stage.partial)
+                                             for p in written]:
             print(path, file=sys.stderr if args.json else sys.stdout)
     summary = record.summary
     if args.json:
@@ -300,14 +321,19 @@ def cmd_replay(args: argparse.Namespace) -> int:
                   f"{m['yaw_deg']:.2f} deg ({m['source']})" if m else ', no mounting')
         for w in record.warnings:
             print(f'warning: {w}')
-    return 0
+    return _interrupted(record, f'after {record.duration:g} s of {args.bag}; the values '
+                        'cover what was read')
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=PROG, description='Railway ride comfort (EN 12299 N_MV) of a flexible-carbody '
         'passenger car: spectral prediction, simulation and bag replay.')
     sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
+
+    def force(p: argparse.ArgumentParser) -> None:
+        p.add_argument('--force', action='store_true', help='replace an existing output '
+                       '(default: refuse to overwrite)')
 
     def common(p: argparse.ArgumentParser) -> None:
         p.add_argument('--config', metavar='FILE', help='ros__parameters YAML (default: the '
@@ -336,7 +362,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--track', choices=('low', 'high'), help='ORE B176 track quality level')
     p.add_argument('--sample-rate', type=float, metavar='HZ',
                    help='simulated IMU sample rate in Hz (default from config: 500)')
-    p.add_argument('--out', required=True, metavar='BAG', help='bag directory to create')
+    p.add_argument('--out', required=True, metavar='BAG', help='bag directory to create '
+                   '(its parent must exist); about 40 MB per simulated minute uncompressed')
+    p.add_argument('--compression', choices=('none', 'lz4', 'zstd'), default='none',
+                   help='MCAP chunk compression (default none)')
+    force(p)
     common(p)
     p.set_defaults(func=cmd_simulate)
 
@@ -344,8 +374,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file '
                    '(optionally .zstd)')
     p.add_argument('--json', action='store_true', help='print one JSON object')
-    p.add_argument('--out', metavar='DIR', help='write CSV, PNG and an MCAP of the comfort '
-                   'topics here')
+    p.add_argument('--out', metavar='DIR', help='directory to create (its parent must '
+                   'exist) with CSV, PNG and an MCAP of the comfort topics')
     p.add_argument('--topics', metavar='T1,T2,...', help='sensor_msgs/Imu topics (default '
                    'from config: the three carbody IMUs)')
     p.add_argument('--points', metavar='P1,P2,...', help='point name of each topic')
@@ -356,27 +386,46 @@ def build_parser() -> argparse.ArgumentParser:
                    help='sensor-to-carbody rotation, one for all points or one per point: '
                    "auto (roll, pitch from the median specific force), 'auto yaw=DEG', or "
                    'ROLL,PITCH,YAW in degrees (default from config: auto)')
+    force(p)
     common(p)
     p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser('figures', help="regenerate the paper's Figures 2-7 and Tables 3-6")
-    p.add_argument('--out', required=True, metavar='DIR', help='output directory')
+    p.add_argument('--out', required=True, metavar='DIR', help='directory to create (its '
+                   'parent must exist)')
+    force(p)
     common(p)
     p.set_defaults(func=cmd_figures)
     return parser
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in one line, as every other error (``--help`` shows the usage)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f'{PROG}: error: {self.prog}: {message} (see {self.prog} '
+                  '--help)\n')
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    interrupts.install()
     try:
+        args = build_parser().parse_args(argv)
         return args.func(args)
     except RideComfortError as exc:
         print(f'{PROG}: error: {exc}', file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        print(f'{PROG}: interrupted', file=sys.stderr)
-        return 130
+    except (KeyboardInterrupt, ImportError) as exc:
+        if not isinstance(exc, KeyboardInterrupt) and \
+                not isinstance(exc.__context__, KeyboardInterrupt):
+            raise       # an extension's import interrupted surfaces as ImportError
+        import signal
+        status = interrupts.exit_status(exc if isinstance(exc, KeyboardInterrupt)
+                                        else exc.__context__)
+        done = ', '.join(map(str, outputs.COMMITTED))
+        print(f'{PROG}: interrupted by {signal.Signals(status - 128).name}; '
+              + (f'closed {done}' if done else 'nothing was written'), file=sys.stderr)
+        return status
     except BrokenPipeError:   # e.g. `ride-comfort predict ... | head`
         return 0
 

@@ -33,3 +33,7 @@ class BagError(RideComfortError):
 
 class RateError(RideComfortError):
     """A sample rate at which the digital weightings cannot meet ISO 8041's tolerance."""
+
+
+class OutputError(RideComfortError):
+    """An output cannot be created where asked: it exists, its directory is missing, or disk."""

@@ -26,6 +26,7 @@ from pathlib import Path
 import sys
 from typing import Callable, Sequence
 
+from . import interrupts
 from .bag import BagWriter
 from .bag_reader import BagMessages, iter_batches, open_bag
 from .diagnostics import point_status
@@ -63,6 +64,9 @@ class ComfortRecord:
     counts: dict[str, int] = field(default_factory=dict)        # messages read per topic
     truncated: bool = False
     formats: list[str] = field(default_factory=list)            # storage of each bag file
+    interrupted: int = 0            # the signal that stopped the run early (0: it ran out)
+    duration: float = 0.0           # seconds simulated or read (stamps)
+    messages_written: int = 0       # into the output bag
 
     def add(self, result: StepResult) -> None:
         self.updates += result.updates
@@ -138,11 +142,15 @@ class EstimatorSettings:
 def simulate(vehicle: VehicleParameters, speed: float, duration: float,
              roughness: float, seed: int, sample_rate: float, out: Path,
              estimator: EstimatorSettings = EstimatorSettings(), chunk_seconds: float = 1.0,
-             progress: Callable[[float, float], None] = _progress) -> ComfortRecord:
+             progress: Callable[[float, float], None] = _progress,
+             compression: str = 'none', custom_data: dict[str, str] | None = None,
+             force: bool = False) -> ComfortRecord:
     """
     Run track -> vehicle -> IMU -> estimator at ``speed`` (m/s), recording to ``out``.
 
     The estimator runs as it would on the recorded bag (``replay`` gives the same numbers).
+    SIGINT/SIGTERM (``interrupts.Interrupted``) ends the run early: what was simulated is
+    evaluated, the bag closed, and ``record.interrupted`` says which signal it was.
     """
     sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS)
     points = list(POINT_NAMES)
@@ -153,7 +161,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
     track = TrackEncoder()
     total = int(round(duration * sample_rate))
     chunk = max(1, int(round(chunk_seconds * sample_rate)))
-    with BagWriter(out) as writer:
+    with BagWriter(out, compression, custom_data, force, '--out') as writer:
         for p in points:
             writer.add_topic(imu_topic(p), IMU_TYPE, reliable=False)
         writer.add_topic(TRACK_TOPIC, JOINT_STATE_TYPE, reliable=False)
@@ -161,25 +169,30 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         outputs = ComfortOutputs(writer, points)
         writer.write(PREDICTED_TOPIC, START_NS, predicted_message(START_NS, points, predicted))
         done = 0
-        while done < total:
-            n = min(chunk, total - done)
-            c = sim.step(n)
-            for i, p in enumerate(points):
-                samples = imu_samples(c.carbody, i)
-                rows = encoders[i].encode(c.stamps_ns, samples)
-                writer.write_rows(imu_topic(p), c.stamps_ns, rows)
-                result = monitor.step(p, c.stamps_ns, samples.linear_acceleration)
-                record.add(result)
-                outputs.add(result.updates, result.continuous)
-            writer.write_rows(TRACK_TOPIC, c.stamps_ns,
-                              track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
-            done += n
-            progress(done / sample_rate, duration)
+        try:
+            while done < total:
+                n = min(chunk, total - done)
+                c = sim.step(n)
+                for i, p in enumerate(points):
+                    samples = imu_samples(c.carbody, i)
+                    rows = encoders[i].encode(c.stamps_ns, samples)
+                    writer.write_rows(imu_topic(p), c.stamps_ns, rows)
+                    result = monitor.step(p, c.stamps_ns, samples.linear_acceleration)
+                    record.add(result)
+                    outputs.add(result.updates, result.continuous)
+                writer.write_rows(TRACK_TOPIC, c.stamps_ns,
+                                  track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
+                done += n
+                progress(done / sample_rate, duration)
+        except KeyboardInterrupt as exc:     # evaluate and close what was simulated
+            record.interrupted = interrupts.exit_status(exc) - 128
+        record.duration = done / sample_rate
         result = monitor.finish()
         record.add(result)
         outputs.add(sorted(result.updates, key=lambda u: (u.stamp_ns, u.point)),
                     sorted(result.continuous, key=lambda c: (c.stamp_ns, c.point)))
         outputs.flush()
+    record.messages_written = writer.count
     _conclude(record, monitor, estimator)
     record.summary['predicted'] = dict(zip(points, map(float, predicted)))
     return record
@@ -241,12 +254,15 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
             record.add(monitor.step(chosen[topic], stamps, values))
         pending[topic] = []
     try:
-        for topic, payloads, _, encoding in iter_batches(bag, list(chosen)):
-            queue = pending[topic]
-            queue.append((encoding, payloads))
-            counts[topic] += len(payloads)
-            if sum(len(p) for _, p in queue) >= batch:
-                drain(topic)
+        try:
+            for topic, payloads, _, encoding in iter_batches(bag, list(chosen)):
+                queue = pending[topic]
+                queue.append((encoding, payloads))
+                counts[topic] += len(payloads)
+                if sum(len(p) for _, p in queue) >= batch:
+                    drain(topic)
+        except KeyboardInterrupt as exc:     # evaluate what was read, keep the outputs
+            record.interrupted = interrupts.exit_status(exc) - 128
         for topic in chosen:
             drain(topic)
         record.add(monitor.finish())
@@ -259,6 +275,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     finally:
         if writer:
             writer.close()
+            record.messages_written = writer.count
     if not any(counts.values()):
         raise BagError(f"bag {bag.path}: no messages on the IMU topics {', '.join(chosen)}"
                        + ('; ' + '; '.join(bag.warnings) if bag.warnings else ''))
