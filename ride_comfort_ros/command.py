@@ -22,6 +22,7 @@ handlers, and imports the rest with signals held: a Ctrl-C or SIGTERM then is on
 the usual exit status, raised as soon as the imports are done.
 """
 
+import signal
 import sys
 
 from . import interrupts
@@ -34,8 +35,10 @@ def main() -> int:
             from .cli import main as cli_main
             from . import pipeline  # noqa: F401  (numpy, scipy, rosbags: the slow imports)
     except KeyboardInterrupt as exc:
-        print('ride-comfort: interrupted while starting; nothing was written', file=sys.stderr)
-        return interrupts.exit_status(exc)
+        status = interrupts.exit_status(exc)
+        print(f'ride-comfort: interrupted by {signal.Signals(status - 128).name} while '
+              'starting; nothing was written', file=sys.stderr)
+        return status
     status = cli_main()
     interrupts.ignore()     # the outputs are complete: a late signal must not change that
     return status

@@ -247,25 +247,25 @@ class McapWriter:
         """
         Write the summary and footer; return how the file ended.
 
-        'complete': summary and footer. 'no summary': a write failed, the file ends with
-        DataEnd and a footer without summary (readers scan it). 'cut': not even that fit;
-        the file is the committed chunks only, as after a kill (readers stream it).
+        'complete': summary and footer (also after a failed write: the failed chunk is cut
+        away, which usually frees room for the summary). 'no summary': only DataEnd and a
+        footer fit (indexed readers fall back to scanning). 'cut': not even that; the file
+        is the committed chunks only, as after a kill (streaming readers read it).
         """
         if self.failed is None:
             try:
                 self.flush()
-                self._finish(self._summary())
-                return 'complete'
             except OSError:
                 pass
-        self._reset_chunk()
-        self.failed, offset = None, self._stream.tell()
-        try:
-            self._finish(b'')
-            return 'no summary'
-        except OSError:
-            self._cut(offset)
-            return 'cut'
+        self._reset_chunk()         # a chunk that could not be written is not counted
+        for summary, ending in ((self._summary, 'complete'), (lambda: b'', 'no summary')):
+            self.failed, offset = None, self._stream.tell()
+            try:
+                self._finish(summary())
+                return ending
+            except OSError:
+                self._cut(offset)
+        return 'cut'
 
     def _summary(self) -> bytes:
         from mcap.data_stream import RecordBuilder

@@ -166,6 +166,7 @@ def test_replay_reproduces_simulated_estimate(simulated, capsys):
 
 
 def test_replay_out_dir(simulated, tmp_path, capsys):
+    tmp_path = tmp_path / 'out'
     assert main(['replay', str(simulated), '--out', str(tmp_path)]) == 0
     lines = (tmp_path / 'comfort_series.csv').read_text().splitlines()
     assert lines[0].startswith('stamp_s,point,') and len(lines) == 1 + 3 * 14
@@ -216,23 +217,6 @@ def test_bad_input_exits_2_without_traceback(simulated, tmp_path, argv, message)
     assert message in done.stderr and 'Traceback' not in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
     assert not (tmp_path / 'y').exists()
-
-
-def test_interrupted_simulation_keeps_a_readable_bag(tmp_path):
-    bag = tmp_path / 'long'
-    proc = subprocess.Popen([sys.executable, '-m', 'ride_comfort_ros.cli', 'simulate',
-                             '--speed', '250', '--duration', '100000', '--out', str(bag)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while not list(bag.glob('*.mcap')) and time.monotonic() < deadline:
-        time.sleep(0.2)
-    time.sleep(2.0)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130 and 'Traceback' not in err and 'closed' in err
-    with Reader(bag) as reader:
-        assert reader.message_count > 1000
-    assert os.path.getsize(bag / 'metadata.yaml') > 0
 
 
 def test_json_has_null_not_nan_when_no_block_is_valid(tmp_path, capsys):

@@ -91,6 +91,7 @@ def test_bad_input_one_line_exit_2(argv, message):
 
 
 def test_figures_written(tmp_path):
+    tmp_path = tmp_path / 'figures'
     assert main(['figures', '--out', str(tmp_path)]) == 0
     for n in range(2, 8):
         (png,) = tmp_path.glob(f'fig{n}_*.png')

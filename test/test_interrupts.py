@@ -1,0 +1,242 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Fault injection: ``ride-comfort`` killed, interrupted and starved of disk at random instants.
+
+Each run is a real process started the way the console script starts it. After each, the
+bag is read completely by the mcap library's indexed and streaming readers and by rosbags,
+and their counts are compared with each other, with the file's statistics and with
+metadata.yaml; the IMU stamps must be an unbroken 2-ms sequence from the first (what was
+recorded is whole, not merely present).
+"""
+
+from concurrent.futures import ThreadPoolExecutor
+import collections
+import json
+import os
+from pathlib import Path
+import random
+import resource
+import signal
+import subprocess
+import sys
+import time
+
+from mcap.exceptions import EndOfFile
+from mcap.reader import make_reader
+from mcap.records import Channel, Message
+from mcap.stream_reader import StreamReader
+import pytest
+from rosbags.rosbag2 import Reader
+import yaml
+
+ENTRY = [sys.executable, '-c',
+         'import sys; from ride_comfort_ros.command import main; sys.exit(main())']
+START_NS = 1000 * 10 ** 9
+STEP_NS = 2_000_000         # 500 Hz
+IMU = '/carbody/centre/imu'
+
+
+def _simulate(out: Path, duration: float = 12.0, preexec=None, extra=()) -> subprocess.Popen:
+    return subprocess.Popen(ENTRY + ['simulate', '--speed', '250', '--duration', str(duration),
+                                     '--out', str(out), *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=preexec)
+
+
+def _streamed(mcap_file: Path) -> dict[str, list[int]]:
+    """Log times per topic, read record by record (needs no summary, no footer)."""
+    channels, times = {}, collections.defaultdict(list)
+    with mcap_file.open('rb') as f:
+        try:
+            for record in StreamReader(f).records:
+                if isinstance(record, Channel):
+                    channels[record.id] = record.topic
+                elif isinstance(record, Message):
+                    times[channels[record.channel_id]].append(record.log_time)
+        except EndOfFile:
+            pass            # a file cut at a record edge (kill -9): what precedes is whole
+    return dict(times)
+
+
+def _check_complete_bag(bag: Path) -> dict[str, int]:
+    """Every reader reads all of it and all agree; returns the count per topic."""
+    mcap_file = next(bag.glob('*.mcap'))
+    streamed = _streamed(mcap_file)
+    with mcap_file.open('rb') as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()      # None: closed after a failed write, no summary
+        indexed = collections.Counter(c.topic for _, c, _ in reader.iter_messages())
+    stats = dict(indexed) if summary is None else {
+        summary.channels[c].topic: n
+        for c, n in summary.statistics.channel_message_counts.items() if n}
+    with Reader(bag) as rb:
+        rb_counts = collections.Counter(c.topic for c, _, _ in rb.messages())
+        rb_declared = {c.topic: c.msgcount for c in rb.connections if c.msgcount}
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    meta = {t['topic_metadata']['name']: t['message_count']
+            for t in info['topics_with_message_count'] if t['message_count']}
+    counts = {t: len(v) for t, v in streamed.items()}
+    assert counts == dict(indexed) == stats == dict(rb_counts) == rb_declared == meta
+    assert info['message_count'] == sum(counts.values())
+    _check_stamps(streamed)
+    return counts
+
+
+def _check_stamps(streamed: dict[str, list[int]]) -> None:
+    for topic in (IMU, '/carbody/front/imu', '/carbody/rear/imu', '/track/irregularity'):
+        if topic in streamed:
+            times = streamed[topic]
+            assert times == [START_NS + k * STEP_NS for k in range(len(times))], topic
+
+
+def _one_run(tmp: Path, signum: int, phase: str, delay: float) -> dict:
+    """Start a 20-s simulation and signal it ``delay`` s after the phase's event."""
+    tmp.mkdir()
+    bag = tmp / 'run'
+    partial = tmp / 'run.partial'
+    proc = _simulate(bag, duration=20)
+    deadline = time.monotonic() + 60
+    if phase == 'running':          # the bag is begun: somewhere in the 40 s or the close
+        while not partial.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.001)
+    elif phase == 'closing':        # metadata.yaml is written last, just before the rename
+        while not (partial / 'metadata.yaml').exists() and proc.poll() is None and \
+                time.monotonic() < deadline:
+            time.sleep(0.0005)
+    time.sleep(delay)
+    proc.send_signal(signum)
+    _, err = proc.communicate(timeout=120)
+    return {'rc': proc.returncode, 'err': err, 'bag': bag, 'signum': signum,
+            'delay': delay, 'phase': phase}
+
+
+def test_sigint_and_sigterm_at_20_instants_leave_whole_bags(tmp_path):
+    # seeded instants, so a failure is reproducible: 5 from the start (interpreter, imports,
+    # set-up), 12 while running (up to 0.25 s after the bag is begun: the run takes ~0.3 s),
+    # 3 at the close; two runs at a time on two cores
+    rng = random.Random(8)
+    plan = [('start', rng.uniform(0.0, 1.2)) for _ in range(5)] + \
+        [('running', rng.uniform(0.0, 0.25)) for _ in range(12)] + \
+        [('closing', rng.uniform(0.0, 0.002)) for _ in range(3)]
+    instants = [(rng.choice([signal.SIGINT, signal.SIGTERM]), *p) for p in plan]
+    with ThreadPoolExecutor(2) as pool:
+        runs = list(pool.map(lambda a: _one_run(tmp_path / f'r{a[0]}', *a[1]),
+                             enumerate(instants)))
+    outcomes = collections.Counter()
+    for run in runs:
+        where = (f"{signal.Signals(run['signum']).name} {run['delay']:.3f} s into "
+                 f"{run['phase']}: {run['err']}")
+        assert 'Traceback' not in run['err'], where
+        assert not run['bag'].with_name('run.partial').exists(), where
+        if run['rc'] == 0:                          # the signal came after the work
+            outcomes['finished'] += 1
+            assert _check_complete_bag(run['bag'])[IMU] == 10000, where
+            continue
+        if run['rc'] == -run['signum']:             # before Python had its handlers
+            outcomes['killed at start'] += 1
+            assert not run['bag'].exists() and run['err'] == '', where
+            continue
+        assert run['rc'] == 128 + run['signum'], where
+        assert 'interrupted by' in run['err'].strip().splitlines()[-1], where
+        if run['bag'].exists():                     # stopped mid-run: a shorter whole bag
+            outcomes['bag'] += 1
+            n = _check_complete_bag(run['bag']).get(IMU, 0)      # 0: stopped at once
+            assert n <= 10000 and 'closed' in run['err'], where
+        else:                                       # stopped before the bag was begun
+            outcomes['none'] += 1
+            assert 'nothing was written' in run['err'], where
+    # the instants must really have hit the phases, or the test proves less
+    assert outcomes['bag'] >= 6 and outcomes['none'] >= 3, outcomes
+
+
+def test_kill_9_loses_at_most_the_open_chunk_and_replay_recovers_it(tmp_path):
+    bag = tmp_path / 'run'
+    proc = _simulate(bag, duration=600)
+    partial = tmp_path / 'run.partial'
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (
+            list(partial.glob('*.mcap')) and next(partial.glob('*.mcap')).stat().st_size
+            > 5_000_000):
+        time.sleep(0.05)
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert not bag.exists() and partial.is_dir()        # never a half bag under the name
+    mcap_file = next(partial.glob('*.mcap'))
+    streamed = _streamed(mcap_file)
+    _check_stamps(streamed)                             # whole messages, no hole
+    assert len(streamed[IMU]) > 3000                    # > 5 MB: several chunks kept
+    done = subprocess.run(ENTRY + ['replay', str(partial), '--json'], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout)
+    assert out['truncated'] is True
+    assert out['messages'][IMU] == len(streamed[IMU])
+    # and a rerun names the left-over instead of silently replacing it
+    again = subprocess.run(ENTRY + ['simulate', '--speed', '250', '--duration', '1',
+                                    '--out', str(bag)], capture_output=True, text=True)
+    assert again.returncode == 2 and 'run.partial is left from an interrupted run' in \
+        again.stderr and len(again.stderr.strip().splitlines()) == 1
+
+
+def test_file_size_limit_keeps_whole_chunks_and_says_so(tmp_path):
+    # RLIMIT_FSIZE is a full disk for one process: a write past it fails with EFBIG
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (3_500_000, 3_500_000))
+    bag = tmp_path / 'run'
+    proc = _simulate(bag, duration=20, preexec=limit)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2 and 'Traceback' not in err, err
+    assert len(err.strip().splitlines()) >= 1 and 'cannot write (File too large)' in err
+    assert 'messages already written are kept' in err
+    counts = _check_complete_bag(bag)                   # closed: summary or footer-only
+    assert 2 * 1000 < counts[IMU] < 3_500_000 / 330 / 4 + 1
+    assert os.path.getsize(next(bag.glob('*.mcap'))) <= 3_500_000
+
+
+def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path):
+    bag = tmp_path / 'run'
+    proc = _simulate(bag, duration=200)
+    proc.communicate(timeout=300)
+    out = tmp_path / 'eval'
+    proc = subprocess.Popen(ENTRY + ['replay', str(bag), '--out', str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    started = out.with_name('eval.partial') / 'comfort_bag.partial'
+    deadline = time.monotonic() + 60
+    while not started.exists() and time.monotonic() < deadline:
+        time.sleep(0.005)       # the output bag is begun just before the reading starts
+    time.sleep(0.15)            # reading the 200 s takes about 0.6 s
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and 'Traceback' not in err, err
+    assert 'interrupted by SIGINT' in err and 'cover what was read' in err
+    assert not out.with_name('eval.partial').exists()
+    rows = (out / 'comfort_series.csv').read_text().splitlines()
+    assert rows[0].startswith('stamp_s,point,') and len(rows) < 1 + 3 * 40
+    _check_complete_readable(out / 'comfort_bag')
+    again = subprocess.run(ENTRY + ['replay', str(bag), '--out', str(out)],
+                           capture_output=True, text=True)
+    assert again.returncode == 2 and 'exists already' in again.stderr
+    forced = subprocess.run(ENTRY + ['replay', str(bag), '--out', str(out), '--force'],
+                            capture_output=True, text=True)
+    assert forced.returncode == 0, forced.stderr
+    rows = (out / 'comfort_series.csv').read_text().splitlines()
+    assert len(rows) == 1 + 3 * 40                      # 200 s: 40 blocks per point
+
+
+def _check_complete_readable(bag: Path) -> None:
+    with Reader(bag) as rb:
+        assert sum(1 for _ in rb.messages()) == rb.message_count
