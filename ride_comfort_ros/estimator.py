@@ -65,6 +65,11 @@ SETTLE_TIME = 3.0            # s after a (re)start excluded: 5 time constants of
 RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
 MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
 CC_WINDOW, CC_STEP = 5, 1    # s: continuous comfort, 5-s rms every second (EN 12299)
+# a time jump (a sim clock reset, a bag replayed again, one stamp far in the future): this
+# many samples in a row before the newest stamp, each after the one before by at most
+# JUMP_STEP, are a new timeline rather than stray late samples
+JUMP_SAMPLES = 20
+JUMP_STEP = 1.0              # s
 
 
 @dataclass(frozen=True)
@@ -72,7 +77,8 @@ class DataIncident:
     """A data problem on one point, reported once, with the stamp where it starts."""
 
     point: str
-    kind: str    # non_finite | out_of_order | duplicate | gap | rate_mismatch | rate_change
+    kind: str    # non_finite | out_of_order | duplicate | gap | rate_mismatch | rate_change |
+    #              time_jump
     stamp_ns: int
     detail: str
 
@@ -254,6 +260,9 @@ class PointEstimator:
         self.history: list[np.ndarray] = []        # every valid block rms (x, y, z)
         self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
         self._active: dict[str, bool] = {}         # incident kind -> its run is still going
+        self._open_runs: dict[str, list] = {}      # bad-sample run -> [incident args, count]
+        self._late_run = 0                         # consistent late samples in a row
+        self._late_last: int | None = None         # the last of them
         if self.fixed_rate is not None:
             self._set_rate(self.fixed_rate)
             if self.mounting is not None:
@@ -364,6 +373,14 @@ class PointEstimator:
         out = StepResult([], [], [])
         if stamps.size == 0:
             return out
+        jump = self._find_jump(stamps, values)
+        if jump is not None:        # the old timeline up to the jump, then the new one
+            for mine, theirs in zip(out, self.step(stamps[:jump], values[:jump])):
+                mine += theirs
+            self._reanchor(int(stamps[jump]), out)
+            for mine, theirs in zip(out, self.step(stamps[jump:], values[jump:])):
+                mine += theirs
+            return out
         keep = self._screen(stamps, values, out.incidents)
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
@@ -379,11 +396,8 @@ class PointEstimator:
     def _screen(self, stamps: np.ndarray, values: np.ndarray, incidents: list) -> np.ndarray:
         """Mask of samples to use: finite values, stamps strictly after every earlier one."""
         bad = ~np.isfinite(values).all(axis=1)
-        for start in self._run_starts('non_finite', bad):
-            stop = start + int(np.argmin(bad[start:])) if not bad[start:].all() \
-                else len(bad)
-            incidents.append(DataIncident(self.point, 'non_finite', int(stamps[start]),
-                                          f'{stop - start} NaN/inf sample(s) dropped'))
+        ended: list[tuple[int, DataIncident]] = []      # (where the run ended, incident)
+        self._count_runs('non_finite', bad, stamps, None, ended)
         self._exclude_stamps(stamps[bad])
         # keep the dropped stamps the chain has not passed yet (samples may wait for a
         # measurement): the holes they leave are that incident, not gaps
@@ -393,17 +407,111 @@ class PointEstimator:
         start = self._screened if self._screened is not None else np.iinfo(np.int64).min
         running = np.maximum.accumulate(np.concatenate([[start], stamps]))[:-1]
         late = (stamps <= running) & ~bad
-        for k in self._run_starts('late', late):
-            kind = 'duplicate' if stamps[k] == running[k] else 'out_of_order'
-            stop = k + int(np.argmin(late[k:])) if not late[k:].all() else len(late)
-            incidents.append(DataIncident(
-                self.point, kind, int(stamps[k]), f'{stop - k} sample(s) not after the '
-                f'previous stamp ({running[k] / NS:.6f} s) dropped'))
+        self._count_runs('late', late, stamps, running, ended)
+        # in the order the runs ended, as they would be reported sample by sample
+        incidents.extend(i for _, i in sorted(ended, key=lambda e: e[0]))
         self._exclude_stamps(running[late])
         good = ~bad & ~late
         if good.any():
             self._screened = int(stamps[good][-1])
         return good
+
+    def _count_runs(self, key: str, mask: np.ndarray, stamps: np.ndarray,
+                    running: np.ndarray | None, incidents: list) -> None:
+        """
+        One incident per run of dropped samples, reported when the run ends (with its end).
+
+        A run carries over chunk boundaries, so its count (and whether it is one run or
+        two) is the same however the data are chunked.
+        """
+        open_run = self._open_runs.get(key)
+        edges = np.flatnonzero(np.diff(np.concatenate([[open_run is not None], mask])
+                                       .astype(np.int8)))
+        bounds = [0, *edges.tolist(), len(mask)]
+        for lo, hi in zip(bounds[:-1], bounds[1:]):
+            if lo == hi:
+                continue
+            if mask[lo]:
+                if open_run is None:            # a run starts here
+                    kind = key if running is None else \
+                        'duplicate' if stamps[lo] == running[lo] else 'out_of_order'
+                    after = None if running is None else int(running[lo])
+                    open_run = self._open_runs[key] = [kind, int(stamps[lo]), after, 0]
+                open_run[3] += hi - lo
+            elif open_run is not None:          # ... and ends here
+                incidents.append((lo, self._run_incident(open_run)))
+                open_run = self._open_runs.pop(key)
+                open_run = None
+
+    def _run_incident(self, run: list) -> DataIncident:
+        kind, stamp, after, count = run
+        if kind == 'non_finite':
+            return DataIncident(self.point, kind, stamp, f'{count} NaN/inf sample(s) dropped')
+        return DataIncident(self.point, kind, stamp, f'{count} sample(s) not after the '
+                            f'previous stamp ({after / NS:.6f} s) dropped')
+
+    # -- time jumps ---------------------------------------------------------------------
+    def _find_jump(self, stamps: np.ndarray, values: np.ndarray) -> int | None:
+        """
+        Index of the first sample of a new timeline in this chunk, or None.
+
+        Late samples (not after the newest stamp) that follow one another like a sampled
+        signal, JUMP_SAMPLES in a row, are a jump back in time (or the newest stamp was a
+        stray one far ahead): the samples after them start afresh. Counted across chunks.
+        """
+        newest = self._screened if self._screened is not None else np.iinfo(np.int64).min
+        if self._late_run >= JUMP_SAMPLES:      # confirmed by the last chunk's last sample
+            self._late_run, self._late_last = 0, None
+            return 0
+        finite = np.isfinite(values).all(axis=1)
+        ahead = np.maximum.accumulate(np.where(finite, stamps, np.iinfo(np.int64).min))
+        late = finite & (stamps <= np.maximum(newest, np.concatenate([[newest], ahead[:-1]])))
+        if not late.any():
+            self._late_run, self._late_last = 0, None
+            return None
+        run, last = self._late_run, self._late_last
+        limit = int(JUMP_STEP * NS)
+        for k in range(len(stamps)):
+            if not finite[k]:
+                continue
+            if not late[k]:
+                run, last = 0, None
+                continue
+            t = int(stamps[k])
+            run = run + 1 if last is not None and 0 < t - last <= limit else 1
+            last = t
+            if run >= JUMP_SAMPLES:
+                if k + 1 == len(stamps):
+                    break           # the new timeline starts with the next chunk
+                self._late_run, self._late_last = 0, None
+                return k + 1
+        self._late_run, self._late_last = run, last
+        return None
+
+    def _reanchor(self, stamp: int, out: StepResult) -> None:
+        """Start a new timeline at ``stamp``: time state afresh, rate/mounting/window kept."""
+        run = self._open_runs.pop('late', None)
+        jumped_from = self._screened
+        dropped = run[3] if run else 0
+        self._flush(out)
+        self._resampler = None
+        self._pending_gap = None        # a gap to a stray stamp ahead was the jump itself
+        if self._measuring():
+            self._pending = []          # measure on the new timeline
+        self._last_stamp = self._screened = None
+        self._late_run, self._late_last = 0, None
+        self._gap_run = 0
+        self._raw_block, self._raw_count, self._raw_gap, self._raw_full = None, 0, False, False
+        self._dropped = np.zeros(0, np.int64)
+        self._blocks = _Bins(self.block_ns)
+        self._seconds = _Bins(CC_STEP * NS)
+        self._cc.clear()
+        self._active = {k: False for k in self._active}
+        out.incidents.append(DataIncident(
+            self.point, 'time_jump', stamp,
+            f'stamps went from {jumped_from / NS:.6f} s to {stamp / NS:.6f} s; '
+            f'{dropped} sample(s) before the new timeline was confirmed dropped, the open '
+            'block too; evaluation carries on'))
 
     def _exclude_stamps(self, stamps: np.ndarray) -> None:
         if len(stamps):
@@ -611,6 +719,8 @@ class PointEstimator:
         complete block of a record would never count.
         """
         out = StepResult([], [], [])
+        for key in list(self._open_runs):       # runs of dropped samples still open
+            out.incidents.append(self._run_incident(self._open_runs.pop(key)))
         while self._measuring():                 # a release may find a rate change
             self._release(out, final=True)
         if self._pending_gap is not None:
@@ -678,33 +788,53 @@ class BlockCollator:
     """
     Groups per-point updates by block, so one comfort message carries every point.
 
-    A block is released when every point has reported it, or when a later block has
-    started (a silent point must not hold the others back); a released message carries
-    each point's latest update.
+    Each point keeps its own watermark (its newest stamp). A block is released when every
+    point has reported it, has moved past it, or is more than one ``step_ns`` behind it
+    (silent or stalled), and at the latest when a point that reported it reports the next
+    block: a point that stops, or whose clock runs ahead, cannot hold the others back, and
+    one lagging by less than a block is waited for, for one block at most. A released message
+    carries each point's latest update; an update for a block already released shows in
+    the next message.
     """
 
-    def __init__(self, points: list[str]):
+    RELEASED_KEPT = 1024          # blocks remembered as released (85 min of 5-s blocks)
+
+    def __init__(self, points: list[str], step_ns: int = 5 * NS):
         self.points = list(points)
+        self.step_ns = int(step_ns)
         self._latest: dict[str, ComfortUpdate] = {}
         self._pending: dict[int, dict[str, ComfortUpdate]] = {}
-        self._released = -1       # stamp of the newest released block
+        self._newest: dict[str, int] = {}
+        self._released: dict[int, None] = {}      # insertion-ordered set, bounded
 
-    def add(self, updates: list[ComfortUpdate]) -> list[tuple[int, list[ComfortUpdate]]]:
+    def add(self, updates: list) -> list[tuple[int, list]]:
         for u in updates:
-            if u.stamp_ns <= self._released:   # too late for its block: a later one shows it
+            self._newest[u.point] = max(self._newest.get(u.point, u.stamp_ns), u.stamp_ns)
+            if u.stamp_ns in self._released:    # too late for its block: the next shows it
                 if u.stamp_ns >= self._latest.get(u.point, u).stamp_ns:
                     self._latest[u.point] = u
                 continue
             self._pending.setdefault(u.stamp_ns, {})[u.point] = u
-        newest = max(self._pending, default=None)
-        ready = [s for s in sorted(self._pending)
-                 if len(self._pending[s]) == len(self.points) or s != newest]
-        return [self._release(s) for s in ready]
+        return [self._release(s) for s in sorted(self._pending) if self._ready(s)]
 
-    def flush(self) -> list[tuple[int, list[ComfortUpdate]]]:
+    def _ready(self, stamp: int) -> bool:
+        reported = self._pending[stamp]
+        if max(self._newest[q] for q in reported) >= stamp + self.step_ns:
+            return True         # a point that reported it is a block further: wait no more
+        for p in self.points:
+            newest = self._newest.get(p)
+            if p in reported or newest is None:
+                continue
+            if stamp - self.step_ns <= newest < stamp:      # just behind: it will come
+                return False
+        return True
+
+    def flush(self) -> list[tuple[int, list]]:
         return [self._release(s) for s in sorted(self._pending)]
 
-    def _release(self, stamp: int) -> tuple[int, list[ComfortUpdate]]:
+    def _release(self, stamp: int) -> tuple[int, list]:
         self._latest.update(self._pending.pop(stamp))
-        self._released = max(self._released, stamp)
+        self._released[stamp] = None
+        if len(self._released) > self.RELEASED_KEPT:
+            del self._released[next(iter(self._released))]
         return stamp, [self._latest[p] for p in self.points if p in self._latest]

@@ -31,8 +31,9 @@ from .bag import BagWriter
 from .bag_reader import BagMessages, iter_batches, open_bag
 from .diagnostics import point_status
 from .errors import BagError
-from .estimator import (BlockCollator, ComfortMonitor, ComfortUpdate, ContinuousComfort,
-                        DataIncident, MOUNTING_WINDOW, RATE_WINDOW, SETTLE_TIME, StepResult)
+from .estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
+                        ContinuousComfort, DataIncident, MOUNTING_WINDOW, RATE_WINDOW,
+                        SETTLE_TIME, StepResult)
 from .imu import imu_samples
 from .messages import (cc_message, comfort_message, diagnostics_message, float64_message,
                        ImuDecoder, ImuEncoder, predicted_message, TrackEncoder)
@@ -77,7 +78,7 @@ class ComfortRecord:
 class ComfortOutputs:
     """Writes the estimator's outputs to a bag: /comfort/n_mv and /cc, per point, /diagnostics."""
 
-    def __init__(self, writer: BagWriter, points: Sequence[str]):
+    def __init__(self, writer: BagWriter, points: Sequence[str], block_duration: float = 5.0):
         self.writer = writer
         self.points = list(points)
         writer.add_topic(COMFORT_TOPIC, JOINT_STATE_TYPE)
@@ -85,8 +86,8 @@ class ComfortOutputs:
         writer.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE)
         for p in self.points:
             writer.add_topic(point_comfort_topic(p), FLOAT64_TYPE)
-        self.collator = BlockCollator(self.points)
-        self.cc_collator = BlockCollator(self.points)
+        self.collator = BlockCollator(self.points, int(round(block_duration * NS)))
+        self.cc_collator = BlockCollator(self.points, CC_STEP * NS)
 
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
@@ -166,7 +167,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
             writer.add_topic(imu_topic(p), IMU_TYPE, reliable=False)
         writer.add_topic(TRACK_TOPIC, JOINT_STATE_TYPE, reliable=False)
         writer.add_topic(PREDICTED_TOPIC, JOINT_STATE_TYPE, transient_local=True)
-        outputs = ComfortOutputs(writer, points)
+        outputs = ComfortOutputs(writer, points, estimator.block_duration)
         writer.write(PREDICTED_TOPIC, START_NS, predicted_message(START_NS, points, predicted))
         done = 0
         try:
@@ -244,7 +245,8 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     decoders = {t: ImuDecoder(t) for t in chosen}
     pending: dict[str, list] = {t: [] for t in chosen}
     writer = BagWriter(out_bag) if out_bag is not None else None
-    outputs = ComfortOutputs(writer, list(chosen.values())) if writer else None
+    outputs = ComfortOutputs(writer, list(chosen.values()), estimator.block_duration) \
+        if writer else None
     counts = dict.fromkeys(chosen, 0)
 
     def drain(topic: str) -> None:

@@ -415,3 +415,88 @@ def test_a_slowing_stream_is_one_rate_change_whatever_the_chunking(chunk):
     # 11 valid blocks before (the first settles), 6 of the 8 after (the block of the change
     # and the 3-s settling go): the same count for every chunking
     assert sum(math.isfinite(u.block_rms) for u in updates) == 11 + 6
+
+
+# -- clocks: time jumps, far-future stamps, runs across chunks -------------------------------
+
+def _summary(updates, incidents):
+    return [(i.kind, i.stamp_ns, i.detail) for i in incidents], \
+        [(u.stamp_ns, u.n_mv_en12299) for u in updates]
+
+
+@pytest.mark.parametrize('auto', [False, True])
+def test_a_bag_replayed_again_is_one_time_jump_and_evaluation_carries_on(auto):
+    # 60 s, then the same 60 s again (a bag played twice into a running node)
+    t, x = noisy(60)
+    t2, x2 = np.concatenate([t, t]), np.concatenate([x, x])
+    results = []
+    for chunk in (1, 500, 100000):      # every chunking: the same incidents and updates
+        est = PointEstimator('centre', None if auto else FS, mounting=LEVEL)
+        updates, incidents, _ = feed(est, t2, x2, chunk=chunk)
+        results.append(_summary(updates, incidents))
+    assert results[0] == results[1] == results[2]
+    incidents, updates = results[0]
+    assert [k for k, _, _ in incidents] == ['time_jump']
+    assert incidents[0][1] == t[20]             # confirmed by 20 samples: they are dropped
+    assert '20 sample(s) before the new timeline' in incidents[0][2]
+    # the second pass is evaluated: 12 blocks, the first and last pass's settling aside
+    second = [u for u in updates[len(updates) // 2:] if math.isfinite(u[1])]
+    assert len([u for u in updates if u[0] < t[-1]]) >= 20 and second
+
+
+def test_one_stamp_far_in_the_future_does_not_silence_the_point():
+    t, x = noisy(60)
+    k = len(t) // 2
+    t = np.insert(t, k, t[k] + 10 ** 6 * NS)    # one sample 11.6 days ahead
+    x = np.insert(x, k, G)
+    results = [_summary(*feed(estimator(), t, x, chunk=c)[:2]) for c in (1, 7, 100000)]
+    assert results[0] == results[1] == results[2]
+    incidents, updates = results[0]
+    assert [k for k, _, _ in incidents] == ['time_jump']    # no gap, no out_of_order
+    assert updates[-1][0] == (t[-1] // (5 * NS) + 1) * 5 * NS   # still publishing at the end
+    assert all(u[0] < T0 + 61 * NS for u in updates)        # nothing stamped in the future
+
+
+def test_a_run_of_bad_stamps_across_chunks_is_counted_whole():
+    # 37 duplicates of one stamp (not a timeline: no jump) and 25 NaNs, cut by any chunking
+    t, x = noisy(30)
+    t = np.concatenate([t[:5000], np.full(37, t[4999]), t[5000:]])
+    x = np.concatenate([x[:5000], np.full(37, G), x[5000:]])
+    x[8000:8025] = np.nan
+    for chunk in (1, 10, 16, 500, 100000):
+        _, incidents, _ = feed(estimator(), t, x, chunk=chunk)
+        assert [(i.kind, i.detail.split(' ')[0]) for i in incidents] == \
+            [('duplicate', '37'), ('non_finite', '25')], chunk
+
+
+def _update(point, stamp):
+    from ride_comfort_ros.estimator import ComfortUpdate
+    nan = float('nan')
+    return ComfortUpdate(point, stamp, nan, nan, nan, True, 0)
+
+
+def test_a_point_ahead_then_stopped_does_not_hold_the_others_back():
+    from ride_comfort_ros.estimator import BlockCollator
+    c = BlockCollator(['centre', 'front', 'rear'], 5 * NS)
+    b = 1000 * NS
+    released = c.add([_update('front', b + 3600 * NS), _update('front', b + 3605 * NS)])
+    assert [s for s, _ in released] == [b + 3600 * NS, b + 3605 * NS]  # others never seen
+    # front (an hour ahead) now stops; centre and rear go on: every block is published
+    for k in range(4):
+        out = c.add([_update('centre', b + 5 * k * NS), _update('rear', b + 5 * k * NS)])
+        assert [s for s, _ in out] == [b + 5 * k * NS]
+        assert {u.point for u in out[0][1]} == {'centre', 'front', 'rear'}
+
+
+def test_a_point_a_little_behind_is_waited_for_and_a_silent_one_is_not():
+    from ride_comfort_ros.estimator import BlockCollator
+    c = BlockCollator(['centre', 'front', 'rear'], 5 * NS)
+    b = 1000 * NS
+    assert c.add([_update(p, b) for p in ('centre', 'front', 'rear')])[0][0] == b
+    assert c.add([_update('centre', b + 5 * NS), _update('front', b + 5 * NS)]) == []
+    out = c.add([_update('rear', b + 5 * NS)])              # rear lagged: the block waited
+    assert [(s, len(u)) for s, u in out] == [(b + 5 * NS, 3)]
+    # rear goes silent: one block later it is more than a block behind and not waited for
+    assert c.add([_update('centre', b + 10 * NS), _update('front', b + 10 * NS)]) == []
+    out = c.add([_update('centre', b + 15 * NS), _update('front', b + 15 * NS)])
+    assert [s for s, _ in out] == [b + 10 * NS, b + 15 * NS]

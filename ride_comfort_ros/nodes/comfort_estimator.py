@@ -44,7 +44,7 @@ from . import conversions, ros_parameters
 from .runner import run
 from ..diagnostics import point_status
 from ..errors import RateError
-from ..estimator import BlockCollator, ComfortMonitor, ComfortUpdate
+from ..estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
 from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
                           ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
 from ..topics import CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
@@ -77,8 +77,8 @@ class ComfortEstimator(Node):
         self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
                                       p['block_duration'], p['evaluation_blocks'],
                                       dict(zip(self.points, mountings)))
-        self.collator = BlockCollator(self.points)
-        self.cc_collator = BlockCollator(self.points)
+        self.collator = BlockCollator(self.points, int(round(p['block_duration'] * NS)))
+        self.cc_collator = BlockCollator(self.points, CC_STEP * NS)
         self._buffers = {pt: ([], []) for pt in self.points}
         self._failure: dict[str, str] = dict.fromkeys(self.points, '')
         self._reported: dict[str, tuple] = dict.fromkeys(self.points, (None, None, 0))
