@@ -42,6 +42,7 @@ setup(
         'rosbags>=0.11',
         'mcap>=1.1',
         'zstandard>=0.21',
+        'lz4>=4.0',         # --compression lz4, and reading lz4 MCAP chunks
     ],
     extras_require={
         'test': ['pytest>=7'],

@@ -30,7 +30,6 @@ without a summary; nothing already in the file is lost.
 from __future__ import annotations
 
 from importlib import metadata as _metadata
-from io import StringIO
 from pathlib import Path
 import sys
 from typing import Any
@@ -43,11 +42,14 @@ from .mcap_writer import COMPRESSIONS, McapWriter
 from .outputs import StagedOutput
 
 ROS_DISTRO = 'jazzy'
+# zstd by measurement (bench/bench_bag_compression.py): a sixth of the size of 'none' for a
+# simulation still over 80x real time; lz4 is between the two
+DEFAULT_COMPRESSION = 'zstd'
 _TYPESTORES: dict[str, Any] = {}
 
 
 def package_version() -> str:
-    """The installed version of this package ('unknown' when run from a bare source tree)."""
+    """Return the installed version of this package ('unknown' from a bare source tree)."""
     try:
         return _metadata.version('ride_comfort_ros')
     except _metadata.PackageNotFoundError:
@@ -86,7 +88,7 @@ class BagWriter:
     (how the bag was made). ``force`` replaces an existing ``path``.
     """
 
-    def __init__(self, path: str | Path, compression: str = 'none',
+    def __init__(self, path: str | Path, compression: str = DEFAULT_COMPRESSION,
                  custom_data: dict[str, str] | None = None, force: bool = False,
                  what: str = 'bag', flush_interval: float = 1.0):
         if compression not in COMPRESSIONS:

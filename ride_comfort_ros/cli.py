@@ -31,7 +31,9 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import interrupts, outputs
+from .bag import DEFAULT_COMPRESSION
 from .errors import ParameterError, RideComfortError
+from .mcap_writer import COMPRESSIONS
 from .outputs import StagedOutput
 from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
                          load_config, parse_assignments, replace_vehicle, SIMULATOR_NODE,
@@ -363,9 +365,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--sample-rate', type=float, metavar='HZ',
                    help='simulated IMU sample rate in Hz (default from config: 500)')
     p.add_argument('--out', required=True, metavar='BAG', help='bag directory to create '
-                   '(its parent must exist); about 40 MB per simulated minute uncompressed')
-    p.add_argument('--compression', choices=('none', 'lz4', 'zstd'), default='none',
-                   help='MCAP chunk compression (default none)')
+                   '(its parent must exist)')
+    p.add_argument('--compression', choices=COMPRESSIONS, default=DEFAULT_COMPRESSION,
+                   help='MCAP chunk compression (default zstd: ~6.5 MB per simulated '
+                   'minute, none: ~38 MB)')
     force(p)
     common(p)
     p.set_defaults(func=cmd_simulate)

@@ -37,3 +37,7 @@ class RateError(RideComfortError):
 
 class OutputError(RideComfortError):
     """An output cannot be created where asked: it exists, its directory is missing, or disk."""
+
+
+class StampError(RideComfortError, ValueError):
+    """A time stamp that a ROS message cannot carry (beyond int32 seconds)."""

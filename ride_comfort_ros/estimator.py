@@ -506,7 +506,7 @@ class PointEstimator:
         self._blocks = _Bins(self.block_ns)
         self._seconds = _Bins(CC_STEP * NS)
         self._cc.clear()
-        self._active = {k: False for k in self._active}
+        self._active = dict.fromkeys(self._active, False)
         out.incidents.append(DataIncident(
             self.point, 'time_jump', stamp,
             f'stamps went from {jumped_from / NS:.6f} s to {stamp / NS:.6f} s; '

@@ -132,7 +132,7 @@ class McapWriter:
                       np.frombuffer(data, np.uint8)[np.newaxis, :])
 
     def add_metadata(self, name: str, metadata: dict[str, str]) -> None:
-        """A Metadata record, in the data section after the chunks written so far."""
+        """Write a Metadata record into the data section, after the chunks so far."""
         from mcap.data_stream import RecordBuilder
         from mcap.records import Metadata, MetadataIndex
         self.flush()

@@ -29,6 +29,7 @@ import numpy as np
 from .bag import typestore
 from .cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from .diagnostics import PointStatus
+from .errors import StampError
 from .estimator import ComfortUpdate, ContinuousComfort
 from .imu import ImuSamples, NOT_PROVIDED, UNKNOWN
 from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE,
@@ -70,8 +71,16 @@ def imu_codec(frame: str) -> FixedLayoutCodec:
     return FixedLayoutCodec(typestore(), IMU_TYPE, imu_template(frame), IMU_FIELDS)
 
 
+STAMP_RANGE_NS = (np.iinfo(np.int32).min * NS, (np.iinfo(np.int32).max + 1) * NS - 1)
+
+
 def split_stamps(stamps_ns: np.ndarray) -> dict[str, np.ndarray]:
+    """builtin_interfaces/Time fields of ns stamps; refuses what int32 seconds cannot hold."""
     stamps = np.asarray(stamps_ns, dtype=np.int64)
+    if len(stamps) and (stamps.min() < STAMP_RANGE_NS[0] or stamps.max() > STAMP_RANGE_NS[1]):
+        bad = stamps[(stamps < STAMP_RANGE_NS[0]) | (stamps > STAMP_RANGE_NS[1])][0]
+        raise StampError(f'stamp {bad / NS:.9g} s: outside the int32 seconds of a ROS '
+                         'header stamp (1901-12-13 to 2038-01-19 UTC)')
     return {'header.stamp.sec': stamps // NS, 'header.stamp.nanosec': stamps % NS}
 
 

@@ -27,7 +27,7 @@ import sys
 from typing import Callable, Sequence
 
 from . import interrupts
-from .bag import BagWriter
+from .bag import BagWriter, DEFAULT_COMPRESSION
 from .bag_reader import BagMessages, iter_batches, open_bag
 from .diagnostics import point_status
 from .errors import BagError
@@ -144,7 +144,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
              roughness: float, seed: int, sample_rate: float, out: Path,
              estimator: EstimatorSettings = EstimatorSettings(), chunk_seconds: float = 1.0,
              progress: Callable[[float, float], None] = _progress,
-             compression: str = 'none', custom_data: dict[str, str] | None = None,
+             compression: str = DEFAULT_COMPRESSION, custom_data: dict[str, str] | None = None,
              force: bool = False) -> ComfortRecord:
     """
     Run track -> vehicle -> IMU -> estimator at ``speed`` (m/s), recording to ``out``.

@@ -16,11 +16,8 @@
 
 import json
 import math
-import os
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -234,3 +231,18 @@ def test_json_has_null_not_nan_when_no_block_is_valid(tmp_path, capsys):
     # every null is explained, point by point
     assert [w.split(':')[:2] for w in out['warnings']] == [
         [p, ' no_valid_block'] for p in ('centre', 'front', 'rear')]
+
+
+def test_a_stamp_beyond_int32_seconds_is_refused_not_wrapped():
+    from ride_comfort_ros.errors import StampError
+    encoder = ImuEncoder('front')
+    samples = ImuSamples(np.zeros((2, 3)), np.zeros((2, 3)))
+    last = (2 ** 31) * NS - 1                        # 2038-01-19 03:14:07.999999999 UTC
+    rows = encoder.encode(np.array([0, last]), samples)
+    msg = typestore().deserialize_cdr(rows[1].tobytes(), 'sensor_msgs/msg/Imu')
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (2 ** 31 - 1, NS - 1)
+    with pytest.raises(StampError, match='outside the int32 seconds'):
+        encoder.encode(np.array([0, last + 1]), samples)
+    with pytest.raises(StampError):
+        TrackEncoder().encode(np.array([-(2 ** 31) * NS - 1]), np.zeros((1, 4)),
+                              np.zeros((1, 4)))

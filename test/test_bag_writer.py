@@ -196,8 +196,11 @@ def test_a_chunk_reaches_the_file_within_the_flush_interval(monkeypatch):
 
 
 class _FullDisk(io.BytesIO):
-    """A file that refuses a write taking it past ``limit`` bytes (ENOSPC), after writing
-    what fits; ``stays_full``: every later write fails too (nothing else frees space)."""
+    """
+    A file that refuses a write taking it past ``limit`` bytes (ENOSPC).
+
+    What fits is written first; ``stays_full``: every later write fails too.
+    """
 
     def __init__(self, limit: int, stays_full: bool = False):
         super().__init__()

@@ -22,8 +22,8 @@ metadata.yaml; the IMU stamps must be an unbroken 2-ms sequence from the first (
 recorded is whole, not merely present).
 """
 
-from concurrent.futures import ThreadPoolExecutor
 import collections
+from concurrent.futures import ThreadPoolExecutor
 import json
 import os
 from pathlib import Path
@@ -38,7 +38,6 @@ from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
-import pytest
 from rosbags.rosbag2 import Reader
 import yaml
 
@@ -197,7 +196,7 @@ def test_file_size_limit_keeps_whole_chunks_and_says_so(tmp_path):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (3_500_000, 3_500_000))
     bag = tmp_path / 'run'
-    proc = _simulate(bag, duration=20, preexec=limit)
+    proc = _simulate(bag, duration=20, preexec=limit, extra=('--compression', 'none'))
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2 and 'Traceback' not in err, err
     assert len(err.strip().splitlines()) >= 1 and 'cannot write (File too large)' in err
