@@ -217,6 +217,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     duration = _positive(args.duration, '--duration', 0.0)
     sample_rate = _positive(args.sample_rate, '--sample-rate',
                             config.node(SIMULATOR_NODE)['sample_rate'])
+    if round(duration * sample_rate) < 1:
+        raise ParameterError(f'--duration {duration:g}: shorter than one sample period at '
+                             f'{sample_rate:g} Hz ({1 / sample_rate:g} s); the bag would hold '
+                             'no IMU message')
     seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
     estimator = _estimator_settings(config, args.weighting)
     weighting = estimator.weighting

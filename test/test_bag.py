@@ -203,6 +203,15 @@ def test_truncated_bag_gives_warned_partial_result(simulated, tmp_path, capsys):
     (['replay', '{bag}', '--topics', '/track/irregularity'], 'not sensor_msgs/msg/Imu'),
     (['simulate', '--speed', '250', '--duration', '1', '--out', '{bag}'], 'exists already'),
     (['simulate', '--speed', '250', '--duration', '-1', '--out', '{tmp}/x'], 'positive'),
+    (['simulate', '--speed', '250', '--duration', '0.001', '--out', '{tmp}/y'],
+     'shorter than one sample period'),
+    (['simulate', '--speed', '250', '--duration', '1', '--out', ''], '--out: empty path'),
+    (['replay', '{bag}', '--out', ''], '--out: empty path'),
+    (['simulate', '--speed', '250', '--duration', '1', '--out', '{tmp}/no/y'],
+     'directory {tmp}/no does not exist'),
+    (['replay', '{bag}', '--out', '{tmp}'], 'exists already; not overwriting (--force'),
+    (['simulate', '--speed', '250'], 'required: --duration, --out (see ride-comfort '
+     'simulate --help)'),
     (['simulate', '--speed', '250', '--duration', '1', '--sample-rate', '50', '--out',
       '{tmp}/y'], 'too low for the vehicle model'),
 ])
@@ -211,7 +220,7 @@ def test_bad_input_exits_2_without_traceback(simulated, tmp_path, argv, message)
     done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', *argv],
                           capture_output=True, text=True)
     assert done.returncode == 2, done.stderr
-    assert message in done.stderr and 'Traceback' not in done.stderr
+    assert message.format(tmp=tmp_path) in done.stderr and 'Traceback' not in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
     assert not (tmp_path / 'y').exists()
 
