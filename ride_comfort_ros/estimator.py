@@ -125,6 +125,10 @@ class StepResult(NamedTuple):
     incidents: list[DataIncident]
     continuous: list[ContinuousComfort]
 
+    def extend(self, other: 'StepResult') -> None:
+        for mine, theirs in zip(self, other):
+            mine += theirs
+
 
 def a_p95(block_rms: np.ndarray) -> np.ndarray:
     """Per-axis 95th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
@@ -241,14 +245,28 @@ class PointEstimator:
         self.rates: list[float] = []               # every rate used, in order
         self.notes: list[str] = []                 # warnings that are not incidents
         self._filters: CarbodyWeighting | None = None
-        self._resampler: UniformResampler | None = None
         self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
+        self._remeasure = False                    # a rate change: measure again
+        self._settle_until = 0
+        self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
+        self.history: list[np.ndarray] = []        # every valid block rms (x, y, z)
+        self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
+        self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]
+        self._start_timeline()
+        if self.fixed_rate is not None:
+            self._set_rate(self.fixed_rate)
+            if self.mounting is not None:
+                self._pending = None
+
+    def _start_timeline(self) -> None:
+        """Set everything that depends on where the stamps are (at the start, after a jump)."""
+        self._resampler: UniformResampler | None = None
         self._last_stamp: int | None = None        # last sample run through the chain
         self._screened: int | None = None          # last sample accepted by screening
-        self._remeasure = False                    # a rate change: measure again
+        self._late_run = 0                         # consistent late samples in a row
+        self._late_last: int | None = None         # the last of them
         self._gap_run = 0                          # consecutive gap steps so far
         self._pending_gap: DataIncident | None = None   # reported when its run ends
-        self._settle_until = 0
         self._blocks = _Bins(self.block_ns)
         self._seconds = _Bins(CC_STEP * NS)
         self._raw_block: int | None = None         # block of the latest raw sample
@@ -256,29 +274,8 @@ class PointEstimator:
         self._raw_gap = False                      # the raw block holds a gap
         self._raw_full = False                     # the raw block was entered at its start
         self._dropped = np.zeros(0, np.int64)      # stamps of dropped non-finite samples
-        self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
-        self.history: list[np.ndarray] = []        # every valid block rms (x, y, z)
-        self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
+        self._cc.clear()
         self._active: dict[str, bool] = {}         # incident kind -> its run is still going
-        self._open_runs: dict[str, list] = {}      # bad-sample run -> [incident args, count]
-        self._late_run = 0                         # consistent late samples in a row
-        self._late_last: int | None = None         # the last of them
-        if self.fixed_rate is not None:
-            self._set_rate(self.fixed_rate)
-            if self.mounting is not None:
-                self._pending = None
-
-    # -- incidents --------------------------------------------------------------------
-    def _run_starts(self, kind: str, mask: np.ndarray) -> np.ndarray:
-        """
-        Find where runs of True in ``mask`` start: one incident per run.
-
-        A run that continues one from the previous chunk is the same incident, so the
-        answer does not depend on how the data are chunked.
-        """
-        before = np.concatenate([[self._active.get(kind, False)], mask[:-1]])
-        self._active[kind] = bool(mask[-1]) if len(mask) else self._active.get(kind, False)
-        return np.flatnonzero(mask & ~before)
 
     # -- rate and mounting ------------------------------------------------------------
     def _set_rate(self, rate: float) -> None:
@@ -373,15 +370,16 @@ class PointEstimator:
         out = StepResult([], [], [])
         if stamps.size == 0:
             return out
-        jump = self._find_jump(stamps, values)
+        finite = np.isfinite(values).all(axis=1)
+        running = self._newest_before(stamps, finite)
+        late = finite & (stamps <= running)
+        jump = self._find_jump(stamps, finite, late)
         if jump is not None:        # the old timeline up to the jump, then the new one
-            for mine, theirs in zip(out, self.step(stamps[:jump], values[:jump])):
-                mine += theirs
+            out.extend(self.step(stamps[:jump], values[:jump]))
             self._reanchor(int(stamps[jump]), out)
-            for mine, theirs in zip(out, self.step(stamps[jump:], values[jump:])):
-                mine += theirs
+            out.extend(self.step(stamps[jump:], values[jump:]))
             return out
-        keep = self._screen(stamps, values, out.incidents)
+        keep = self._screen(stamps, finite, running, late, out.incidents)
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
             return out
@@ -393,9 +391,20 @@ class PointEstimator:
         self._run(stamps, values, out)
         return out
 
-    def _screen(self, stamps: np.ndarray, values: np.ndarray, incidents: list) -> np.ndarray:
-        """Mask of samples to use: finite values, stamps strictly after every earlier one."""
-        bad = ~np.isfinite(values).all(axis=1)
+    def _newest_before(self, stamps: np.ndarray, finite: np.ndarray) -> np.ndarray:
+        """Return the newest finite sample's stamp before each sample (earlier chunks too)."""
+        start = self._screened if self._screened is not None else np.iinfo(np.int64).min
+        ahead = np.where(finite, stamps, np.iinfo(np.int64).min)
+        return np.maximum.accumulate(np.concatenate([[start], ahead]))[:-1]
+
+    def _screen(self, stamps: np.ndarray, finite: np.ndarray, running: np.ndarray,
+                late: np.ndarray, incidents: list) -> np.ndarray:
+        """
+        Mask of samples to use: finite values, stamps strictly after every earlier one.
+
+        ``running`` is ``_newest_before``; ``late`` the finite samples not after it.
+        """
+        bad = ~finite
         ended: list[tuple[int, DataIncident]] = []      # (where the run ended, incident)
         self._count_runs('non_finite', bad, stamps, None, ended)
         self._exclude_stamps(stamps[bad])
@@ -404,9 +413,6 @@ class PointEstimator:
         kept = self._dropped[self._dropped >= self._last_stamp] if self._last_stamp is not None \
             else self._dropped
         self._dropped = np.sort(np.concatenate([kept, stamps[bad]]))
-        start = self._screened if self._screened is not None else np.iinfo(np.int64).min
-        running = np.maximum.accumulate(np.concatenate([[start], stamps]))[:-1]
-        late = (stamps <= running) & ~bad
         self._count_runs('late', late, stamps, running, ended)
         # in the order the runs ended, as they would be reported sample by sample
         incidents.extend(i for _, i in sorted(ended, key=lambda e: e[0]))
@@ -439,8 +445,7 @@ class PointEstimator:
                     open_run = self._open_runs[key] = [kind, int(stamps[lo]), after, 0]
                 open_run[3] += hi - lo
             elif open_run is not None:          # ... and ends here
-                incidents.append((lo, self._run_incident(open_run)))
-                open_run = self._open_runs.pop(key)
+                incidents.append((lo, self._run_incident(self._open_runs.pop(key))))
                 open_run = None
 
     def _run_incident(self, run: list) -> DataIncident:
@@ -451,7 +456,8 @@ class PointEstimator:
                             f'previous stamp ({after / NS:.6f} s) dropped')
 
     # -- time jumps ---------------------------------------------------------------------
-    def _find_jump(self, stamps: np.ndarray, values: np.ndarray) -> int | None:
+    def _find_jump(self, stamps: np.ndarray, finite: np.ndarray,
+                   late: np.ndarray) -> int | None:
         """
         Index of the first sample of a new timeline in this chunk, or None.
 
@@ -459,32 +465,24 @@ class PointEstimator:
         signal, JUMP_SAMPLES in a row, are a jump back in time (or the newest stamp was a
         stray one far ahead): the samples after them start afresh. Counted across chunks.
         """
-        newest = self._screened if self._screened is not None else np.iinfo(np.int64).min
         if self._late_run >= JUMP_SAMPLES:      # confirmed by the last chunk's last sample
             self._late_run, self._late_last = 0, None
             return 0
-        finite = np.isfinite(values).all(axis=1)
-        ahead = np.maximum.accumulate(np.where(finite, stamps, np.iinfo(np.int64).min))
-        late = finite & (stamps <= np.maximum(newest, np.concatenate([[newest], ahead[:-1]])))
-        if not late.any():
-            self._late_run, self._late_last = 0, None
-            return None
-        run, last = self._late_run, self._late_last
+        on_time = np.cumsum(finite & ~late)     # an on-time sample ends a run of late ones
+        run, last, seen = self._late_run, self._late_last, 0
         limit = int(JUMP_STEP * NS)
-        for k in range(len(stamps)):
-            if not finite[k]:
-                continue
-            if not late[k]:
-                run, last = 0, None
-                continue
+        for k in np.flatnonzero(late).tolist():     # few, except at a jump
             t = int(stamps[k])
-            run = run + 1 if last is not None and 0 < t - last <= limit else 1
-            last = t
+            together = last is not None and on_time[k] == seen
+            run = run + 1 if together and 0 < t - last <= limit else 1
+            last, seen = t, on_time[k]
             if run >= JUMP_SAMPLES:
                 if k + 1 == len(stamps):
                     break           # the new timeline starts with the next chunk
                 self._late_run, self._late_last = 0, None
                 return k + 1
+        if on_time[-1] != seen:     # on time after the last late sample: no run carries over
+            run, last = 0, None
         self._late_run, self._late_last = run, last
         return None
 
@@ -494,19 +492,10 @@ class PointEstimator:
         jumped_from = self._screened
         dropped = run[3] if run else 0
         self._flush(out)
-        self._resampler = None
-        self._pending_gap = None        # a gap to a stray stamp ahead was the jump itself
         if self._measuring():
             self._pending = []          # measure on the new timeline
-        self._last_stamp = self._screened = None
-        self._late_run, self._late_last = 0, None
-        self._gap_run = 0
-        self._raw_block, self._raw_count, self._raw_gap, self._raw_full = None, 0, False, False
-        self._dropped = np.zeros(0, np.int64)
-        self._blocks = _Bins(self.block_ns)
-        self._seconds = _Bins(CC_STEP * NS)
-        self._cc.clear()
-        self._active = dict.fromkeys(self._active, False)
+        # a pending gap (to a stray stamp ahead) was the jump itself: it goes with the rest
+        self._start_timeline()
         out.incidents.append(DataIncident(
             self.point, 'time_jump', stamp,
             f'stamps went from {jumped_from / NS:.6f} s to {stamp / NS:.6f} s; '
@@ -778,9 +767,7 @@ class ComfortMonitor:
         """End of data on every point (see ``PointEstimator.finish``)."""
         out = StepResult([], [], [])
         for estimator in self.estimators.values():
-            r = estimator.finish()
-            for mine, theirs in zip(out, r):
-                mine += theirs
+            out.extend(estimator.finish())
         return out
 
 

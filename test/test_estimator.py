@@ -500,3 +500,15 @@ def test_a_point_a_little_behind_is_waited_for_and_a_silent_one_is_not():
     assert c.add([_update('centre', b + 10 * NS), _update('front', b + 10 * NS)]) == []
     out = c.add([_update('centre', b + 15 * NS), _update('front', b + 15 * NS)])
     assert [s for s, _ in out] == [b + 10 * NS, b + 15 * NS]
+
+
+def test_a_nan_sample_stamped_far_ahead_is_only_a_nan_whatever_the_chunking():
+    # its stamp is not data: it must not make the samples after it late (it used to, for
+    # the rest of its own chunk only, so the answer depended on the chunk size)
+    t, x = noisy(30)
+    t, x = t.copy(), x.copy()
+    t[7000], x[7000] = t[7000] + 10 ** 6 * NS, np.nan
+    for chunk in (1, 500, 100000):
+        _, incidents, _ = feed(estimator(), t, x, chunk=chunk)
+        assert [(i.kind, i.detail) for i in incidents] == \
+            [('non_finite', '1 NaN/inf sample(s) dropped')], chunk
