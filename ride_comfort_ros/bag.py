@@ -31,7 +31,6 @@ from __future__ import annotations
 
 from importlib import metadata as _metadata
 from pathlib import Path
-import sys
 from typing import Any
 
 import numpy as np
@@ -96,9 +95,8 @@ class BagWriter:
         self._stage = StagedOutput(path, force, what)
         self.path = self._stage.path
         self.custom_data = dict(custom_data or {})
-        self.ending = ''
-        self.count = 0
-        self._topics: dict[str, tuple[int, str, Any, int]] = {}    # channel, type, qos, n
+        self.ending = ''        # how close() ended the MCAP: 'complete' unless a write failed
+        self._topics: dict[str, tuple[int, str, Any, str]] = {}    # channel, type, qos, hash
         self._schemas: dict[str, int] = {}
         self._file = None
         self._file_name = f'{self.path.name}.mcap'
@@ -117,7 +115,11 @@ class BagWriter:
                 self._file = None
             self._stage.discard()
             raise
-        self.compression = compression
+
+    @property
+    def count(self) -> int:
+        """Messages in the bag: in whole chunks on disk, or waiting for the next chunk."""
+        return self._mcap.message_count + self._mcap.pending_messages
 
     def add_topic(self, topic: str, msgtype: str, reliable: bool = True,
                   transient_local: bool = False) -> None:
@@ -151,7 +153,6 @@ class BagWriter:
         with interrupts.uninterrupted():
             self._guard(lambda: self._mcap.add_rows(channel, np.asarray(stamps_ns, np.int64),
                                                     np.ascontiguousarray(rows, np.uint8)))
-            self.count += len(stamps_ns)
 
     def write(self, topic: str, stamp_ns: int, message: Any) -> None:
         """Serialise and write one rosbags message."""
@@ -159,7 +160,6 @@ class BagWriter:
         data = typestore().serialize_cdr(message, self._topics[topic][1])
         with interrupts.uninterrupted():
             self._guard(lambda: self._mcap.add_message(channel, int(stamp_ns), bytes(data)))
-            self.count += 1
 
     def _guard(self, write) -> None:
         try:
@@ -170,18 +170,25 @@ class BagWriter:
                 from None
 
     def close(self) -> Path:
-        """Finish the MCAP and metadata.yaml, and put the bag under its name."""
+        """
+        Finish the MCAP and metadata.yaml, and put the bag under its name.
+
+        ``ending`` then says how: 'complete', or after a failed write 'no summary' / 'cut'
+        (see ``McapWriter.close``), with ', no metadata.yaml' when that could not be written.
+        """
         if self._file is None:
             return self.path
         with interrupts.uninterrupted():
-            if self.custom_data:
-                try:
+            try:
+                self._mcap.flush()      # the counts below must include the last chunk
+                if self.custom_data:
                     self._mcap.add_metadata('ride_comfort', dict(self.custom_data))
-                except OSError:
-                    pass
+            except OSError:
+                pass                    # close() ends the file at the last whole chunk
+            metadata = self._metadata()
             try:
                 self._mcap.add_metadata('rosbag2', {'serialized_metadata': _yaml(
-                    self._metadata()['rosbag2_bagfile_information']).strip()})
+                    metadata['rosbag2_bagfile_information']).strip()})
             except OSError:
                 pass
             self.ending = self._mcap.close()
@@ -189,15 +196,11 @@ class BagWriter:
             self._file = None
             try:
                 tmp = self._stage.partial / 'metadata.yaml.tmp'
-                tmp.write_text(_yaml(self._metadata()), 'utf8')
+                tmp.write_text(_yaml(metadata), 'utf8')
                 tmp.replace(self._stage.partial / 'metadata.yaml')
             except OSError:
                 self.ending += ', no metadata.yaml'
-            path = self._stage.commit()
-        if self.ending != 'complete':
-            print(f'warning: bag {path}: a write failed ({self.ending}); it holds the '
-                  f'{self._mcap.message_count} messages written before', file=sys.stderr)
-        return path
+            return self._stage.commit()
 
     def _metadata(self) -> dict:
         """rosbag2's metadata.yaml (version 9) for what the MCAP file holds."""

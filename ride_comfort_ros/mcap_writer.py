@@ -37,6 +37,7 @@ Every chunk carries the CRC-32 of its uncompressed records (readers check it).
 
 from __future__ import annotations
 
+import struct
 import time
 from typing import BinaryIO, Sequence
 import zlib
@@ -240,7 +241,13 @@ class McapWriter:
 
     @property
     def message_count(self) -> int:
+        """Messages in committed chunks."""
         return sum(self.counts.values())
+
+    @property
+    def pending_messages(self) -> int:
+        """Messages in the chunk not yet written."""
+        return self._pending_messages
 
     # --- the end --------------------------------------------------------------------------
     def close(self) -> str:
@@ -258,16 +265,17 @@ class McapWriter:
             except OSError:
                 pass
         self._reset_chunk()         # a chunk that could not be written is not counted
-        for summary, ending in ((self._summary, 'complete'), (lambda: b'', 'no summary')):
+        for with_summary, ending in ((True, 'complete'), (False, 'no summary')):
             self.failed, offset = None, self._stream.tell()
             try:
-                self._finish(summary())
+                self._finish(with_summary)
                 return ending
             except OSError:
                 self._cut(offset)
         return 'cut'
 
-    def _summary(self) -> bytes:
+    def _summary(self, start: int) -> tuple[bytes, int]:
+        """Return the summary section to write at ``start``, and where its offsets begin."""
         from mcap.data_stream import RecordBuilder
         from mcap.opcode import Opcode
         from mcap.records import Statistics, SummaryOffset
@@ -277,7 +285,6 @@ class McapWriter:
             message_count=self.message_count, message_end_time=self.end_time,
             message_start_time=self.start_time or 0,
             metadata_count=len(self._metadata_indexes), schema_count=len(self._schemas))
-        start = self._stream.tell() + 13          # after DataEnd (opcode, length, crc)
         builder = RecordBuilder()
         offsets = []
         groups: Sequence = ((Opcode.SCHEMA, self._schemas), (Opcode.CHANNEL, self._channels),
@@ -291,26 +298,24 @@ class McapWriter:
                 record.write(builder)
             offsets.append(SummaryOffset(group_opcode=opcode, group_start=start + group_start,
                                          group_length=builder.count - group_start))
+        offsets_start = start + builder.count
         for offset in offsets:
             offset.write(builder)
-        return builder.end()
+        return builder.end(), offsets_start
 
-    def _finish(self, summary: bytes) -> None:
-        """DataEnd, the summary (may be empty), the footer with its CRC, the magic."""
-        import struct
+    def _finish(self, with_summary: bool) -> None:
+        """Write DataEnd, the summary (or none), the footer with its CRC, the magic."""
         from mcap.data_stream import RecordBuilder
         from mcap.opcode import Opcode
         from mcap.records import DataEnd, Footer
         builder = RecordBuilder()
         DataEnd(data_section_crc=0).write(builder)
-        summary_start = self._stream.tell() + builder.count if summary else 0
-        offsets_start = 0
-        if summary:
-            # the summary offsets are the last records of the summary, 26 bytes each
-            offsets_start = summary_start + len(summary) - 26 * 6
-        crc = zlib.crc32(summary)
+        summary, summary_start, offsets_start = b'', 0, 0
+        if with_summary:
+            summary_start = self._stream.tell() + builder.count
+            summary, offsets_start = self._summary(summary_start)
         crc = zlib.crc32(struct.pack('<BQQQ', Opcode.FOOTER, 20, summary_start, offsets_start),
-                         crc)
+                         zlib.crc32(summary))
         builder.write(summary)
         Footer(summary_start=summary_start, summary_offset_start=offsets_start,
                summary_crc=crc).write(builder)

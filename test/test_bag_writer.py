@@ -262,8 +262,11 @@ def test_bag_writer_bag_is_read_by_rosbags_with_counts(tmp_path):
     assert info['ros_distro'] == 'jazzy' and info['custom_data'] == {'seed': '3'}
     assert info['message_count'] == 100 and info['duration']['nanoseconds'] == 99
     with (tmp_path / 'b' / 'b.mcap').open('rb') as f:
-        names = [m.name for m in make_reader(f).iter_metadata()]
-    assert names == ['rosbag2', 'ride_comfort', 'rosbag2']
+        records = list(make_reader(f).iter_metadata())
+    assert [m.name for m in records] == ['rosbag2', 'ride_comfort', 'rosbag2']
+    # the copy inside the MCAP counts the last chunk too: it is metadata.yaml's
+    inside = yaml.safe_load(records[2].metadata['serialized_metadata'])
+    assert inside == info
 
 
 def test_bag_writer_refuses_to_overwrite_and_force_replaces(tmp_path):
@@ -298,3 +301,18 @@ def test_signal_inside_a_write_waits_for_its_end():
         assert interrupts.exit_status(caught.value) == 143
     finally:
         interrupts.uninstall()
+
+
+def test_the_metadata_inside_the_mcap_counts_the_last_chunk(tmp_path):
+    # no custom_data: nothing else closes the last chunk before rosbag2's record is made
+    from ride_comfort_ros.messages import float64_message
+    with BagWriter(tmp_path / 'b') as w:
+        w.add_topic('/x', 'std_msgs/msg/Float64')
+        for i in range(10):
+            w.write('/x', 10 ** 9 + i, float64_message(float(i)))
+    with (tmp_path / 'b' / 'b.mcap').open('rb') as f:
+        record = [m for m in make_reader(f).iter_metadata() if 'serialized_metadata'
+                  in m.metadata][0]
+    inside = yaml.safe_load(record.metadata['serialized_metadata'])
+    assert inside['message_count'] == 10 and inside == yaml.safe_load(
+        (tmp_path / 'b' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
