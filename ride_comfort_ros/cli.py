@@ -239,8 +239,7 @@ def _interrupted(record: Any, what: str) -> int:
     """0, or the one line and exit status (128 + signal) of a run a signal cut short."""
     if not record.interrupted:
         return 0
-    import signal
-    print(f'{PROG}: interrupted by {signal.Signals(record.interrupted).name} {what}',
+    print(f'{PROG}: interrupted by {interrupts.name(record.interrupted)} {what}',
           file=sys.stderr)
     return 128 + record.interrupted
 
@@ -426,13 +425,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not isinstance(exc, KeyboardInterrupt) and \
                 not isinstance(exc.__context__, KeyboardInterrupt):
             raise       # an extension's import interrupted surfaces as ImportError
-        import signal
-        status = interrupts.exit_status(exc if isinstance(exc, KeyboardInterrupt)
-                                        else exc.__context__)
+        interrupt = exc if isinstance(exc, KeyboardInterrupt) else exc.__context__
         done = ', '.join(map(str, outputs.COMMITTED))
-        print(f'{PROG}: interrupted by {signal.Signals(status - 128).name}; '
+        print(f'{PROG}: interrupted by {interrupts.name(interrupts.signum(interrupt))}; '
               + (f'closed {done}' if done else 'nothing was written'), file=sys.stderr)
-        return status
+        return interrupts.exit_status(interrupt)
     except BrokenPipeError:   # e.g. `ride-comfort predict ... | head`
         return 0
 

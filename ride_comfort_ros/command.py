@@ -22,7 +22,6 @@ handlers, and imports the rest with signals held: a Ctrl-C or SIGTERM then is on
 the usual exit status, raised as soon as the imports are done.
 """
 
-import signal
 import sys
 
 from . import interrupts
@@ -35,10 +34,9 @@ def main() -> int:
             from .cli import main as cli_main
             from . import pipeline  # noqa: F401  (numpy, scipy, rosbags: the slow imports)
     except KeyboardInterrupt as exc:
-        status = interrupts.exit_status(exc)
-        print(f'ride-comfort: interrupted by {signal.Signals(status - 128).name} while '
+        print(f'ride-comfort: interrupted by {interrupts.name(interrupts.signum(exc))} while '
               'starting; nothing was written', file=sys.stderr)
-        return status
+        return interrupts.exit_status(exc)
     status = cli_main()
     interrupts.ignore()     # the outputs are complete: a late signal must not change that
     return status

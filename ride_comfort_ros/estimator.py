@@ -776,7 +776,7 @@ class BlockCollator:
     Groups per-point updates by block, so one comfort message carries every point.
 
     Each point keeps its own watermark (its newest stamp). A block is released when every
-    point has reported it, has moved past it, or is more than one ``step_ns`` behind it
+    point has reported it, has moved past it, or is more than one ``step`` (s) behind it
     (silent or stalled), and at the latest when a point that reported it reports the next
     block: a point that stops, or whose clock runs ahead, cannot hold the others back, and
     one lagging by less than a block is waited for, for one block at most. A released message
@@ -786,9 +786,9 @@ class BlockCollator:
 
     RELEASED_KEPT = 1024          # blocks remembered as released (85 min of 5-s blocks)
 
-    def __init__(self, points: list[str], step_ns: int = 5 * NS):
+    def __init__(self, points: list[str], step: float = 5.0):
         self.points = list(points)
-        self.step_ns = int(step_ns)
+        self.step_ns = int(round(step * NS))
         self._latest: dict[str, ComfortUpdate] = {}
         self._pending: dict[int, dict[str, ComfortUpdate]] = {}
         self._newest: dict[str, int] = {}

@@ -38,7 +38,7 @@ class Interrupted(KeyboardInterrupt):
     """SIGINT or SIGTERM arrived; ``signum`` says which (the exit status is 128 + signum)."""
 
     def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
+        super().__init__(name(signum))
         self.signum = signum
 
 
@@ -115,6 +115,16 @@ def ignore() -> None:
             signal.signal(signum, signal.SIG_IGN)
 
 
+def signum(exc: BaseException) -> int:
+    """Return the signal behind an interrupt (a plain KeyboardInterrupt is SIGINT)."""
+    return getattr(exc, 'signum', signal.SIGINT)
+
+
+def name(signal_number: int) -> str:
+    """Return the signal's name, e.g. SIGTERM."""
+    return signal.Signals(signal_number).name
+
+
 def exit_status(exc: BaseException) -> int:
     """Shell convention: 128 + the signal number (130 for SIGINT, 143 for SIGTERM)."""
-    return 128 + getattr(exc, 'signum', signal.SIGINT)
+    return 128 + signum(exc)

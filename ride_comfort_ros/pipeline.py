@@ -86,8 +86,8 @@ class ComfortOutputs:
         writer.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE)
         for p in self.points:
             writer.add_topic(point_comfort_topic(p), FLOAT64_TYPE)
-        self.collator = BlockCollator(self.points, int(round(block_duration * NS)))
-        self.cc_collator = BlockCollator(self.points, CC_STEP * NS)
+        self.collator = BlockCollator(self.points, block_duration)
+        self.cc_collator = BlockCollator(self.points, CC_STEP)
 
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
@@ -186,7 +186,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                 done += n
                 progress(done / sample_rate, duration)
         except KeyboardInterrupt as exc:     # evaluate and close what was simulated
-            record.interrupted = interrupts.exit_status(exc) - 128
+            record.interrupted = interrupts.signum(exc)
         record.duration = done / sample_rate
         result = monitor.finish()
         record.add(result)
@@ -195,8 +195,17 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         outputs.flush()
     record.messages_written = writer.count
     _conclude(record, monitor, estimator)
+    record.warnings += _closing(writer)
     record.summary['predicted'] = dict(zip(points, map(float, predicted)))
     return record
+
+
+def _closing(writer: BagWriter) -> list[str]:
+    """Warn when the output bag could only be closed after a failed write."""
+    if writer.ending == 'complete':
+        return []
+    return [f'bag {writer.path}: closed after a failed write ({writer.ending}); it holds the '
+            f'{writer.count} messages written before']
 
 
 def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
@@ -248,11 +257,14 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     outputs = ComfortOutputs(writer, list(chosen.values()), estimator.block_duration) \
         if writer else None
     counts = dict.fromkeys(chosen, 0)
+    spans: list[tuple[int, int]] = []       # first and last stamp of each decoded batch
 
     def drain(topic: str) -> None:
         for encoding, raw in _runs(pending[topic]):
             stamps, values, found = decoders[topic].decode(raw, encoding)
             problems.extend(found)
+            if len(stamps):
+                spans.append((int(stamps.min()), int(stamps.max())))
             record.add(monitor.step(chosen[topic], stamps, values))
         pending[topic] = []
     try:
@@ -264,7 +276,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
                 if sum(len(p) for _, p in queue) >= batch:
                     drain(topic)
         except KeyboardInterrupt as exc:     # evaluate what was read, keep the outputs
-            record.interrupted = interrupts.exit_status(exc) - 128
+            record.interrupted = interrupts.signum(exc)
         for topic in chosen:
             drain(topic)
         record.add(monitor.finish())
@@ -278,6 +290,9 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
         if writer:
             writer.close()
             record.messages_written = writer.count
+            problems += _closing(writer)
+    if spans:
+        record.duration = (max(s[1] for s in spans) - min(s[0] for s in spans)) / NS
     if not any(counts.values()):
         raise BagError(f"bag {bag.path}: no messages on the IMU topics {', '.join(chosen)}"
                        + ('; ' + '; '.join(bag.warnings) if bag.warnings else ''))

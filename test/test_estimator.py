@@ -477,7 +477,7 @@ def _update(point, stamp):
 
 def test_a_point_ahead_then_stopped_does_not_hold_the_others_back():
     from ride_comfort_ros.estimator import BlockCollator
-    c = BlockCollator(['centre', 'front', 'rear'], 5 * NS)
+    c = BlockCollator(['centre', 'front', 'rear'], 5.0)
     b = 1000 * NS
     released = c.add([_update('front', b + 3600 * NS), _update('front', b + 3605 * NS)])
     assert [s for s, _ in released] == [b + 3600 * NS, b + 3605 * NS]  # others never seen
@@ -490,7 +490,7 @@ def test_a_point_ahead_then_stopped_does_not_hold_the_others_back():
 
 def test_a_point_a_little_behind_is_waited_for_and_a_silent_one_is_not():
     from ride_comfort_ros.estimator import BlockCollator
-    c = BlockCollator(['centre', 'front', 'rear'], 5 * NS)
+    c = BlockCollator(['centre', 'front', 'rear'], 5.0)
     b = 1000 * NS
     assert c.add([_update(p, b) for p in ('centre', 'front', 'rear')])[0][0] == b
     assert c.add([_update('centre', b + 5 * NS), _update('front', b + 5 * NS)]) == []

@@ -199,7 +199,7 @@ def test_file_size_limit_keeps_whole_chunks_and_says_so(tmp_path):
     proc = _simulate(bag, duration=20, preexec=limit, extra=('--compression', 'none'))
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 2 and 'Traceback' not in err, err
-    assert len(err.strip().splitlines()) >= 1 and 'cannot write (File too large)' in err
+    assert len(err.strip().splitlines()) == 1 and 'cannot write (File too large)' in err
     assert 'messages already written are kept' in err
     counts = _check_complete_bag(bag)                   # closed: summary or footer-only
     assert 2 * 1000 < counts[IMU] < 3_500_000 / 330 / 4 + 1
@@ -221,7 +221,9 @@ def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and 'Traceback' not in err, err
-    assert 'interrupted by SIGINT' in err and 'cover what was read' in err
+    assert 'interrupted by SIGINT after' in err and 'cover what was read' in err
+    read = float(err.split('interrupted by SIGINT after ')[1].split(' s of')[0])
+    assert 0 < read < 200                   # the seconds of stamps read before the signal
     assert not out.with_name('eval.partial').exists()
     rows = (out / 'comfort_series.csv').read_text().splitlines()
     assert rows[0].startswith('stamp_s,point,') and len(rows) < 1 + 3 * 40

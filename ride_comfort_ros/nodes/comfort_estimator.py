@@ -77,8 +77,8 @@ class ComfortEstimator(Node):
         self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
                                       p['block_duration'], p['evaluation_blocks'],
                                       dict(zip(self.points, mountings)))
-        self.collator = BlockCollator(self.points, int(round(p['block_duration'] * NS)))
-        self.cc_collator = BlockCollator(self.points, CC_STEP * NS)
+        self.collator = BlockCollator(self.points, p['block_duration'])
+        self.cc_collator = BlockCollator(self.points, CC_STEP)
         self._buffers = {pt: ([], []) for pt in self.points}
         self._failure: dict[str, str] = dict.fromkeys(self.points, '')
         self._reported: dict[str, tuple] = dict.fromkeys(self.points, (None, None, 0))
