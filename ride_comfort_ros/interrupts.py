@@ -92,18 +92,11 @@ def uninterrupted():
     try:
         yield
     except BaseException:
-        _depth -= 1     # an error is on its way out: it goes first, the signal stays held
+        _depth -= 1     # an error is on its way out: it goes first; the signal is raised
+        #                 when the next section ends
         raise
     _depth -= 1
     if not _depth and _pending is not None:
-        signum, _pending = _pending, None
-        raise Interrupted(signum)
-
-
-def raise_pending() -> None:
-    """Raise a signal that arrived while an error was leaving an uninterrupted section."""
-    global _pending
-    if _pending is not None and not _depth:
         signum, _pending = _pending, None
         raise Interrupted(signum)
 
