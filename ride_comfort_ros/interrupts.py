@@ -47,12 +47,36 @@ _pending: int | None = None
 _installed: dict[int, object] = {}
 
 
-def _handler(signum: int, frame: object) -> None:
+def _handler(signum: int, frame) -> None:
     global _pending
-    if _depth:
+    if _depth or _importing(frame):
         _pending = signum           # a record is being written: finish it first
         return
     raise Interrupted(signum)
+
+
+def _importing(frame) -> bool:
+    """
+    Tell whether the signal came during an import.
+
+    An exception raised there can be swallowed: in the module lock's weakref callback
+    Python prints "Exception ignored in ... cb" with a traceback and carries on, and the
+    interrupt is lost (seen in test_interrupts). So it waits for ``check()`` or the next
+    ``uninterrupted()`` section, like a signal during a write.
+    """
+    while frame is not None:
+        if frame.f_code.co_filename.startswith('<frozen importlib'):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def check() -> None:
+    """Raise a signal that was held (call where stopping is safe, e.g. between chunks)."""
+    global _pending
+    if _pending is not None and not _depth:
+        signum, _pending = _pending, None
+        raise Interrupted(signum)
 
 
 def install() -> bool:
@@ -87,7 +111,8 @@ def uninstall() -> None:
 @contextmanager
 def uninterrupted():
     """Hold SIGINT/SIGTERM until the block is done (a record write, a close)."""
-    global _depth, _pending
+    global _depth
+    check()
     _depth += 1
     try:
         yield
@@ -96,9 +121,7 @@ def uninterrupted():
         #                 when the next section ends
         raise
     _depth -= 1
-    if not _depth and _pending is not None:
-        signum, _pending = _pending, None
-        raise Interrupted(signum)
+    check()
 
 
 def ignore() -> None:

@@ -172,6 +172,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         done = 0
         try:
             while done < total:
+                interrupts.check()
                 n = min(chunk, total - done)
                 c = sim.step(n)
                 for i, p in enumerate(points):
@@ -270,6 +271,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     try:
         try:
             for topic, payloads, _, encoding in iter_batches(bag, list(chosen)):
+                interrupts.check()
                 queue = pending[topic]
                 queue.append((encoding, payloads))
                 counts[topic] += len(payloads)

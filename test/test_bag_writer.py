@@ -316,3 +316,20 @@ def test_the_metadata_inside_the_mcap_counts_the_last_chunk(tmp_path):
     inside = yaml.safe_load(record.metadata['serialized_metadata'])
     assert inside['message_count'] == 10 and inside == yaml.safe_load(
         (tmp_path / 'b' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+
+
+def test_a_signal_during_an_import_is_held_not_swallowed():
+    # an exception raised in importlib's lock callback is printed and dropped by Python;
+    # so a signal whose frame is inside an import waits for check() instead
+    import signal
+    import sys
+    space = {}
+    exec(compile('import sys\nframe = sys._getframe()', '<frozen importlib._bootstrap>',
+                 'exec'), space)
+    interrupts._handler(signal.SIGINT, space['frame'])          # held, not raised
+    with pytest.raises(interrupts.Interrupted) as caught:
+        interrupts.check()
+    assert caught.value.signum == signal.SIGINT
+    interrupts.check()                                          # raised once only
+    with pytest.raises(interrupts.Interrupted):                 # elsewhere: at once
+        interrupts._handler(signal.SIGTERM, sys._getframe())
