@@ -32,7 +32,7 @@ import numpy as np
 
 from . import interrupts, outputs
 from .bag import DEFAULT_COMPRESSION
-from .errors import ParameterError, RideComfortError
+from .errors import ParameterError, RateError, RideComfortError
 from .mcap_writer import COMPRESSIONS
 from .outputs import StagedOutput
 from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
@@ -41,6 +41,7 @@ from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_
 from .spectral import predict
 from .track import KMH, roughness_for
 from .vehicle import POINT_NAMES, VehicleModel
+from .weighting import rate_assessment
 
 PROG = 'ride-comfort'
 EXIT_USAGE = 2
@@ -70,11 +71,8 @@ def _float_list(text: str, where: str) -> list[float]:
 
 
 def _speeds(text: str) -> list[float]:
-    speeds = _float_list(text, '--speed')
-    for s in speeds:
-        if not (np.isfinite(s) and s > 0.0):
-            raise ParameterError(f'--speed {text!r}: speed {s:g} km/h must be positive')
-    return speeds
+    """Speeds in km/h, each within the rule of the ``speed_kmh`` parameter."""
+    return [SPECS['speed_kmh'].check(s, '--speed') for s in _float_list(text, '--speed')]
 
 
 def _roughness(config: Config, track: str | None, point: dict[str, Any]) -> tuple[float, str]:
@@ -259,10 +257,18 @@ def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any 
     node = config.node(ESTIMATOR_NODE)
     rate = node['sample_rate'] if sample_rate is None else \
         SPECS['sample_rate'].check(sample_rate, '--sample-rate')
+    weighting = weighting or node['weighting']
+    if rate is not None:      # refused before the bag is read: the estimator's rate rule
+        try:
+            rate_assessment(weighting, rate)
+        except RateError as exc:
+            source = '--sample-rate' if sample_rate is not None else \
+                f"config file {config.path} ({ESTIMATOR_NODE}): parameter 'sample_rate'"
+            raise ParameterError(f'{source}: {exc}') from None
     texts = node['mounting'] if mounting is None else mounting.split(';')
     where = '--mounting' if mounting is not None else f'config file {config.path}'
     specs = check_mountings(texts, list(points) or node['point_names'], where)
-    return EstimatorSettings(rate, weighting or node['weighting'], node['block_duration'],
+    return EstimatorSettings(rate, weighting, node['block_duration'],
                              node['evaluation_blocks'], tuple(specs))
 
 

@@ -32,7 +32,7 @@ from typing import Any, Iterable, Mapping
 import yaml
 
 from .errors import ParameterError
-from .track import TRACK_QUALITIES
+from .track import MAX_SPEED_KMH, SPEED_LIMIT_REASON, TRACK_QUALITIES
 from .vehicle_parameters import VehicleParameters
 from .weighting import WEIGHTINGS
 
@@ -55,6 +55,8 @@ class ParameterSpec:
     rule: str = 'positive'         # positive | non_negative | ratio | any
     choices: tuple[str, ...] = ()
     optional: bool = False         # may be absent from the config (derived or unused)
+    bounds: tuple[float, float] | None = None   # plausible range, in ``unit`` (inclusive)
+    why: str = ''                  # what the range stands for (said in the error and docs)
 
     def check(self, value: Any, where: str) -> Any:
         """Return ``value`` converted to this parameter's type, or raise ParameterError."""
@@ -75,6 +77,7 @@ class ParameterSpec:
                 raise ParameterError(f'{label} = {value:g}: must be non-negative ({self.unit})')
             if self.rule == 'ratio' and not 0.0 <= value < 1.0:
                 raise ParameterError(f'{label} = {value:g}: must be in [0, 1)')
+            self.check_bounds(value, label)
             return value
         if self.kind == 'int':
             if isinstance(value, str):
@@ -110,8 +113,23 @@ class ParameterSpec:
             return list(value)
         raise AssertionError(self.kind)
 
+    def check_bounds(self, value: float, label: str) -> None:
+        """Raise ParameterError when ``value`` lies outside ``bounds``."""
+        if self.bounds is not None and not self.bounds[0] <= value <= self.bounds[1]:
+            raise ParameterError(
+                f'{label} = {value:g}: outside {self.range_text()}'
+                + (f' ({self.why})' if self.why else ''))
+
+    def range_text(self) -> str:
+        """Return the plausible range as text, e.g. ``5000 to 200000 kg``."""
+        lo, hi = self.bounds
+        unit = '' if self.unit in ('', '1') else f' {self.unit}'
+        return f'{lo:g} to {hi:g}{unit}'
+
 
 def _parse_float(value: Any, label: str) -> float:
+    if isinstance(value, bool):    # YAML true/false: float(True) would be 1.0
+        raise ParameterError(f'{label} = {str(value).lower()}: must be a number')
     try:
         return float(value)
     except (TypeError, ValueError):
@@ -120,41 +138,59 @@ def _parse_float(value: Any, label: str) -> float:
 
 S = ParameterSpec
 
-# Table 2 of the paper, in the names of the public contract (SI units).
+# Table 2 of the paper, in the names of the public contract (SI units). The bounds are
+# what a railway vehicle can be, wide around Table 2 (light-rail car to locomotive): far
+# outside them the linear model is not a vehicle any more and its numbers overflow or
+# vanish (carbody_mass = 1e300 broke the eigen-solver, 1e-30 gave nan). Inside them the
+# prediction and the simulation are finite (test_parameters.py sweeps every corner).
+BODY = 'a railway carbody: light-rail car to locomotive'
+BOGIE = 'a railway bogie'
+SUSPENSION = 'a railway suspension'
+DAMPER = 'a railway damper; far beyond, the joint is rigid, not viscous'
+
 VEHICLE_PARAMETERS: tuple[ParameterSpec, ...] = (
-    S('carbody_mass', 'kg', 'carbody mass m_c'),
-    S('carbody_pitch_inertia', 'kg*m^2', 'carbody pitch moment of inertia J_c'),
-    S('carbody_length', 'm', 'carbody (equivalent beam) length L'),
-    S('bogie_pivot_distance', 'm', 'distance between bogie pivots 2a_c'),
+    S('carbody_mass', 'kg', 'carbody mass m_c', bounds=(5.0e3, 2.0e5), why=BODY),
+    S('carbody_pitch_inertia', 'kg*m^2', 'carbody pitch moment of inertia J_c',
+      bounds=(1.0e4, 1.0e8), why=BODY),
+    S('carbody_length', 'm', 'carbody (equivalent beam) length L', bounds=(5.0, 40.0),
+      why=BODY),
+    S('bogie_pivot_distance', 'm', 'distance between bogie pivots 2a_c', bounds=(2.0, 35.0),
+      why=BODY),
     S('bending_frequency', 'Hz', 'first symmetric vertical bending frequency of the carbody '
-      '(give this or EI)', optional=True),
+      '(give this or EI)', optional=True, bounds=(3.0, 40.0),
+      why='below, the body would bend at its suspension frequencies; above, it is rigid '
+      'in the comfort band'),
     S('EI', 'N*m^2', 'carbody bending stiffness EI (give this or bending_frequency)',
-      optional=True),
+      optional=True, bounds=(1.0e7, 1.0e12), why=BODY),
     S('bending_damping_ratio', '1', 'modal damping ratio zeta_mc of the bending mode',
-      rule='ratio'),
+      rule='ratio', bounds=(0.0, 0.2),
+      why='structural damping of a carbody: measured 0.5-5 %'),
     S('modal_mass', 'kg', 'modal mass m_mc of the bending mode '
-      '(default rho * integral of X_c^2)', optional=True),
-    S('bogie_mass', 'kg', 'bogie (suspended) mass m_b'),
-    S('bogie_pitch_inertia', 'kg*m^2', 'bogie pitch moment of inertia J_b'),
-    S('bogie_wheelbase', 'm', 'bogie wheelbase 2a_b'),
+      '(default rho * integral of X_c^2)', optional=True, bounds=(1.0e3, 4.0e5), why=BODY),
+    S('bogie_mass', 'kg', 'bogie (suspended) mass m_b', bounds=(5.0e2, 2.0e4), why=BOGIE),
+    S('bogie_pitch_inertia', 'kg*m^2', 'bogie pitch moment of inertia J_b',
+      bounds=(1.0e2, 5.0e4), why=BOGIE),
+    S('bogie_wheelbase', 'm', 'bogie wheelbase 2a_b', bounds=(1.0, 5.0), why=BOGIE),
     S('traction_height_carbody', 'm', 'height h_c of the traction rod below the carbody '
-      'neutral axis'),
+      'neutral axis', bounds=(0.0, 3.0), why=BODY),
     S('traction_height_bogie', 'm', 'height h_b of the traction rod above the bogie centre '
-      'of gravity'),
-    S('traction_stiffness', 'N/m', 'longitudinal traction stiffness 2k_xc, one bogie'),
+      'of gravity', bounds=(0.0, 2.0), why=BOGIE),
+    S('traction_stiffness', 'N/m', 'longitudinal traction stiffness 2k_xc, one bogie',
+      bounds=(1.0e4, 1.0e9), why=SUSPENSION),
     S('traction_damping', 'N*s/m', 'longitudinal traction damping 2c_xc, one bogie',
-      rule='non_negative'),
-    S('secondary_vertical_stiffness', 'N/m', 'secondary vertical stiffness 2k_zc, one bogie'),
+      rule='non_negative', bounds=(0.0, 1.0e7), why=DAMPER),
+    S('secondary_vertical_stiffness', 'N/m', 'secondary vertical stiffness 2k_zc, one bogie',
+      bounds=(1.0e5, 1.0e8), why=SUSPENSION),
     S('secondary_vertical_damping', 'N*s/m', 'secondary vertical damping 2c_zc, one bogie',
-      rule='non_negative'),
+      rule='non_negative', bounds=(0.0, 1.0e6), why=DAMPER),
     S('secondary_pitch_stiffness', 'N*m/rad', 'secondary pitch stiffness 2k_theta_c, '
-      'one bogie'),
+      'one bogie', bounds=(1.0e3, 1.0e8), why=SUSPENSION),
     S('secondary_pitch_damping', 'N*m*s/rad', 'secondary pitch damping 2c_theta_c, one bogie',
-      rule='non_negative'),
+      rule='non_negative', bounds=(0.0, 1.0e7), why=DAMPER),
     S('primary_vertical_stiffness', 'N/m', 'primary vertical stiffness 4k_zb, one bogie '
-      '(both axles)'),
+      '(both axles)', bounds=(1.0e5, 1.0e9), why=SUSPENSION),
     S('primary_vertical_damping', 'N*s/m', 'primary vertical damping 4c_zb, one bogie '
-      '(both axles)', rule='non_negative'),
+      '(both axles)', rule='non_negative', bounds=(0.0, 1.0e6), why=DAMPER),
 )
 
 
@@ -167,10 +203,12 @@ SAMPLE_RATE = S('sample_rate', 'Hz', 'IMU sample rate: simulated (a number), or 
                 kind='rate')
 
 RUN_PARAMETERS: tuple[ParameterSpec, ...] = (
-    S('speed_kmh', 'km/h', 'running speed'),
+    S('speed_kmh', 'km/h', 'running speed', bounds=(0.0, MAX_SPEED_KMH),
+      why=SPEED_LIMIT_REASON),
     S('track_quality', '', 'ORE B176 track quality level', kind='str', choices=TRACK_QUALITIES),
     S('track_roughness_A', 'rad*m', 'track roughness coefficient A of the ORE B176 PSD '
-      '(overrides track_quality)', optional=True),
+      '(overrides track_quality)', optional=True, bounds=(1.0e-9, 1.0e-4),
+      why='ORE B176 levels are 4.0e-7 (high) and 1.1e-6 (low)'),
     S('seed', '', 'seed of the track irregularity generator', kind='int', rule='non_negative'),
     S('duration', 's', 'simulated duration, 0 = unbounded', rule='non_negative'),
     S('publish_clock', '', 'publish /clock and run faster than real time', kind='bool',
@@ -236,7 +274,24 @@ def vehicle_from_mapping(values: Mapping[str, Any], where: str) -> VehicleParame
             f"{where}: give exactly one of 'bending_frequency' (Hz) and 'EI' (N*m^2)"
             + (', not both' if has_f else ''))
     _check_geometry(checked, where)
-    return VehicleParameters(**checked)
+    vehicle = VehicleParameters(**checked)
+    _check_bending(vehicle, where)
+    return vehicle
+
+
+def _check_bending(vehicle: VehicleParameters, where: str) -> None:
+    """Hold the bending frequency that an EI (or a modal mass) gives to the same range."""
+    from .vehicle import bending_modal
+    if vehicle.EI is None and vehicle.modal_mass is None:
+        return
+    frequency = bending_modal(vehicle).frequency
+    spec = SPECS['bending_frequency']
+    if not spec.bounds[0] <= frequency <= spec.bounds[1]:
+        given = ' and '.join(f"'{n}' = {getattr(vehicle, n):g}"
+                             for n in ('EI', 'modal_mass') if getattr(vehicle, n) is not None)
+        verb = 'gives' if ' and ' not in given else 'give'
+        raise ParameterError(f'{where}: {given} {verb} a bending frequency of {frequency:.3g} Hz: '
+                             f'outside {spec.range_text()} ({spec.why})')
 
 
 def _check_geometry(v: Mapping[str, float], where: str) -> None:

@@ -32,6 +32,7 @@ import numpy as np
 from scipy import integrate
 
 from .comfort import gaussian_n_mv
+from .errors import ModelError
 from .track import temporal_psd
 from .vehicle import VehicleModel
 from .weighting import weighting_magnitude
@@ -207,6 +208,10 @@ def predict(models: VehicleModel | Sequence[VehicleModel] | ModalResponse,
     result = {
         'a_rms': np.sqrt(np.einsum('nfpv,fv->nvp', power, spectrum * dx)),
         'a_rms_weighted': np.sqrt(np.einsum('nfpv,fv->nvp', power, spectrum * w2 * dx))}
+    bad = ~np.all(np.isfinite(result['a_rms_weighted']), axis=(1, 2))
+    if bad.any():      # the contract's bounds keep a vehicle finite; this names a breach
+        raise ModelError(f'spectral prediction is not finite for vehicle {int(np.argmax(bad))} '
+                         'of the set (its parameters overflow the model)')
     if keep_psd:
         psd = np.einsum('nfpv,fv->nvfp', power, spectrum)
         result.update(acceleration_psd=psd, weighted_psd=psd * w2.T[None, :, :, None])

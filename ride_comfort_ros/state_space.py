@@ -90,6 +90,9 @@ class DiscreteVehicle:
         c, d = output_matrices(model)
         ad, bd, cd, dd, _ = signal.cont2discrete((a, np.hstack([b_eta, b_deta]), c, d),
                                                  1.0 / sample_rate, method='foh')
+        if not all(np.all(np.isfinite(m)) for m in (ad, bd, cd, dd)):
+            raise ModelError(f'discretised vehicle at {sample_rate:g} Hz is not finite (its '
+                             'parameters overflow the model)')
         self.discrete = (ad, bd, cd, dd)
         poles, vectors = np.linalg.eig(ad)
         if np.max(np.abs(poles)) >= 1.0:

@@ -32,6 +32,18 @@ OMEGA_R = 0.0206   # rad/m
 ROUGHNESS_A = {'high': 4.032e-7, 'low': 1.080e-6}   # rad*m
 TRACK_QUALITIES = ('low', 'high')                   # the config's choice list
 
+# The spectrum stands for measured track geometry, which is specified up to wavelengths of
+# 150 m (vertical, EN 13848's longest band, D3); longer waves are the formula's
+# extrapolation. The faster the run, the more of the comfort band they reach: for the
+# package's vehicle (bending 6-14 Hz) they carry <= 2.4 % of the weighted carbody variance
+# at 500 km/h, up to 5 % at 550 and 8 % at 600 (test_track.py pins the first and the last).
+# The simulation itself holds to the prediction there even at the lowest sample rate
+# (100 Hz: -2.8 % at 500 km/h, test_time_vs_frequency.py), so the spectrum sets the limit.
+LONGEST_WAVELENGTH = 150.0   # m
+MAX_SPEED_KMH = 500.0        # km/h
+SPEED_LIMIT_REASON = ('faster, the ORE B176 spectrum is used beyond the 150 m wavelengths '
+                      'it describes')
+
 
 def roughness_for(track_quality: str) -> float:
     """Coefficient A (rad*m) of a named track quality level."""

@@ -214,6 +214,14 @@ def test_truncated_bag_gives_warned_partial_result(simulated, tmp_path, capsys):
      'simulate --help)'),
     (['simulate', '--speed', '250', '--duration', '1', '--sample-rate', '50', '--out',
       '{tmp}/y'], 'too low for the vehicle model'),
+    # the estimator's rule differs (ISO 8041 tolerance of its digital weightings: > 60 Hz)
+    # and is told as one line naming the option, before the bag is read
+    (['replay', '{bag}', '--sample-rate', '50'], '--sample-rate: sample rate 50 Hz: cannot '
+     'represent the comfort band up to 30 Hz'),
+    (['simulate', '--speed', '501', '--duration', '1', '--out', '{tmp}/y'],
+     "'speed_kmh' = 501: outside 0 to 500 km/h"),
+    (['simulate', '--speed', '250', '--duration', '1', '--set', 'carbody_mass=1e300',
+      '--out', '{tmp}/y'], "'carbody_mass' = 1e+300: outside"),
 ])
 def test_bad_input_exits_2_without_traceback(simulated, tmp_path, argv, message):
     argv = [a.format(bag=simulated, tmp=tmp_path) for a in argv]

@@ -78,6 +78,12 @@ def test_readable_table(capsys):
     (['--speed', '-10'], 'must be positive'),
     (['--speed', '250', '--set', 'carbody_mass=-3'], "'carbody_mass' = -3: must be positive"),
     (['--speed', '250', '--set', 'nothing=3'], "unknown parameter 'nothing'"),
+    # the reproductions: a LinAlgError traceback (1e300), nan with exit 0 (1e-30)
+    (['--speed', '250', '--set', 'carbody_mass=1e300'], '= 1e+300: outside 5000 to 200000 kg'),
+    (['--speed', '250', '--set', 'carbody_mass=1e-30'], '= 1e-30: outside 5000 to 200000 kg'),
+    (['--speed', '250', '--set', 'EI=1e300'], "'EI' = 1e+300: outside"),
+    (['--speed', '250', '--set', 'EI=1e8'], "'EI' = 1e+08 gives a bending frequency of 1.42"),
+    (['--speed', '1e6'], "'speed_kmh' = 1e+06: outside 0 to 500 km/h (faster, the ORE B176"),
     (['--speed', '250', '--set', 'carbody_mass'], 'expected NAME=VALUE'),
     (['--speed', '250', '--set', 'seed=3'], 'not a parameter this command varies'),
     (['--speed', '250', '--config', '/nonexistent.yaml'], 'not found'),

@@ -252,6 +252,9 @@ def test_simulator_parameters_at_run_time(context):
     assert not bad.successful and 'out of range' in bad.reason       # the descriptor's range
     bad = sim.set_parameters([Parameter('speed_kmh', value=0.0)])[0]
     assert not bad.successful and 'positive' in bad.reason           # the node's own rule
+    bad = sim.set_parameters([Parameter('speed_kmh', value=501.0)])[0]
+    assert not bad.successful and 'out of range' in bad.reason       # MAX_SPEED_KMH
+    assert sim.set_parameters([Parameter('speed_kmh', value=500.0)])[0].successful
     assert not sim.set_parameters([Parameter('carbody_mass', value=1.0)])[0].successful
     assert sim.set_parameters([Parameter('track_quality', value='high')])[0].successful
     assert not sim.set_parameters([Parameter('track_quality', value='mud')])[0].successful
@@ -261,8 +264,10 @@ def test_simulator_parameters_at_run_time(context):
 def test_simulator_rejects_bad_parameters(context):
     with pytest.raises(ParameterError, match="parameter 'carbody_mass': .*range"):
         sim_node(context, carbody_mass=-1.0)                # outside the descriptor's range
-    with pytest.raises(ParameterError, match="'carbody_mass' = 0: must be positive"):
-        sim_node(context, carbody_mass=0.0)                 # inside the range, breaks the rule
+    with pytest.raises(ParameterError, match="parameter 'carbody_mass': .*range"):
+        sim_node(context, carbody_mass=1.0e300)             # beyond the plausible range
+    with pytest.raises(ParameterError, match="'speed_kmh' = 0: must be positive"):
+        sim_node(context, speed_kmh=0.0)                    # inside the range, breaks the rule
     with pytest.raises(ParameterError, match="parameter 'seed'"):
         sim_node(context, seed='seven')                     # wrong type
     with pytest.raises(ParameterError, match='give exactly one'):

@@ -16,11 +16,18 @@
 
 import math
 from pathlib import Path
+import re
 
+import numpy as np
 import pytest
 from ride_comfort_ros.errors import ParameterError
 from ride_comfort_ros.parameters import (default_config_path, ESTIMATOR_NODE, load_config,
-                                         SIMULATOR_NODE, VEHICLE_PARAMETERS)
+                                         replace_vehicle, SIMULATOR_NODE, SPECS,
+                                         VEHICLE_PARAMETERS)
+from ride_comfort_ros.spectral import predict
+from ride_comfort_ros.state_space import DiscreteVehicle, minimum_sample_rate
+from ride_comfort_ros.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.vehicle import VehicleModel
 import yaml
 
 TABLE2 = {  # the paper's Table 2 in the contract's names (per-bogie conventions)
@@ -59,7 +66,10 @@ def _write(tmp_path: Path, mutate) -> Path:
      'must be a number'),
     ('bending_damping_ratio', 1.5, "'bending_damping_ratio' = 1.5: must be in [0, 1)"),
     ('bogie_pivot_distance', 30.0, 'bogie pivots must lie inside the carbody'),
-    ('bogie_wheelbase', 19.5, "'bogie_wheelbase' = 19.5 m: must be smaller than"),
+    ('bogie_wheelbase', 19.5, "'bogie_wheelbase' = 19.5: outside 1 to 5 m (a railway bogie)"),
+    ('carbody_mass', True, "'carbody_mass' = true: must be a number"),    # was taken as 1 kg
+    ('carbody_mass', 1e300, "'carbody_mass' = 1e+300: outside 5000 to 200000 kg"),
+    ('bending_damping_ratio', 0.5, "'bending_damping_ratio' = 0.5: outside 0 to 0.2 (structural"),
     ('EI', 3.16e9, "give exactly one of 'bending_frequency'"),
     ('wheel_radius', 0.46, "unknown parameter 'wheel_radius' in section 'track_vehicle_sim'"),
 ])
@@ -69,6 +79,56 @@ def test_bad_value_names_key_and_rule(tmp_path, name, value, message):
         load_config(path)
     text = str(info.value)
     assert message in text and str(path) in text and '\n' not in text
+
+
+def test_readme_tables_state_the_contract_ranges():
+    # one truth: the README's range column is the contract's bounds, row by row
+    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
+    rows = re.findall(r'^\| `(\w+)` \| [^|]* \| [^|]* \| ([^|]*) \|', readme, re.M)
+    cells = {name: cell.strip() for name, cell in rows}
+    bounded = [s for s in SPECS.values() if s.bounds]
+    assert len(bounded) >= 22
+    for spec in bounded:
+        assert cells[spec.name] == f'{spec.bounds[0]:g} – {spec.bounds[1]:g}', spec.name
+
+
+def test_wheelbase_inside_the_pivots(tmp_path):
+    def mutate(p, d):
+        p.update(bogie_pivot_distance=4.0, bogie_wheelbase=4.5)
+    with pytest.raises(ParameterError, match="'bogie_wheelbase' = 4.5 m: must be smaller than"):
+        load_config(_write(tmp_path, mutate))
+
+
+def _corners_and_samples():
+    """Each bounded vehicle parameter at each bound, then 300 seeded log-uniform vehicles."""
+    specs = [s for s in VEHICLE_PARAMETERS if s.name not in ('EI', 'modal_mass')]
+    cases = [{s.name: b} for s in specs for b in s.bounds]
+    rng = np.random.default_rng(1)
+    for _ in range(300):
+        cases.append({s.name: float(np.exp(rng.uniform(*np.log(s.bounds))) if s.bounds[0] > 0
+                                    else rng.uniform(*s.bounds)) for s in specs})
+    return cases
+
+
+def test_every_vehicle_within_the_bounds_is_finite(vehicle):
+    # The bounds promise: inside them the model is a vehicle. Every corner (one parameter
+    # at a bound) and 300 random vehicles inside the box predict finite, positive N_MV at
+    # 1, 100 and 500 km/h and discretise stably at their own minimum rate. Measured: 218
+    # of the 342 pass the geometry/bending rules, none fails; the highest rate asked is
+    # 3.7e5 Hz (primary 1e9 N/m on a 500 kg bogie).
+    built = 0
+    for case in _corners_and_samples():
+        try:
+            params = replace_vehicle(vehicle, 'sweep', **case)
+        except ParameterError:
+            continue                # geometry or bending-frequency rule: refused, not computed
+        model = VehicleModel(params)
+        n_mv = predict(model, np.array([1.0, 100.0, 500.0]) * KMH, ROUGHNESS_A['low']).n_mv
+        assert np.all(np.isfinite(n_mv)) and np.all(n_mv > 0), case
+        discrete = DiscreteVehicle(model, minimum_sample_rate(model))
+        assert np.max(np.abs(discrete.poles)) < 1.0, case
+        built += 1
+    assert built >= 200          # the sweep must actually reach the model
 
 
 @pytest.mark.parametrize('name', [s.name for s in VEHICLE_PARAMETERS if not s.optional]

@@ -19,8 +19,9 @@ import pytest
 from ride_comfort_ros.estimator import ComfortMonitor
 from ride_comfort_ros.imu import imu_samples
 from ride_comfort_ros.simulation import TrackVehicleSimulation
-from ride_comfort_ros.spectral import predict
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.spectral import predict, trapezoid_weights
+from ride_comfort_ros.state_space import MINIMUM_SAMPLE_RATE
+from ride_comfort_ros.track import KMH, LONGEST_WAVELENGTH, MAX_SPEED_KMH, ROUGHNESS_A
 from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel
 
 SEEDS = (0, 1, 2)
@@ -74,3 +75,36 @@ def test_three_axes_add_little_on_the_simulated_car(runs):
     for r in runs:
         assert np.all(r['n_mv_en12299'] >= r['n_mv_vertical_en12299'])
         np.testing.assert_allclose(r['n_mv_en12299'], r['n_mv_vertical_en12299'], rtol=0.01)
+
+
+def test_at_the_speed_limit_the_lowest_rate_still_matches_predict(vehicle):
+    # MAX_SPEED_KMH is set by the track spectrum, not by the simulation: at 500 km/h and the
+    # lowest accepted rate (100 Hz) the track input reaches its highest frequencies, and the
+    # time-domain run still follows the prediction. Measured (10 min, seed 0): 0.977 / 0.972
+    # / 0.978 of it (the first-order-hold bias at 100 Hz is ~1-2 %, 10-min seed scatter
+    # ~1.5 %); 5 % is that bias plus two standard errors.
+    r = run(vehicle, 0, minutes=10, speed_kmh=MAX_SPEED_KMH, fs=MINIMUM_SAMPLE_RATE)
+    predicted = predict(VehicleModel(vehicle), MAX_SPEED_KMH * KMH,
+                        ROUGHNESS_A['low']).n_mv[0, 0]
+    np.testing.assert_allclose(r['n_mv_gaussian'], predicted, rtol=0.05)
+
+
+def _long_wave_share(vehicle, speed_kmh, bending_frequency):
+    """Share of the weighted carbody variance per point from waves > LONGEST_WAVELENGTH."""
+    speed = speed_kmh * KMH
+    result = predict(VehicleModel(vehicle.replace(bending_frequency=bending_frequency)),
+                     speed, ROUGHNESS_A['low'], keep_psd=True)
+    psd = result.weighted_psd[0, 0] * trapezoid_weights(result.frequency)[:, None]
+    longer = result.frequency < speed / LONGEST_WAVELENGTH
+    return psd[longer].sum(axis=0) / psd.sum(axis=0)
+
+
+def test_speed_limit_keeps_the_comfort_band_on_described_track(vehicle):
+    # track.MAX_SPEED_KMH's reason, pinned: at 500 km/h, for bending 6-14 Hz, waves longer
+    # than the 150 m the spectrum describes carry <= 2.4 % of the weighted variance at every
+    # point (measured max 2.34 %, centre at 12 Hz); at 600 km/h they carry up to 8.3 %, so
+    # the limit is where the share starts to grow, not an arbitrary round number.
+    at_limit = [_long_wave_share(vehicle, MAX_SPEED_KMH, f) for f in (6, 8, 10, 12, 14)]
+    assert np.max(at_limit) < 0.025
+    beyond = [_long_wave_share(vehicle, 600.0, f) for f in (6, 8, 10, 12, 14)]
+    assert np.max(beyond) > 0.07

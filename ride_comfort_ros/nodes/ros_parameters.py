@@ -52,10 +52,12 @@ def descriptor(spec: ParameterSpec, dynamic: bool) -> ParameterDescriptor:
     if spec.choices:
         d.additional_constraints = 'one of: ' + ', '.join(spec.choices)
     elif spec.kind == 'float' and spec.rule in ('positive', 'non_negative', 'ratio'):
-        top = 1.0 if spec.rule == 'ratio' else LARGEST
-        d.floating_point_range = [FloatingPointRange(from_value=0.0, to_value=top, step=0.0)]
+        low, top = spec.bounds or (0.0, 1.0 if spec.rule == 'ratio' else LARGEST)
+        d.floating_point_range = [FloatingPointRange(from_value=low, to_value=top, step=0.0)]
         d.additional_constraints = {'positive': 'finite, > 0', 'non_negative': 'finite, >= 0',
                                     'ratio': '0 <= value < 1'}[spec.rule]
+        if spec.bounds:
+            d.additional_constraints += f', within {spec.range_text()} ({spec.why})'
     elif spec.kind == 'int' and spec.rule in ('positive', 'non_negative'):
         d.integer_range = [IntegerRange(from_value=1 if spec.rule == 'positive' else 0,
                                         to_value=2 ** 31 - 1, step=1)]

@@ -39,7 +39,7 @@ from .runner import run
 from ..errors import ParameterError
 from ..imu import imu_samples
 from ..parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE,
-                          TRACK_QUALITIES, vehicle_from_mapping, VEHICLE_NAMES)
+                          SPECS, vehicle_from_mapping, VEHICLE_NAMES)
 from ..simulation import TrackVehicleSimulation
 from ..spectral import predict
 from ..topics import frame_id, imu_topic, PREDICTED_TOPIC, TRACK_TOPIC
@@ -115,18 +115,11 @@ class TrackVehicleSim(Node):
         return f'A = {a:g} rad*m' if a else run['track_quality']
 
     def _check_change(self, parameters) -> SetParametersResult:
-        for p in parameters:
-            if p.name == 'speed_kmh' and not (ros_parameters.is_finite_number(p.value)
-                                              and p.value > 0):
-                return SetParametersResult(successful=False,
-                                           reason='speed_kmh must be a positive number (km/h)')
-            if p.name == 'track_quality' and p.value not in TRACK_QUALITIES:
-                return SetParametersResult(successful=False, reason='track_quality must be '
-                                           + ' or '.join(TRACK_QUALITIES))
-            if p.name == 'track_roughness_A' and not (
-                    ros_parameters.is_finite_number(p.value) and p.value > 0):
-                return SetParametersResult(successful=False,
-                                           reason='track_roughness_A must be positive (rad*m)')
+        for p in parameters:     # the contract's rule, as at start-up (bounds included)
+            try:
+                SPECS[p.name].check(p.value, f'node {self.get_name()}')
+            except ParameterError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
 
     def _apply_change(self, parameters) -> None:
