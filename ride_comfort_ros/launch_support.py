@@ -21,11 +21,11 @@ Used by ``launch/*.launch.py``; kept here so both launch files share one lookup.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 from typing import Any
 
-import yaml
-
-from .parameters import default_config_path, PACKAGE_NAME
+from .parameters import (default_config_path, node_view, PACKAGE_NAME, read_document,
+                         read_sections)
 
 
 def package_file(*path: str) -> str:
@@ -35,12 +35,15 @@ def package_file(*path: str) -> str:
 
 
 def config_parameter(config: str, node: str, name: str) -> Any:
-    """Look a parameter up as ``node`` sees it: its section, ``/**``, then the package config."""
-    for path in (config, str(default_config_path())):
-        with open(path) as handle:
-            document = yaml.safe_load(handle) or {}
-        for section in (node, '/' + node, '/**'):
-            params = (document.get(section) or {}).get('ros__parameters') or {}
-            if name in params:
-                return params[name]
-    return None
+    """
+    Look a parameter up as ``node`` will see it: ``config`` over the package's own file.
+
+    The node declares the package values as defaults and the launch file passes ``config``
+    (which may hold only some values), so the package file is read first, then ``config``,
+    each through the resolver the command line uses (``parameters.node_view``).
+    """
+    values: dict[str, Any] = {}
+    for path in (default_config_path(), Path(config)):
+        where = f'config file {path}'
+        values.update(node_view(read_sections(read_document(path), where), node))
+    return values.get(name)

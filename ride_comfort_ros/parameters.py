@@ -354,11 +354,10 @@ def default_config_path() -> Path:
         + ', '.join(str(p.parent) for p in candidates) + ')')
 
 
-def load_config(path: str | Path | None = None) -> Config:
-    """Load and validate a ``ros__parameters`` YAML file (default: the package's own)."""
-    path = Path(path) if path is not None else default_config_path()
+def read_document(path: Path) -> Any:
+    """Parse a YAML parameters file (one-line ParameterError when it cannot be)."""
     try:
-        document = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except FileNotFoundError:
         raise ParameterError(f'config file {path}: not found') from None
     except (OSError, UnicodeDecodeError) as exc:
@@ -367,28 +366,17 @@ def load_config(path: str | Path | None = None) -> Config:
         mark = getattr(exc, 'problem_mark', None)
         at = f' at line {mark.line + 1}' if mark is not None else ''
         raise ParameterError(f'config file {path}: not valid YAML{at}') from None
-    if not isinstance(document, dict):
-        raise ParameterError(f'config file {path}: expected a mapping of node sections')
-    raw: dict[str, dict[str, Any]] = {name: {} for name in SECTIONS}
-    for section, body in document.items():
-        if section not in SECTIONS:
-            raise ParameterError(
-                f"config file {path}: unknown section '{section}' (expected "
-                + ', '.join(SECTIONS) + ')')
-        params = body.get('ros__parameters') if isinstance(body, dict) else None
-        if not isinstance(params, dict):
-            raise ParameterError(f"config file {path}: section '{section}' has no "
-                                 'ros__parameters mapping')
-        allowed = {s.name for s in SECTIONS[section]}
-        for name, value in params.items():
-            if name not in allowed:
-                raise ParameterError(
-                    f"config file {path}: unknown parameter '{name}' in section '{section}'")
-            raw[section][name] = value
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """Load and validate a ``ros__parameters`` YAML file (default: the package's own)."""
+    path = Path(path) if path is not None else default_config_path()
+    document = read_document(path)
+    raw = read_sections(document, f'config file {path}')
     where = f'config file {path}'
     nodes = {}
     for node in (SIMULATOR_NODE, ESTIMATOR_NODE):
-        merged = {**raw[ALL_NODES], **raw[node]}
+        merged = node_view(raw, node)
         values = {}
         for spec in SECTIONS[node]:
             if spec.name in VEHICLE_NAMES:
@@ -408,6 +396,43 @@ def load_config(path: str | Path | None = None) -> Config:
     check_point_topics(estimator['imu_topics'], estimator['point_names'], where)
     check_mountings(estimator['mounting'], estimator['point_names'], where)
     return Config(vehicle=vehicle, nodes=nodes, path=path)
+
+
+def read_sections(document: Any, where: str) -> dict[str, dict[str, Any]]:
+    """
+    Section name -> its ``ros__parameters``, every section and name known (else one line).
+
+    A node's section may be written ``/name`` as well as ``name``, as ROS 2 accepts both.
+    """
+    if not isinstance(document, dict):
+        raise ParameterError(f'{where}: expected a mapping of node sections')
+    raw: dict[str, dict[str, Any]] = {name: {} for name in SECTIONS}
+    for given, body in document.items():
+        section = given[1:] if isinstance(given, str) and given != ALL_NODES \
+            and given.startswith('/') else given
+        if section not in SECTIONS:
+            raise ParameterError(
+                f"{where}: unknown section '{given}' (expected " + ', '.join(SECTIONS) + ')')
+        params = body.get('ros__parameters') if isinstance(body, dict) else None
+        if not isinstance(params, dict):
+            raise ParameterError(f"{where}: section '{given}' has no ros__parameters mapping")
+        allowed = {s.name for s in SECTIONS[section]}
+        for name, value in params.items():
+            if name not in allowed:
+                raise ParameterError(
+                    f"{where}: unknown parameter '{name}' in section '{given}'")
+            raw[section][name] = value
+    return raw
+
+
+def node_view(sections: Mapping[str, Mapping[str, Any]], node: str) -> dict[str, Any]:
+    """
+    Return what ``node`` sees of a parameters file: its own section over ``/**``.
+
+    The one resolver for the command line (``load_config``) and the launch files
+    (``launch_support.config_parameter``); ROS 2 applies a file the same way.
+    """
+    return {**sections.get(ALL_NODES, {}), **sections.get(node, {})}
 
 
 def check_mountings(mountings: list[str], points: list[str], where: str) -> list:

@@ -169,3 +169,41 @@ def test_override_replaces_the_alternative(vehicle):
     assert stiff.bending_frequency is None and stiff.EI == 6.0e9
     with pytest.raises(ParameterError, match='both set'):
         vehicle.replace(EI=6.0e9, bending_frequency=9.0)
+
+
+def test_cli_and_launch_resolve_a_file_alike(tmp_path):
+    # the case: sample_rate only in the estimator's section (written '/name', as
+    # ROS 2 allows), a shared value in '/**' overridden by one node's own section. The
+    # command line (load_config) and the launch helper read the same values for each node.
+    from ride_comfort_ros.launch_support import config_parameter
+
+    def mutate(p, d):
+        d['/comfort_estimator'] = d.pop(ESTIMATOR_NODE)
+        d['/comfort_estimator']['ros__parameters']['sample_rate'] = 250.0
+        d['/**']['ros__parameters']['weighting'] = 'iso2631'
+        p['weighting'] = 'en12299'
+    path = _write(tmp_path, mutate)
+    config = load_config(path)
+    assert config.node(ESTIMATOR_NODE)['sample_rate'] == 250.0
+    assert config.node(SIMULATOR_NODE)['sample_rate'] == 500.0
+    assert config.node(ESTIMATOR_NODE)['weighting'] == 'iso2631'
+    assert config.node(SIMULATOR_NODE)['weighting'] == 'en12299'
+    for node in (SIMULATOR_NODE, ESTIMATOR_NODE):
+        for name, value in config.node(node).items():
+            launch_value = config_parameter(str(path), node, name)
+            if SPECS[name].kind == 'rate' and launch_value == 'auto':
+                launch_value = None
+            assert launch_value == value, (node, name)
+
+
+def test_launch_helper_reads_a_partial_file_over_the_package_one(tmp_path):
+    # a node takes a partial file over its package defaults; so does the launch helper
+    from ride_comfort_ros.launch_support import config_parameter
+    path = tmp_path / 'partial.yaml'
+    path.write_text('track_vehicle_sim:\n  ros__parameters:\n    publish_clock: true\n')
+    assert config_parameter(str(path), SIMULATOR_NODE, 'publish_clock') is True
+    assert config_parameter(str(path), ESTIMATOR_NODE, 'point_names') == [
+        'centre', 'front', 'rear']
+    path.write_text('track_vehicle_sim:\n  ros__parameters:\n    wheel_radius: 0.46\n')
+    with pytest.raises(ParameterError, match="unknown parameter 'wheel_radius'"):
+        config_parameter(str(path), SIMULATOR_NODE, 'publish_clock')
