@@ -31,6 +31,8 @@ OK, WARN, ERROR, STALE = 0, 1, 2, 3          # diagnostic_msgs/DiagnosticStatus 
 LEVEL_OF_CLASS = {'very good': OK, 'good': OK, 'acceptable': WARN, 'poor': ERROR,
                   'very poor': ERROR}
 HARDWARE_ID_PREFIX = 'ride_comfort/'
+# comfort_class_en12299 when there is no Table 1 class (yet): said, never left empty
+WARMING_UP, NO_DATA = 'warming up', 'no data'
 
 
 @dataclass(frozen=True)
@@ -46,36 +48,50 @@ class PointStatus:
 
 def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
                  problem: str = '', failure: str = '',
-                 extra: tuple[tuple[str, str], ...] = ()) -> PointStatus:
+                 extra: tuple[tuple[str, str], ...] = (), received: bool = True,
+                 warm_up: str = '') -> PointStatus:
     """
     Status of ``point`` after ``update`` (None: no block yet).
 
+    Before a value exists the status says why, never an OK with an empty class: STALE
+    before any data (``received`` false) or when data stopped; OK "warming up" (with
+    ``warm_up``, what the estimator still measures) while data arrives and the first
+    value is not there yet (WARN if an incident excluded the blocks so far).
     ``failure``: the point cannot be evaluated at all (e.g. a refused sample rate): ERROR.
     ``extra``: key-values appended (sample rate, mounting).
     """
     name = f'ride_comfort: {point}'
     hardware_id = HARDWARE_ID_PREFIX + point
+    suffix = f'; {problem}' if problem else ''
     if failure:
         return PointStatus(ERROR, name, failure, hardware_id, extra)
-    if update is None or stale:
-        why = 'no data' if update is None else 'data stopped'
-        return PointStatus(STALE, name, why + (f'; {problem}' if problem else ''),
-                           hardware_id, extra)
+    if not received:
+        return PointStatus(STALE, name, 'no data yet' + suffix, hardware_id,
+                           (('comfort_class_en12299', NO_DATA),) + tuple(extra))
+    if stale:
+        return PointStatus(STALE, name, 'data stopped' + suffix, hardware_id, extra)
+    if update is None:
+        return PointStatus(OK, name, 'warming up' + (f': {warm_up}' if warm_up else '')
+                           + suffix, hardware_id,
+                           (('comfort_class_en12299', WARMING_UP), ('warming_up', 'true'),
+                            ('valid_blocks', '0')) + tuple(extra))
     n_mv = update.n_mv_en12299
-    cls = comfort_class(n_mv)
-    level = LEVEL_OF_CLASS.get(cls, OK)
-    message = (f'N_MV {n_mv:.2f} ({cls})' if math.isfinite(n_mv) else 'no valid block yet')
-    if update.warming_up:
-        message += f', warming up ({update.valid_blocks} blocks)'
-    if problem:
-        message += f'; {problem}'
+    if not math.isnan(n_mv):
+        cls = comfort_class(n_mv)
+        level = LEVEL_OF_CLASS[cls]
+        message = f'N_MV {n_mv:.2f} ({cls})'
+        if update.warming_up:
+            message += f', warming up ({update.valid_blocks} blocks)'
+    else:            # blocks closed, none valid yet: WARN when an incident excluded them
+        cls, level = WARMING_UP, WARN if problem else OK
+        message = 'warming up: no valid block yet'
     values = (('n_mv_en12299', f'{n_mv:.4f}'),
               ('n_mv_vertical_en12299', f'{update.n_mv_vertical_en12299:.4f}'),
               ('n_mv_gaussian', f'{update.n_mv_gaussian:.4f}'),
               ('comfort_class_en12299', cls),
-              ('comfort_class_gaussian', comfort_class(update.n_mv_gaussian)),
+              ('comfort_class_gaussian', comfort_class(update.n_mv_gaussian) or cls),
               ('block_rms_weighted', f'{update.block_rms:.5f}'),
               ('warming_up', str(update.warming_up).lower()),
               ('valid_blocks', str(update.valid_blocks)),
               ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}')) + tuple(extra)
-    return PointStatus(level, name, message, hardware_id, values)
+    return PointStatus(level, name, message + suffix, hardware_id, values)

@@ -295,6 +295,19 @@ class PointEstimator:
     def _measuring(self) -> bool:
         return self._pending is not None
 
+    def warm_up(self) -> str:
+        """Say what the point waits for before its first block (for diagnostics)."""
+        if self._pending:
+            first = self._pending[0][0][0]
+            last = self._pending[-1][0][-1]
+            what = ' and '.join(name for name, wanted in (
+                ('sample rate', self.rate is None or self.fixed_rate is None
+                 and self._remeasure), ('mounting', self.mounting is None)) if wanted)
+            return (f'measuring the {what}: {(last - first) / NS:.0f} of '
+                    f'{self._need() / NS:.0f} s of data')
+        return (f'filters settling ({SETTLE_TIME:g} s), then the first '
+                f'{self.block_duration:g}-s block')
+
     def _need(self) -> int:
         """Return the ns of samples the pending measurements need (rate and/or mounting)."""
         need = 0

@@ -116,14 +116,25 @@ def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None):
 
 def test_estimator_publishes_rolling_n_mv(context):
     # rate measured from the stamps (10 s), then 3 s settling and 5 blocks of 1 s
-    estimator, probe = estimator_node(context, sample_rate='auto'), Probe(context)
+    estimator = estimator_node(context, sample_rate='auto', stale_timeout=3.0)
+    probe = Probe(context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(estimator)
     executor.add_node(probe.node)
     assert spin_until(executor, lambda: estimator.count_publishers('/carbody/centre/imu') >= 1
                       and probe.node.count_subscribers('/carbody/centre/imu') >= 1)
     spin_until(executor, lambda: False, timeout=1.0)   # let DDS finish matching endpoints
-    stream(executor, probe, 22.0)
+    # before any data: STALE, saying so; with data but no block yet: OK, warming up
+    assert spin_until(executor, lambda: len(probe.diagnostics) > 0)
+    assert [(s.level, s.message) for s in probe.diagnostics[-1].status] == \
+        [(bytes([3]), 'no data yet')] * 3
+    stream(executor, probe, 4.0)
+    seen = len(probe.diagnostics)
+    assert spin_until(executor, lambda: len(probe.diagnostics) > seen)
+    for s in probe.diagnostics[-1].status:
+        assert s.level == bytes([0]) and s.message.startswith(
+            'warming up: measuring the sample rate: '), s.message
+    stream(executor, probe, 18.0, start=1004 * NS)
 
     def complete():
         return any(dict(zip(m.name, m.position)).get('rear/warming_up') == 0.0

@@ -183,9 +183,10 @@ class ComfortEstimator(Node):
                 self.get_logger().warning(f'{self._topics[point]}: no message for '
                                           f'{self.stale_timeout:g} s')
             self._silent[point] = stale
-            statuses.append(point_status(point, self._latest.get(point), stale,
-                                         self._problem[point], self._failure[point],
-                                         self._extra(point)))
+            statuses.append(point_status(
+                point, self._latest.get(point), stale, self._problem[point],
+                self._failure[point], self._extra(point), received=arrival is not None,
+                warm_up=self.monitor.estimators[point].warm_up()))
         self._diagnostics.publish(conversions.diagnostics_message(
             self.get_clock().now().nanoseconds, statuses))
 

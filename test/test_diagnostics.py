@@ -1,0 +1,77 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""What /diagnostics says before, during and after the warm-up (ROS-free)."""
+
+import numpy as np
+from ride_comfort_ros.diagnostics import OK, point_status, STALE, WARN
+from ride_comfort_ros.estimator import ComfortMonitor, NS
+from ride_comfort_ros.mounting import parse_mounting
+
+G = 9.80665
+
+
+def _feed(monitor, seconds, start=1000 * NS, fs=500):
+    t = start + np.arange(int(seconds * fs)) * (NS // fs)
+    z = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - start) / NS)
+    force = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
+    return monitor.step('centre', t, force)
+
+
+def test_no_data_is_stale_and_says_so():
+    status = point_status('centre', None, received=False)
+    assert status.level == STALE and status.message == 'no data yet'
+    assert dict(status.values)['comfort_class_en12299'] == 'no data'
+
+
+def test_data_without_a_block_is_warming_up_with_what_it_measures():
+    # auto rate and mounting: the first 120 s are buffered to measure the mounting; after
+    # 35 s of data the status says so (OK, not STALE, and no empty class)
+    monitor = ComfortMonitor(['centre'])
+    result = _feed(monitor, 35.0)
+    assert not result.updates
+    status = point_status('centre', None, warm_up=monitor.estimators['centre'].warm_up())
+    assert status.level == OK
+    assert status.message == ('warming up: measuring the sample rate and mounting: '
+                              '35 of 120 s of data')
+    values = dict(status.values)
+    assert values['comfort_class_en12299'] == 'warming up' and values['warming_up'] == 'true'
+
+
+def test_first_blocks_warming_up_then_a_class():
+    level = parse_mounting('0,0,0', 'test')
+    monitor = ComfortMonitor(['centre'], 500.0, block_duration=1.0, evaluation_blocks=5,
+                             mountings={'centre': level})
+    est = monitor.estimators['centre']
+    assert est.warm_up() == 'filters settling (3 s), then the first 1-s block'
+    updates = _feed(monitor, 12.0).updates
+    first = updates[0]          # the settling block: excluded, nothing valid yet
+    status = point_status('centre', first)
+    assert np.isnan(first.n_mv_en12299) and status.level == OK
+    assert status.message == 'warming up: no valid block yet'
+    assert dict(status.values)['comfort_class_en12299'] == 'warming up'
+    # the same with an incident behind it: WARN, and the incident named
+    status = point_status('centre', first, problem='gap at 1001.000 s')
+    assert status.level == WARN and status.message.endswith('; gap at 1001.000 s')
+    valid = next(u for u in updates if u.valid_blocks >= 1)
+    status = point_status('centre', valid)
+    assert status.message.startswith('N_MV ') and ', warming up (' in status.message
+    assert dict(status.values)['comfort_class_en12299'] in ('very good', 'good')
+    done = point_status('centre', updates[-1])
+    assert 'warming up' not in done.message and dict(done.values)['warming_up'] == 'false'
+
+
+def test_stopped_data_is_stale():
+    status = point_status('centre', None, stale=True)
+    assert status.level == STALE and status.message == 'data stopped'
