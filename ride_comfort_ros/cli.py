@@ -276,17 +276,19 @@ def cmd_replay(args: argparse.Namespace) -> int:
     """Evaluate a recorded bag (simulated or measured) with the estimator."""
     from .pipeline import replay
     config = load_config(args.config)
-    topics = SPECS['imu_topics'].check(args.topics, '--topics') if args.topics \
-        else config['imu_topics']
-    if args.points:
+    # an empty --topics or --points is a mistake, not "use the config's"
+    topics = SPECS['imu_topics'].check(args.topics, '--topics') \
+        if args.topics is not None else config['imu_topics']
+    if args.points is not None:
         points = SPECS['point_names'].check(args.points, '--points')
-    elif args.topics:
+    elif args.topics is not None:
         points = [_point_of(t) for t in topics]
     else:
         points = config['point_names'][:len(topics)]
     if len(points) != len(topics):
         raise ParameterError(f'--points: {len(points)} names for {len(topics)} topics')
-    check_point_topics(topics, points, '--topics/--points' if args.topics or args.points
+    given = args.topics is not None or args.points is not None
+    check_point_topics(topics, points, '--topics/--points' if given
                        else f'config file {config.path}')
     estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
                                     points)

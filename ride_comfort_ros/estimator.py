@@ -48,6 +48,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .columns import GrowingTable
 from .comfort import comfort_class, gaussian_n_mv
 from .mounting import estimate_mounting, Mounting, MountingSpec
 from .sampling import measure_rate, UniformResampler
@@ -249,7 +250,9 @@ class PointEstimator:
         self._remeasure = False                    # a rate change: measure again
         self._settle_until = 0
         self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
-        self.history: list[np.ndarray] = []        # every valid block rms (x, y, z)
+        # every valid block's rms (x, y, z) for the whole-record P95: an exact percentile
+        # needs them all, kept as 24 bytes per block (0.4 MB per point and day)
+        self.history = GrowingTable([('rms', 'f8', (3,))])
         self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
         self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]
         self._start_timeline()
@@ -687,7 +690,7 @@ class PointEstimator:
         rms = np.sqrt(block.sum_squares / block.count) if valid else np.full(3, math.nan)
         if valid:
             self._window.append(rms)
-            self.history.append(rms)
+            self.history.append([(rms,)])
         window = np.array(self._window).reshape(-1, 3)
         p95 = a_p95(window)
         out.updates.append(ComfortUpdate(
@@ -744,7 +747,7 @@ class PointEstimator:
 
     def record_summary(self) -> dict:
         """Whole-record values over every valid block (what ``replay --json`` reports)."""
-        blocks = np.array(self.history).reshape(-1, 3)
+        blocks = self.history.rows['rms'].reshape(-1, 3)
         p95 = a_p95(blocks)
         return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
                 'n_mv_vertical_en12299': 6.0 * float(p95[2]),

@@ -281,7 +281,7 @@ def write_rolling(record, out: Path) -> list[Path]:
     every second, and a PNG per point of N_MV (labelled Table 1 bands) and Cc.
     """
     out = Path(out)
-    cc_at = {(c.point, c.stamp_ns): c.cc for c in record.continuous}
+    updates, continuous = record.updates, record.continuous
     path_csv = out / 'comfort_series.csv'
     with path_csv.open('w', newline='') as handle:
         writer = csv.writer(handle)
@@ -289,8 +289,10 @@ def write_rolling(record, out: Path) -> list[Path]:
                          'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95_x', 'a_p95_y',
                          'a_p95_z', 'warming_up', 'valid_blocks', 'class_en12299',
                          'cc_x', 'cc_y', 'cc_z'])
-        for u in record.updates:
-            cc = cc_at.get((u.point, u.stamp_ns), (math.nan,) * 3)
+        cc_at = {p: iter(continuous.at(p, updates.column('stamp_ns', p)))
+                 for p in updates.names}
+        for u in updates:
+            cc = next(cc_at[u.point])
             writer.writerow([f'{u.stamp_ns / 1e9:.3f}', u.point, f'{u.block_rms:.6f}',
                              f'{u.n_mv_en12299:.4f}', f'{u.n_mv_vertical_en12299:.4f}',
                              f'{u.n_mv_gaussian:.4f}', *(f'{a:.6f}' for a in u.a_p95),
@@ -300,23 +302,22 @@ def write_rolling(record, out: Path) -> list[Path]:
     with path_cc.open('w', newline='') as handle:
         writer = csv.writer(handle)
         writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z'])
-        for c in record.continuous:
+        for c in continuous:
             writer.writerow([f'{c.stamp_ns / 1e9:.3f}', c.point, *(f'{v:.6f}' for v in c.cc)])
     plt = _pyplot()
     n = len(record.points)
     fig, axes = plt.subplots(2 * n, 1, figsize=(12, 4.6 * n), sharex=True,
                              constrained_layout=True, squeeze=False,
                              gridspec_kw={'height_ratios': [3, 2] * n})
-    t0 = min([u.stamp_ns for u in record.updates] + [c.stamp_ns for c in record.continuous],
-             default=0)
+    stamps = np.concatenate([updates.column('stamp_ns'), continuous.column('stamp_ns')])
+    t0 = int(stamps.min()) if len(stamps) else 0
     for k, point in enumerate(record.points):
         ax, ax_cc = axes[2 * k, 0], axes[2 * k + 1, 0]
-        series = [u for u in record.updates if u.point == point]
-        t = np.array([(u.stamp_ns - t0) / 1e9 for u in series])
-        en = np.array([u.n_mv_en12299 for u in series])
-        vert = np.array([u.n_mv_vertical_en12299 for u in series])
-        ga = np.array([u.n_mv_gaussian for u in series])
-        warm = np.array([u.warming_up for u in series], dtype=bool)
+        t = (updates.column('stamp_ns', point) - t0) / 1e9
+        en = updates.column('n_mv_en12299', point)
+        vert = updates.column('n_mv_vertical_en12299', point)
+        ga = updates.column('n_mv_gaussian', point)
+        warm = updates.column('warming_up', point)
         ax.plot(t, en, lw=2.2, color='C0', label='EN 12299 standard method, 3 axes')
         ax.plot(t, vert, lw=1.2, ls=':', color='C1', label='EN 12299 vertical part, 6 a_ZP95')
         ax.plot(t, ga, lw=1.0, ls='--', color='C2',
@@ -331,9 +332,8 @@ def write_rolling(record, out: Path) -> list[Path]:
         _comfort_bands(ax, labels=True)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0))
-        cc = [c for c in record.continuous if c.point == point]
-        tc = np.array([(c.stamp_ns - t0) / 1e9 for c in cc])
-        values = np.array([c.cc for c in cc]).reshape(-1, 3)
+        tc = (continuous.column('stamp_ns', point) - t0) / 1e9
+        values = continuous.column('cc', point).reshape(-1, 3)
         for i, axis in enumerate('xyz'):
             ax_cc.plot(tc, values[:, i], lw=0.8, label=f'Cc_{axis}')
         ax_cc.set_ylabel('Cc [m/s²]')

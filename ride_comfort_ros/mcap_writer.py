@@ -83,7 +83,9 @@ class McapWriter:
         self.flush_interval = flush_interval
         self._schemas: list = []
         self._channels: list = []
-        self._chunk_indexes: list = []
+        # every chunk's index, kept serialised for the summary: ~190 bytes each where the
+        # record object and its offsets dict took ~600 (a 2-h simulate writes ~4000 chunks)
+        self._chunk_indexes: list[bytes] = []
         self._metadata_indexes: list = []
         self.counts: dict[int, int] = {}           # committed messages per channel
         self.start_time: int | None = None
@@ -208,11 +210,13 @@ class McapWriter:
                                                               index[1].tolist()))).write(builder)
         record = builder.end()
         self._commit(record)
-        self._chunk_indexes.append(ChunkIndex(
+        index_builder = RecordBuilder()
+        ChunkIndex(
             message_start_time=start, message_end_time=end, chunk_start_offset=chunk_offset,
             chunk_length=chunk_length, message_index_offsets=offsets,
             message_index_length=len(record) - chunk_length, compression=self._compression,
-            compressed_size=len(compressed), uncompressed_size=len(data)))
+            compressed_size=len(compressed), uncompressed_size=len(data)).write(index_builder)
+        self._chunk_indexes.append(index_builder.end())
         for channel, n in self._pending_counts.items():
             self.counts[channel] = self.counts.get(channel, 0) + n
         self.start_time = start if self.start_time is None else min(self.start_time, start)
@@ -295,7 +299,10 @@ class McapWriter:
         for opcode, records in groups:
             group_start = builder.count
             for record in records:
-                record.write(builder)
+                if isinstance(record, bytes):      # a chunk index, serialised already
+                    builder.write(record)
+                else:
+                    record.write(builder)
             offsets.append(SummaryOffset(group_opcode=opcode, group_start=start + group_start,
                                          group_length=builder.count - group_start))
         offsets_start = start + builder.count

@@ -22,6 +22,7 @@ closes the bag on any exit: an error or Ctrl-C keeps everything written so far.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import itertools
 from pathlib import Path
 import sys
 from typing import Callable, Sequence
@@ -38,6 +39,7 @@ from .imu import imu_samples
 from .messages import (cc_message, comfort_message, diagnostics_message, float64_message,
                        ImuDecoder, ImuEncoder, predicted_message, TrackEncoder)
 from .mounting import MountingSpec
+from .series import ContinuousSeries, UpdateSeries
 from .simulation import TrackVehicleSimulation
 from .spectral import predict
 from .topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
@@ -48,6 +50,7 @@ from .vehicle_parameters import VehicleParameters
 
 NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
+OUTPUT_BATCH = 4096          # replay's outputs are written this many rows at a time
 SUMMARY_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95',
                 'valid_blocks', 'sample_rate', 'mounting')
 
@@ -57,9 +60,10 @@ class ComfortRecord:
     """Everything the estimator produced over a run."""
 
     points: list[str]
-    updates: list[ComfortUpdate] = field(default_factory=list)
+    # the rolling series as columns: a day of three points is ~15 MB, not ~125 MB of objects
+    updates: UpdateSeries = field(default_factory=UpdateSeries)
     incidents: list[DataIncident] = field(default_factory=list)
-    continuous: list[ContinuousComfort] = field(default_factory=list)
+    continuous: ContinuousSeries = field(default_factory=ContinuousSeries)
     warnings: list[str] = field(default_factory=list)
     summary: dict[str, dict] = field(default_factory=dict)      # key -> point -> value
     counts: dict[str, int] = field(default_factory=dict)        # messages read per topic
@@ -70,9 +74,9 @@ class ComfortRecord:
     messages_written: int = 0       # into the output bag
 
     def add(self, result: StepResult) -> None:
-        self.updates += result.updates
+        self.updates.extend(result.updates)
         self.incidents += result.incidents
-        self.continuous += result.continuous
+        self.continuous.extend(result.continuous)
 
 
 class ComfortOutputs:
@@ -284,9 +288,13 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
         record.add(monitor.finish())
         if outputs:
             # topics are read in batches of their own, so the points' updates arrive out of
-            # step: write them in block order, every point of a block together
-            outputs.add(sorted(record.updates, key=lambda u: (u.stamp_ns, u.point)),
-                        sorted(record.continuous, key=lambda c: (c.stamp_ns, c.point)))
+            # step: write them in block order, every point of a block together (in batches,
+            # so that no list of the whole run's objects is ever built)
+            for series, add in ((record.updates, outputs.add),
+                                (record.continuous, lambda c: outputs.add((), c))):
+                ordered = series.in_stamp_order()
+                while batch := list(itertools.islice(ordered, OUTPUT_BATCH)):
+                    add(batch)
             outputs.flush()
     finally:
         if writer:

@@ -207,6 +207,10 @@ def test_truncated_bag_gives_warned_partial_result(simulated, tmp_path, capsys):
      'shorter than one sample period'),
     (['simulate', '--speed', '250', '--duration', '1', '--out', ''], '--out: empty path'),
     (['replay', '{bag}', '--out', ''], '--out: empty path'),
+    (['replay', '{bag}', '--topics', ''], "--topics: parameter 'imu_topics' = []: must be a "
+     'non-empty list'),
+    (['replay', '{bag}', '--points', ''], "--points: parameter 'point_names' = []: must be a "
+     'non-empty list'),
     (['simulate', '--speed', '250', '--duration', '1', '--out', '{tmp}/no/y'],
      'directory {tmp}/no does not exist'),
     (['replay', '{bag}', '--out', '{tmp}'], 'exists already; not overwriting (--force'),

@@ -20,8 +20,9 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / 'ride_comfort_ros'
-SCIENCE = ('comfort', 'estimator', 'imu', 'mode_shape', 'mounting', 'sampling', 'simulation',
-           'spectral', 'state_space', 'track', 'vehicle', 'vehicle_parameters', 'weighting')
+SCIENCE = ('columns', 'comfort', 'estimator', 'imu', 'mode_shape', 'mounting', 'sampling',
+           'series', 'simulation', 'spectral', 'state_space', 'track', 'vehicle',
+           'vehicle_parameters', 'weighting')
 ABOVE = {'parameters', 'cli', 'pipeline', 'figures', 'nodes', 'bag', 'bag_reader',
          'mcap_chunks', 'messages', 'launch_support', 'diagnostics'}
 
