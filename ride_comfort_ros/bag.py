@@ -107,8 +107,11 @@ class BagWriter:
                 self._mcap = McapWriter(self._file, 'ros2',
                                         f'ride_comfort_ros {package_version()}', compression,
                                         flush_interval=flush_interval)
-                # what rosbag2 itself writes first: the distribution it recorded with
-                self._mcap.add_metadata('rosbag2', {'ROS_DISTRO': ROS_DISTRO})
+                # what Jazzy's rosbag2 writes at open (SequentialWriter::open ->
+                # MCAPStorage::update_metadata): the metadata so far, serialised. A record
+                # without serialized_metadata (Humble's {ROS_DISTRO}) makes Jazzy's reader
+                # warn and take the bag for version 8 until the next record.
+                self._mcap.add_metadata('rosbag2', self._serialized_metadata())
         except BaseException:       # interrupted or failed before a message: no bag
             if self._file is not None:
                 self._file.close()
@@ -187,8 +190,7 @@ class BagWriter:
                 pass                    # close() ends the file at the last whole chunk
             metadata = self._metadata()
             try:
-                self._mcap.add_metadata('rosbag2', {'serialized_metadata': _yaml(
-                    metadata['rosbag2_bagfile_information']).strip()})
+                self._mcap.add_metadata('rosbag2', self._serialized_metadata(metadata))
             except OSError:
                 pass
             self.ending = self._mcap.close()
@@ -201,6 +203,11 @@ class BagWriter:
             except OSError:
                 self.ending += ', no metadata.yaml'
             return self._stage.commit()
+
+    def _serialized_metadata(self, metadata: dict | None = None) -> dict[str, str]:
+        """The MCAP ``rosbag2`` record: metadata.yaml's content, unwrapped, as rosbag2 has it."""
+        metadata = self._metadata() if metadata is None else metadata
+        return {'serialized_metadata': _yaml(metadata['rosbag2_bagfile_information']).strip()}
 
     def _metadata(self) -> dict:
         """rosbag2's metadata.yaml (version 9) for what the MCAP file holds."""

@@ -264,6 +264,13 @@ def test_bag_writer_bag_is_read_by_rosbags_with_counts(tmp_path):
     with (tmp_path / 'b' / 'b.mcap').open('rb') as f:
         records = list(make_reader(f).iter_metadata())
     assert [m.name for m in records] == ['rosbag2', 'ride_comfort', 'rosbag2']
+    # Jazzy's reader warns for a rosbag2 record without serialized_metadata and takes the
+    # bag for version 8 until the next one (rosbag2_storage_mcap/src/mcap_storage.cpp,
+    # read_metadata): every record has it, the first one written at open, as rosbag2 does
+    opened = yaml.safe_load(records[0].metadata['serialized_metadata'])
+    assert set(records[0].metadata) == {'serialized_metadata'}
+    assert opened['version'] == 9 and opened['message_count'] == 0
+    assert opened['ros_distro'] == 'jazzy'
     # the copy inside the MCAP counts the last chunk too: it is metadata.yaml's
     inside = yaml.safe_load(records[2].metadata['serialized_metadata'])
     assert inside == info
@@ -311,8 +318,7 @@ def test_the_metadata_inside_the_mcap_counts_the_last_chunk(tmp_path):
         for i in range(10):
             w.write('/x', 10 ** 9 + i, float64_message(float(i)))
     with (tmp_path / 'b' / 'b.mcap').open('rb') as f:
-        record = [m for m in make_reader(f).iter_metadata() if 'serialized_metadata'
-                  in m.metadata][0]
+        record = [m for m in make_reader(f).iter_metadata() if m.name == 'rosbag2'][-1]
     inside = yaml.safe_load(record.metadata['serialized_metadata'])
     assert inside['message_count'] == 10 and inside == yaml.safe_load(
         (tmp_path / 'b' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
