@@ -205,7 +205,7 @@ class BagWriter:
             return self._stage.commit()
 
     def _serialized_metadata(self, metadata: dict | None = None) -> dict[str, str]:
-        """The MCAP ``rosbag2`` record: metadata.yaml's content, unwrapped, as rosbag2 has it."""
+        """Return the MCAP ``rosbag2`` record: metadata.yaml's content, unwrapped, as rosbag2."""
         metadata = self._metadata() if metadata is None else metadata
         return {'serialized_metadata': _yaml(metadata['rosbag2_bagfile_information']).strip()}
 
