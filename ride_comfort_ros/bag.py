@@ -41,6 +41,7 @@ from .mcap_writer import COMPRESSIONS, McapWriter
 from .outputs import StagedOutput
 
 ROS_DISTRO = 'jazzy'
+PROVENANCE_RECORD = 'ride_comfort'   # MCAP metadata record: the bag's custom_data
 # zstd by measurement (bench/bench_bag_compression.py): a sixth of the size of 'none' for a
 # simulation still over 80x real time; lz4 is between the two
 DEFAULT_COMPRESSION = 'zstd'
@@ -84,7 +85,9 @@ class BagWriter:
 
     ``compression``: MCAP chunk compression, one of ``COMPRESSIONS``. ``custom_data``:
     strings stored in ``metadata.yaml`` and in an MCAP metadata record ``ride_comfort``
-    (how the bag was made). ``force`` replaces an existing ``path``.
+    (how the bag was made), written at open and again at close: entries added to
+    ``custom_data`` while recording (a run's summary) are in the second and in the yaml.
+    ``force`` replaces an existing ``path``.
     """
 
     def __init__(self, path: str | Path, compression: str = DEFAULT_COMPRESSION,
@@ -112,6 +115,8 @@ class BagWriter:
                 # without serialized_metadata (Humble's {ROS_DISTRO}) makes Jazzy's reader
                 # warn and take the bag for version 8 until the next record.
                 self._mcap.add_metadata('rosbag2', self._serialized_metadata())
+                if self.custom_data:     # how the bag is made, there even after a kill -9
+                    self._mcap.add_metadata(PROVENANCE_RECORD, dict(self.custom_data))
         except BaseException:       # interrupted or failed before a message: no bag
             if self._file is not None:
                 self._file.close()
@@ -184,8 +189,8 @@ class BagWriter:
         with interrupts.uninterrupted():
             try:
                 self._mcap.flush()      # the counts below must include the last chunk
-                if self.custom_data:
-                    self._mcap.add_metadata('ride_comfort', dict(self.custom_data))
+                if self.custom_data:     # again, with what was added while recording
+                    self._mcap.add_metadata(PROVENANCE_RECORD, dict(self.custom_data))
             except OSError:
                 pass                    # close() ends the file at the last whole chunk
             metadata = self._metadata()

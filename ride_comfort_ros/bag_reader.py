@@ -178,6 +178,41 @@ def open_bag(path: str | Path) -> BagMessages:
     return bag
 
 
+def custom_data(bag: BagMessages, record: str = 'ride_comfort') -> dict[str, str]:
+    """
+    Return the bag's ``custom_data``: metadata.yaml's, else the MCAP ``record`` before data.
+
+    A bag left by a kill (no metadata.yaml) still carries the record written at open: the
+    first MCAP file is read record by record up to its first chunk or message.
+    """
+    meta = bag.path / 'metadata.yaml' if bag.path.is_dir() else None
+    if meta is not None and meta.is_file():
+        try:
+            info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
+            data = info.get('custom_data')
+        except (yaml.YAMLError, KeyError, TypeError, AttributeError, OSError):
+            data = None
+        if isinstance(data, dict):
+            return {str(k): str(v) for k, v in data.items()}
+    mcaps = [f for f in bag.files if f.storage == MCAP and not f.file_compressed]
+    if not mcaps:
+        return {}
+    from mcap.exceptions import McapError
+    from mcap.records import Chunk, Message, Metadata
+    from mcap.stream_reader import StreamReader
+    found: dict[str, str] = {}
+    try:
+        with mcaps[0].path.open('rb') as handle:
+            for item in StreamReader(handle, skip_magic=False, emit_chunks=True).records:
+                if isinstance(item, (Chunk, Message)):
+                    break
+                if isinstance(item, Metadata) and item.name == record:
+                    found = dict(item.metadata)
+    except (McapError, OSError, ValueError, EOFError):
+        pass              # an unreadable start: no provenance (the reader reports the file)
+    return found
+
+
 def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
                  ) -> Iterator[tuple[str, list[bytes], list[int], str]]:
     """

@@ -30,7 +30,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import interrupts, outputs
+from . import interrupts, outputs, provenance
 from .bag import DEFAULT_COMPRESSION
 from .errors import ParameterError, RateError, RideComfortError
 from .mcap_writer import COMPRESSIONS
@@ -222,8 +222,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
     estimator = _estimator_settings(config, args.weighting)
     weighting = estimator.weighting
+    made = provenance.simulated_run(args.command_line, vehicle, speed[0], seed, label,
+                                    roughness, weighting, sample_rate, duration)
     record = simulate(vehicle, speed[0] * KMH, duration, roughness, seed, sample_rate,
-                      args.out, estimator, compression=args.compression, force=args.force)
+                      args.out, estimator, compression=args.compression, force=args.force,
+                      custom_data=made)
     _print_summary(f'{args.out}: {record.duration:g} s at {speed[0]:g} km/h, track {label}, '
                    f'seed {seed}, {sample_rate:g} Hz, weighting {weighting}',
                    record.summary, record.points)
@@ -299,7 +302,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
         # replay() itself stops reading at an interrupt and returns what it evaluated;
         # anything raised here means nothing was evaluated, so there is no output
         record = replay(Path(args.bag), topics, points, estimator,
-                        stage.partial / 'comfort_bag' if stage else None)
+                        stage.partial / 'comfort_bag' if stage else None,
+                        custom_data=provenance.evaluation(args.command_line, args.bag,
+                                                          estimator.weighting))
     except BaseException:
         if stage is not None:
             stage.discard()
@@ -322,10 +327,14 @@ def cmd_replay(args: argparse.Namespace) -> int:
                      'valid_blocks': summary['valid_blocks'],
                      'messages': record.counts, 'weighting': estimator.weighting,
                      'formats': record.formats,
+                     'provenance': provenance.parse(record.provenance) or None,
                      'truncated': record.truncated, 'warnings': record.warnings}))
     else:
         counts = ', '.join(f'{t} {n} msgs' for t, n in record.counts.items())
         _print_summary(f'{args.bag}: {counts}', summary, record.points)
+        made = provenance.describe(record.provenance)
+        if made:
+            print(f'  made by {made}')
         for p in record.points:
             m = summary['mounting'][p]
             rate = summary['sample_rate'][p]
@@ -342,6 +351,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog=PROG, description='Railway ride comfort (EN 12299 N_MV) of a flexible-carbody '
         'passenger car: spectral prediction, simulation and bag replay.')
+    from .bag import package_version
+    parser.add_argument('--version', action='version', version=f'{PROG} {package_version()}')
     sub = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
 
     def force(p: argparse.ArgumentParser) -> None:
@@ -424,7 +435,9 @@ class _Parser(argparse.ArgumentParser):
 def main(argv: Sequence[str] | None = None) -> int:
     interrupts.install()
     try:
+        argv = list(sys.argv[1:] if argv is None else argv)
         args = build_parser().parse_args(argv)
+        args.command_line = [PROG, *argv]      # for the provenance of the bags written
         return args.func(args)
     except RideComfortError as exc:
         print(f'{PROG}: error: {exc}', file=sys.stderr)

@@ -27,9 +27,9 @@ from pathlib import Path
 import sys
 from typing import Callable, Sequence
 
-from . import interrupts
+from . import interrupts, provenance
 from .bag import BagWriter, DEFAULT_COMPRESSION
-from .bag_reader import BagMessages, iter_batches, open_bag
+from .bag_reader import BagMessages, custom_data as custom_data_of, iter_batches, open_bag
 from .diagnostics import point_status
 from .errors import BagError
 from .estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
@@ -72,6 +72,7 @@ class ComfortRecord:
     interrupted: int = 0            # the signal that stopped the run early (0: it ran out)
     duration: float = 0.0           # seconds simulated or read (stamps)
     messages_written: int = 0       # into the output bag
+    provenance: dict[str, str] = field(default_factory=dict)   # the read bag's custom_data
 
     def add(self, result: StepResult) -> None:
         self.updates.extend(result.updates)
@@ -198,6 +199,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         outputs.add(sorted(result.updates, key=lambda u: (u.stamp_ns, u.point)),
                     sorted(result.continuous, key=lambda c: (c.stamp_ns, c.point)))
         outputs.flush()
+        _add_summary(writer, monitor, predicted=dict(zip(points, map(float, predicted))))
     record.messages_written = writer.count
     _conclude(record, monitor, estimator)
     record.warnings += _closing(writer)
@@ -216,15 +218,24 @@ def _closing(writer: BagWriter) -> list[str]:
 def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
               estimator: EstimatorSettings) -> None:
     """Whole-record summary per point, and a warning for every null and short record."""
-    record.summary = {key: {} for key in SUMMARY_KEYS}
+    record.summary = _summary(monitor)
     notes: list[str] = []
     for p, est in monitor.estimators.items():
-        s = est.record_summary()
-        for key in SUMMARY_KEYS:
-            record.summary[key][p] = s[key]
         notes += est.notes
-        notes += _explain(p, s['valid_blocks'], est, estimator)
+        notes += _explain(p, record.summary['valid_blocks'][p], est, estimator)
     record.warnings += notes + [str(i) for i in record.incidents]
+
+
+def _summary(monitor: ComfortMonitor) -> dict[str, dict]:
+    """Whole-record values: key -> point -> value (what ``replay --json`` reports)."""
+    per_point = {p: est.record_summary() for p, est in monitor.estimators.items()}
+    return {key: {p: s[key] for p, s in per_point.items()} for key in SUMMARY_KEYS}
+
+
+def _add_summary(writer: BagWriter, monitor: ComfortMonitor, **extra: dict) -> None:
+    """Put the whole-record summary (and ``extra`` keys) into the bag's provenance."""
+    if writer.custom_data:
+        writer.custom_data.update(provenance.summary_entry({**_summary(monitor), **extra}))
 
 
 def _explain(point: str, valid: int, est, estimator: EstimatorSettings) -> list[str]:
@@ -248,17 +259,22 @@ def _explain(point: str, valid: int, est, estimator: EstimatorSettings) -> list[
 
 def replay(path: Path, topics: Sequence[str], points: Sequence[str],
            estimator: EstimatorSettings = EstimatorSettings(), out_bag: Path | None = None,
-           batch: int = 20000) -> ComfortRecord:
-    """Evaluate the Imu topics of a recorded bag; ``topics[i]`` is carbody point ``points[i]``."""
+           batch: int = 20000, custom_data: dict[str, str] | None = None) -> ComfortRecord:
+    """
+    Evaluate the Imu topics of a recorded bag; ``topics[i]`` is carbody point ``points[i]``.
+
+    ``custom_data``: the provenance of the comfort bag ``out_bag`` (see ``provenance``).
+    """
     bag = open_bag(path)
     record = ComfortRecord(list(points))
+    record.provenance = custom_data_of(bag)
     problems: list[str] = []
     chosen = _choose_topics(bag, topics, points, problems)
     record.points = list(chosen.values())
     monitor = estimator.monitor(list(chosen.values()))
     decoders = {t: ImuDecoder(t) for t in chosen}
     pending: dict[str, list] = {t: [] for t in chosen}
-    writer = BagWriter(out_bag) if out_bag is not None else None
+    writer = BagWriter(out_bag, custom_data=custom_data) if out_bag is not None else None
     outputs = ComfortOutputs(writer, list(chosen.values()), estimator.block_duration) \
         if writer else None
     counts = dict.fromkeys(chosen, 0)
@@ -296,6 +312,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
                 while batch := list(itertools.islice(ordered, OUTPUT_BATCH)):
                     add(batch)
             outputs.flush()
+            _add_summary(writer, monitor)
     finally:
         if writer:
             writer.close()

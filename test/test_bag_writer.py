@@ -263,7 +263,8 @@ def test_bag_writer_bag_is_read_by_rosbags_with_counts(tmp_path):
     assert info['message_count'] == 100 and info['duration']['nanoseconds'] == 99
     with (tmp_path / 'b' / 'b.mcap').open('rb') as f:
         records = list(make_reader(f).iter_metadata())
-    assert [m.name for m in records] == ['rosbag2', 'ride_comfort', 'rosbag2']
+    # rosbag2 and ride_comfort (custom_data) at open; ride_comfort and rosbag2 at the close
+    assert [m.name for m in records] == ['rosbag2', 'ride_comfort', 'ride_comfort', 'rosbag2']
     # Jazzy's reader warns for a rosbag2 record without serialized_metadata and takes the
     # bag for version 8 until the next one (rosbag2_storage_mcap/src/mcap_storage.cpp,
     # read_metadata): every record has it, the first one written at open, as rosbag2 does
@@ -272,7 +273,7 @@ def test_bag_writer_bag_is_read_by_rosbags_with_counts(tmp_path):
     assert opened['version'] == 9 and opened['message_count'] == 0
     assert opened['ros_distro'] == 'jazzy'
     # the copy inside the MCAP counts the last chunk too: it is metadata.yaml's
-    inside = yaml.safe_load(records[2].metadata['serialized_metadata'])
+    inside = yaml.safe_load(records[3].metadata['serialized_metadata'])
     assert inside == info
 
 
