@@ -121,7 +121,6 @@ def figure_sweep(out: Path, name: str, title: str, x: Sequence[float], n_mv: np.
     """N_MV against a swept value, one line per bending frequency, paper values as marks."""
     fig, axes = _panels(title)
     for p, (ax, point) in enumerate(zip(axes, POINT_NAMES)):
-        _comfort_bands(ax)
         for b, fb in enumerate(bending):
             ax.plot(x, n_mv[b, :, p], lw=1.4, label=f'{fb:g} Hz')
         if paper_points:
@@ -130,8 +129,12 @@ def figure_sweep(out: Path, name: str, title: str, x: Sequence[float], n_mv: np.
         ax.set_xlabel(xlabel)
         ax.set_xlim(min(x), max(x))
     axes[0].set_ylim(0.0, max(3.0, float(np.nanmax(n_mv)) * 1.05))
+    for ax in axes:                 # after the limits: each class named where it shows
+        _comfort_bands(ax, labels=True)
     axes[0].set_ylabel('comfort index N_MV')
-    axes[0].legend(title='bending frequency', fontsize=8, ncol=2)
+    # outside the data (beside the last panel): inside, it covered the paper's marks
+    axes[-1].legend(title='bending frequency', fontsize=8, loc='upper left',
+                    bbox_to_anchor=(1.02, 1.0))
     return _save(fig, out / name)
 
 
