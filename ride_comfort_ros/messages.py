@@ -15,8 +15,10 @@
 """
 The package's messages as CDR bytes, without ROS (rosbags types; see ``topics`` for meaning).
 
-Used by the offline ``simulate`` / ``replay`` commands to write bags that carry exactly what
-the nodes publish.
+The one codec of the project: the offline ``simulate`` / ``replay`` commands write these
+bytes into bags, the nodes publish the same bytes (no rclpy message objects are built) and
+the estimator node batch-decodes what its raw subscriptions receive with ``ImuDecoder``,
+the bag reader's decoder.
 """
 
 from __future__ import annotations
@@ -168,6 +170,22 @@ def diagnostics_message(stamp_ns: int, statuses: Sequence[PointStatus]) -> Any:
                hardware_id=s.hardware_id,
                values=[key_value(key=k, value=v) for k, v in s.values])
         for s in statuses])
+
+
+def clock_message(stamp_ns: int) -> Any:
+    """/clock: rosgraph_msgs/Clock at ``stamp_ns``."""
+    t = typestore().types
+    return t['rosgraph_msgs/msg/Clock'](clock=header(stamp_ns).stamp)
+
+
+def cdr(message: Any) -> bytes:
+    """
+    Serialise a message as the wire and the bags carry it (CDR with its 4-byte header).
+
+    The same bytes that ``rclpy.serialization.serialize_message`` makes (tested per type),
+    so a node publishes them as they are (``Publisher.publish(bytes)``: publish_raw).
+    """
+    return bytes(typestore().serialize_cdr(message, message.__msgtype__))
 
 
 ACCELERATION_FIELDS = ('linear_acceleration.x', 'linear_acceleration.y',

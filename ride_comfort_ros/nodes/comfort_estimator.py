@@ -40,11 +40,13 @@ from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
-from . import conversions, ros_parameters
+from . import ros_parameters
 from .runner import run
+from .. import messages
 from ..diagnostics import point_status
 from ..errors import RateError
 from ..estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
+from ..messages import ImuDecoder
 from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
                           ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
 from ..topics import CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
@@ -79,7 +81,7 @@ class ComfortEstimator(Node):
                                       dict(zip(self.points, mountings)))
         self.collator = BlockCollator(self.points, p['block_duration'])
         self.cc_collator = BlockCollator(self.points, CC_STEP)
-        self._buffers = {pt: ([], []) for pt in self.points}
+        self._buffers: dict[str, list[bytes]] = {pt: [] for pt in self.points}
         self._failure: dict[str, str] = dict.fromkeys(self.points, '')
         self._reported: dict[str, tuple] = dict.fromkeys(self.points, (None, None, 0))
         self._latest: dict[str, ComfortUpdate] = {}
@@ -87,8 +89,9 @@ class ComfortEstimator(Node):
         self._last_arrival: dict[str, float | None] = dict.fromkeys(self.points)
         self._silent: dict[str, bool] = dict.fromkeys(self.points, False)
         self._topics = dict(zip(self.points, topics))
+        self._decoders = {pt: ImuDecoder(topic) for topic, pt in zip(topics, self.points)}
         for topic, point in zip(topics, self.points):
-            self.create_subscription(Imu, topic, self._receiver(point), SENSOR_QOS)
+            self.create_subscription(Imu, topic, self._receiver(point), SENSOR_QOS, raw=True)
         self._comfort = self.create_publisher(JointState, COMFORT_TOPIC, 10)
         self._cc = self.create_publisher(JointState, CC_TOPIC, 10)
         self._per_point = {pt: self.create_publisher(Float64, point_comfort_topic(pt), 10)
@@ -103,26 +106,29 @@ class ComfortEstimator(Node):
                                f"{p['weighting']} weighting, mounting {', '.join(p['mounting'])}")
 
     def _receiver(self, point: str):
-        stamps, values = self._buffers[point]
+        raw = self._buffers[point]
 
-        def receive(msg: Imu) -> None:
-            a = msg.linear_acceleration
-            stamps.append(msg.header.stamp.sec * NS + msg.header.stamp.nanosec)
-            values.append((a.x, a.y, a.z))
+        def receive(data: bytes) -> None:
+            # raw=True: the serialised message as rmw delivers it, decoded in batches by
+            # the bag reader's ImuDecoder in _drain (no rclpy Imu object per sample)
+            raw.append(data)
             self._last_arrival[point] = time.monotonic()
         return receive
 
     def _drain(self) -> None:
         updates: list[ComfortUpdate] = []
         continuous = []
-        for point, (stamps, values) in self._buffers.items():
-            if not stamps:
+        for point, raw in self._buffers.items():
+            if not raw:
                 continue
-            t = np.array(stamps, dtype=np.int64)
-            x = np.array(values, dtype=float).reshape(-1, 3)
-            stamps.clear()
-            values.clear()
+            batch = raw[:]
+            del raw[:len(batch)]
             if self._failure[point]:
+                continue
+            t, x, problems = self._decoders[point].decode(batch)
+            for problem in problems:            # undecodable messages: counted, said
+                self.get_logger().warning(problem)
+            if not len(t):
                 continue
             try:
                 result = self.monitor.step(point, t, x)
@@ -140,11 +146,12 @@ class ComfortEstimator(Node):
             continuous += result.continuous
         for u in updates:
             self._latest[u.point] = u
-            self._per_point[u.point].publish(Float64(data=float(u.n_mv_en12299)))
+            self._per_point[u.point].publish(messages.cdr(messages.float64_message(
+                u.n_mv_en12299)))
         for stamp_ns, latest in self.collator.add(updates):
-            self._comfort.publish(conversions.comfort_message(stamp_ns, latest))
+            self._comfort.publish(messages.cdr(messages.comfort_message(stamp_ns, latest)))
         for stamp_ns, latest in self.cc_collator.add(continuous):
-            self._cc.publish(conversions.cc_message(stamp_ns, latest))
+            self._cc.publish(messages.cdr(messages.cc_message(stamp_ns, latest)))
 
     def _report(self, point: str) -> None:
         """Log the rate and mounting once each time they are settled."""
@@ -187,8 +194,8 @@ class ComfortEstimator(Node):
                 point, self._latest.get(point), stale, self._problem[point],
                 self._failure[point], self._extra(point), received=arrival is not None,
                 warm_up=self.monitor.estimators[point].warm_up()))
-        self._diagnostics.publish(conversions.diagnostics_message(
-            self.get_clock().now().nanoseconds, statuses))
+        self._diagnostics.publish(messages.cdr(messages.diagnostics_message(
+            self.get_clock().now().nanoseconds, statuses)))
 
 
 def main(args=None) -> int:

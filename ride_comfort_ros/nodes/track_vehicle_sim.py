@@ -34,15 +34,16 @@ from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, Rel
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
-from . import conversions, ros_parameters
+from . import ros_parameters
 from .runner import run
+from .. import messages
 from ..errors import ParameterError
 from ..imu import imu_samples
 from ..parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE,
                           SPECS, vehicle_from_mapping, VEHICLE_NAMES)
 from ..simulation import TrackVehicleSimulation
 from ..spectral import predict
-from ..topics import frame_id, imu_topic, PREDICTED_TOPIC, TRACK_TOPIC
+from ..topics import imu_topic, PREDICTED_TOPIC, TRACK_TOPIC
 from ..track import KMH, roughness_for
 from ..vehicle import POINT_NAMES
 
@@ -88,6 +89,8 @@ class TrackVehicleSim(Node):
         self.total = int(round(run['duration'] * self.sample_rate)) if run['duration'] else 0
         self.finished = False
         self._imu = [self.create_publisher(Imu, imu_topic(p), SENSOR_QOS) for p in POINT_NAMES]
+        self._imu_encoders = [messages.ImuEncoder(p) for p in POINT_NAMES]
+        self._track_encoder = messages.TrackEncoder()
         self._track = self.create_publisher(JointState, TRACK_TOPIC, SENSOR_QOS)
         self._predicted = self.create_publisher(JointState, PREDICTED_TOPIC, LATCHED_QOS)
         self._clock_publisher = self.create_publisher(Clock, '/clock', 10) \
@@ -140,8 +143,8 @@ class TrackVehicleSim(Node):
     def _publish_prediction(self) -> None:
         n_mv = predict(self.sim.model, self.run['speed_kmh'] * KMH, self._roughness(self.run),
                        self.run['weighting']).n_mv[0, 0]
-        self._predicted.publish(conversions.predicted_message(
-            self.get_clock().now().nanoseconds, POINT_NAMES, n_mv))
+        self._predicted.publish(messages.cdr(messages.predicted_message(
+            self.get_clock().now().nanoseconds, POINT_NAMES, n_mv)))
 
     def _tick(self) -> None:
         if self.finished:
@@ -160,16 +163,19 @@ class TrackVehicleSim(Node):
             self.get_logger().info(f"duration {self.run['duration']:g} s reached")
 
     def _publish(self, chunk) -> None:
-        stamps = chunk.stamps_ns.tolist()
+        # the batch codec's rows are the messages' serialised bytes (messages.py, the one
+        # codec): Publisher.publish(bytes) hands them to rmw as they are (publish_raw),
+        # so no rclpy message object is built per sample
+        stamps = chunk.stamps_ns
         for i, publisher in enumerate(self._imu):
-            for msg in conversions.imu_messages(stamps, imu_samples(chunk.carbody, i),
-                                                frame_id(POINT_NAMES[i])):
-                publisher.publish(msg)
-        for msg in conversions.track_messages(stamps, chunk.irregularity,
+            for row in self._imu_encoders[i].encode(stamps, imu_samples(chunk.carbody, i)):
+                publisher.publish(row.tobytes())
+        for row in self._track_encoder.encode(stamps, chunk.irregularity,
                                               chunk.irregularity_rate):
-            self._track.publish(msg)
+            self._track.publish(row.tobytes())
         if self._clock_publisher:
-            self._clock_publisher.publish(Clock(clock=conversions.stamp(stamps[-1])))
+            self._clock_publisher.publish(messages.cdr(messages.clock_message(
+                int(stamps[-1]))))
 
 
 def main(args=None) -> int:
