@@ -95,6 +95,7 @@ class BagWriter:
                  what: str = 'bag', flush_interval: float = 1.0):
         if compression not in COMPRESSIONS:
             raise BagError(f'compression {compression!r}: one of {", ".join(COMPRESSIONS)}')
+        typestore()     # built first (~0.3 s once): the bag appears when it is written to
         self._stage = StagedOutput(path, force, what)
         self.path = self._stage.path
         self.custom_data = dict(custom_data or {})

@@ -217,7 +217,11 @@ def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path):
     deadline = time.monotonic() + 60
     while not started.exists() and time.monotonic() < deadline:
         time.sleep(0.005)       # the output bag is begun just before the reading starts
-    time.sleep(0.15)            # reading the 200 s takes about 0.6 s
+    # then wait until the reading is under way: 1 MB of the ~20 MB bag read by the process
+    # (a fixed delay landed before the first batch on a slower run: 'nothing was written')
+    base = _bytes_read(proc.pid)
+    while _bytes_read(proc.pid) - base < 1_000_000 and time.monotonic() < deadline:
+        time.sleep(0.002)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and 'Traceback' not in err, err
@@ -236,6 +240,14 @@ def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path):
     assert forced.returncode == 0, forced.stderr
     rows = (out / 'comfort_series.csv').read_text().splitlines()
     assert len(rows) == 1 + 3 * 40                      # 200 s: 40 blocks per point
+
+
+def _bytes_read(pid: int) -> int:
+    """Bytes the process has read so far (Linux /proc/PID/io, rchar)."""
+    for line in Path(f'/proc/{pid}/io').read_text().splitlines():
+        if line.startswith('rchar:'):
+            return int(line.split()[1])
+    raise AssertionError('no rchar in /proc/PID/io')
 
 
 def _check_complete_readable(bag: Path) -> None:
