@@ -23,7 +23,7 @@ track_vehicle_sim:
     # 8.0 Hz is what Table 2's EI = 3.16e9 N*m^2 gives (eq. 3-4).
     bending_frequency: 8.0                # Hz, first symmetric vertical bending mode
     # zeta_mc = c_mc / (2 sqrt(k_mc m_mc)) with c_mc = 53.1 kN*s/m, k_mc = 89.0 MN/m, m_mc = 35.2 t;
-    # kept constant when the bending frequency varies (README 'The model': reproduces Fig. 4-6).
+    # kept constant when the bending frequency varies (docs/model.md: reproduces Fig. 4-6).
     bending_damping_ratio: 0.0150         # 1, zeta_mc
     # modal_mass (kg, m_mc) is not set: it defaults to rho * integral(X_c^2 dx) = 35.2e3 kg.
     # --- bogie (Table 2) ---

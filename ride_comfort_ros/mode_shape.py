@@ -72,7 +72,7 @@ class BendingModeShape:
         return _integral(self, 'value')
 
     def integral_of_curvature_square(self) -> float:
-        """∫₀ᴸ (X_c'')² dx (1/m³); the modal stiffness is EI times this (README 'The model')."""
+        """∫₀ᴸ (X_c'')² dx (1/m³); the modal stiffness is EI times this (docs/model.md)."""
         return _integral(self, 'curvature')
 
 

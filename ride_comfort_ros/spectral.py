@@ -37,7 +37,7 @@ from .track import temporal_psd
 from .vehicle import VehicleModel
 from .weighting import weighting_magnitude
 
-F_MAX = 100.0                          # Hz; README 'The model': integration range 0-100 Hz
+F_MAX = 100.0                          # Hz; docs/model.md: integration range 0-100 Hz
 # 0.01 Hz resolves the narrowest feature, the bending peak (2 zeta f ~ 0.24 Hz wide); above
 # F_FINE the response is smooth (geometric-filtering ripple >= 2 Hz period) and coarser.
 F_FINE, STEP_FINE, STEP_COARSE = 30.0, 0.01, 0.05

@@ -15,7 +15,7 @@
 """
 Vertical track irregularity: the ORE B176 spectrum (eq. 35-37).
 
-Convention (README 'The model'): Omega is the wavenumber (rad/m) and S is two-sided in the Fourier
+Convention (docs/model.md): Omega is the wavenumber (rad/m) and S is two-sided in the Fourier
 convention ``sigma^2 = (1/2pi) int_{-inf}^{inf} S dOmega = (1/pi) int_0^inf S dOmega``.
 """
 
@@ -36,7 +36,8 @@ TRACK_QUALITIES = ('low', 'high')                   # the config's choice list
 # 150 m (vertical, EN 13848's longest band, D3); longer waves are the formula's
 # extrapolation. The faster the run, the more of the comfort band they reach: for the
 # package's vehicle (bending 6-14 Hz) they carry <= 2.4 % of the weighted carbody variance
-# at 500 km/h, up to 5 % at 550 and 8 % at 600 (test_track.py pins the first and the last).
+# at 500 km/h, 5 % at 550 and up to 13 % at 600 (14 Hz; test_time_vs_frequency.py pins the
+# first and the last).
 # The simulation itself holds to the prediction there even at the lowest sample rate
 # (100 Hz: -2.8 % at 500 km/h, test_time_vs_frequency.py), so the spectrum sets the limit.
 LONGEST_WAVELENGTH = 150.0   # m
@@ -80,7 +81,7 @@ def shaping_filter(roughness: float) -> tuple[np.ndarray, np.ndarray]:
 
     ``X = [eta, d eta/dx]``; ``w`` is unit white noise in distance (two-sided PSD 1). The
     transfer function ``Omega_c sqrt(A) / ((i Omega + Omega_r)(i Omega + Omega_c))`` gives
-    ``|H|^2 = S(Omega)`` in the convention of README 'The model'.
+    ``|H|^2 = S(Omega)`` in the convention of docs/model.md.
     """
     f = np.array([[0.0, 1.0], [-OMEGA_R * OMEGA_C, -(OMEGA_R + OMEGA_C)]])
     g = np.array([0.0, OMEGA_C * np.sqrt(roughness)])

@@ -18,10 +18,10 @@ The 7-degree-of-freedom flexible-carbody vehicle (paper section 2-3): one source
 Coordinates ``p = [z_c, theta_c, T_c, z_b1, theta_b1, z_b2, theta_b2]``: carbody bounce (m),
 pitch (rad), bending modal coordinate (m), and bounce/pitch of bogie 1 (the front, leading
 bogie) and bogie 2. Pitch angles are nose-up positive, so a point ``s`` metres ahead of the
-carbody centre moves by ``+s * theta`` (README 'The model'). Axle 1 is the leading axle.
+carbody centre moves by ``+s * theta`` (docs/model.md). Axle 1 is the leading axle.
 
 The equations of motion (23), ``M p'' + C p' + K p = R eta + P eta'``, are assembled from the
-potential energy of every spring and the dissipation of every damper (README 'The model'): each
+potential energy of every spring and the dissipation of every damper (docs/model.md): each
 element has an elongation ``e . p + g . eta`` and contributes ``k e e^T`` to K and ``-k e g^T``
 to R. This gives the corrected, symmetric eq. (15)-(22) without transcribing matrix A.
 The spectral prediction and the time-domain simulator both import these matrices.
@@ -60,7 +60,7 @@ class Element:
 
 @dataclass(frozen=True)
 class BendingModal:
-    """Modal properties of the carbody bending mode (eq. 11-14, README 'The model')."""
+    """Modal properties of the carbody bending mode (eq. 11-14, docs/model.md)."""
 
     shape: BendingModeShape
     mass: float                 # kg, m_mc
@@ -85,7 +85,7 @@ def bending_modal(params: VehicleParameters) -> BendingModal:
     mass = params.modal_mass if params.modal_mass is not None \
         else rho * shape.integral_of_square()
     if params.EI is not None:
-        stiffness = params.EI * shape.integral_of_curvature_square()   # README 'The model'
+        stiffness = params.EI * shape.integral_of_curvature_square()   # docs/model.md
     else:
         stiffness = mass * (2.0 * math.pi * params.bending_frequency) ** 2
     damping = 2.0 * params.bending_damping_ratio * math.sqrt(stiffness * mass)

@@ -60,7 +60,7 @@ def band_limiting(q: float, f_high_pass: float = 0.4,
 
 
 def en12299_wb() -> list[AnalogSection]:
-    """Eq. (46) with the EN 12299 constants, Q_3 = 0.8 included (README 'The model')."""
+    """Eq. (46) with the EN 12299 constants, Q_3 = 0.8 included (docs/model.md)."""
     f3 = f4 = 16.0
     f5, f6 = 2.5, 4.0
     q2, q3, q4, k = 0.63, 0.8, 0.8, 0.4

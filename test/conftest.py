@@ -46,5 +46,5 @@ def model(vehicle):
 
 @pytest.fixture(scope='session')
 def low_track():
-    """Section 7 uses the low-level track (README 'The model')."""
+    """Section 7 uses the low-level track (docs/model.md)."""
     return ROUGHNESS_A['low']

@@ -62,7 +62,7 @@ def test_iso_weighting_option(capsys):
     en = run_json(capsys, '--speed', '250')[0]
     iso = run_json(capsys, '--speed', '250', '--weighting', 'iso2631')[0]
     assert iso['weighting'] == 'iso2631'
-    # the bending peak at ~8 Hz dominates; the sets differ by <= 13 % there (README 'The model')
+    # the bending peak at ~8 Hz dominates; the sets differ by <= 13 % there (docs/model.md)
     ratio = iso['n_mv']['centre'] / en['n_mv']['centre']
     assert 0.9 < ratio < 1.15 and ratio != 1.0
 

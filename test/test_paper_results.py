@@ -38,7 +38,7 @@ def test_fig4_quoted_values(vehicle, low_track, bending):
 
 
 def test_table4_traction_stiffness(vehicle, low_track):
-    # README 'The model': the ten columns are k_xc = 0.1, 1, ..., 9 MN/m and
+    # docs/model.md: the ten columns are k_xc = 0.1, 1, ..., 9 MN/m and
     # traction_stiffness = 2 k_xc
     n_mv = study.traction_sweep(vehicle, [8.0], 2.0 * np.asarray(paper.TABLE4_KXC),
                                 paper.STUDY_SPEED_KMH * KMH, low_track)[0]

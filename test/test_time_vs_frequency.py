@@ -60,7 +60,7 @@ def test_20_minutes_at_250_kmh_match_predict(vehicle, runs):
 
 
 def test_en12299_is_markedly_smaller_than_gaussian(runs):
-    # README 'The model': for stationary random data the 95th percentile of 5-s block rms
+    # docs/model.md: for stationary random data the 95th percentile of 5-s block rms
     # values is far below 1.645 x the rms (measured ~0.75); bounds 0.6-0.9 leave room for
     # seed scatter
     for r in runs:
@@ -102,7 +102,7 @@ def _long_wave_share(vehicle, speed_kmh, bending_frequency):
 def test_speed_limit_keeps_the_comfort_band_on_described_track(vehicle):
     # track.MAX_SPEED_KMH's reason, pinned: at 500 km/h, for bending 6-14 Hz, waves longer
     # than the 150 m the spectrum describes carry <= 2.4 % of the weighted variance at every
-    # point (measured max 2.34 %, centre at 12 Hz); at 600 km/h they carry up to 8.3 %, so
+    # point (measured max 2.34 %, centre at 12 Hz); at 600 km/h they carry up to 13.3 %, so
     # the limit is where the share starts to grow, not an arbitrary round number.
     at_limit = [_long_wave_share(vehicle, MAX_SPEED_KMH, f) for f in (6, 8, 10, 12, 14)]
     assert np.max(at_limit) < 0.025

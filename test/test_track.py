@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Synthetic track irregularity: eq. (35) with README 'The model''s variance convention."""
+"""Synthetic track irregularity: eq. (35) with docs/model.md's variance convention."""
 
 import numpy as np
 import pytest

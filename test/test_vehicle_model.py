@@ -25,7 +25,7 @@ from ride_comfort_ros.vehicle import VehicleModel
 
 
 def test_mode_shape_constants(vehicle):
-    # README 'The model', mode shape: beta L = 4.7300, X_c(L/2) ~ 1.237, eps ~ -0.724,
+    # docs/model.md, mode shape: beta L = 4.7300, X_c(L/2) ~ 1.237, eps ~ -0.724,
     # rho int X^2 = 35.2 t
     assert first_free_free_root() == pytest.approx(4.730040745, abs=1e-9)
     model = VehicleModel(vehicle)
@@ -55,7 +55,7 @@ def test_table2_ei_gives_8_hz(vehicle):
 
 def corrected_matrix_a(v, model, value):
     """
-    Eq. (29)'s matrix A as corrected by README 'The model', transcribed independently.
+    Eq. (29)'s matrix A as corrected by docs/model.md, transcribed independently.
 
     ``value(stiffness, damping)`` picks the stiffness (omega = 0) or the damping part.
     """
@@ -116,7 +116,7 @@ def test_natural_frequencies_near_table3(model):
     # Table 3 lists approximate (uncoupled) values; the coupled undamped 7-DOF frequencies
     # sit close to them. Coupled by the traction rod and the secondary suspension, carbody
     # pitch (1.53 vs 1.46 Hz, +5 %) and bending (8.15 vs 8.00 Hz, +2 %) move the most
-    # (README 'The model': ~1.5 and ~8.15 Hz); bounce and bogie modes are within 2 %.
+    # (docs/model.md: ~1.5 and ~8.15 Hz); bounce and bogie modes are within 2 %.
     found = {}
     for f, name, share in model.natural_modes():
         assert share > 0.95, f'{name} at {f:.2f} Hz is not one dominant motion'

@@ -26,7 +26,7 @@ from scipy import signal
 
 
 def eq45_46(f):
-    """Evaluate the paper's eq. (45) and (46) typed in directly, Q_3 = 0.8 (README 'The model')."""
+    """Evaluate the paper's eq. (45) and (46) typed in directly, Q_3 = 0.8 (docs/model.md)."""
     s = 2j * math.pi * np.asarray(f)
     tp = 2 * math.pi
     f1, f2, q1 = 0.4, 100.0, 0.71
@@ -58,7 +58,7 @@ def test_iso_wb_against_iso8041_annex_b(frequency, magnitude):
 
 
 def test_en_differs_from_iso_as_documented():
-    # README 'The model': the EN set differs from the ISO set by -7.5 % at 4 Hz and +13 % at 16 Hz
+    # docs/model.md: the EN set differs from the ISO set by -7.5 % at 4 Hz and +13 % at 16 Hz
     ratio = np.abs(sections_response(wb_sections('en12299'), [4.0, 16.0])
                    / sections_response(wb_sections('iso2631'), [4.0, 16.0]))
     assert ratio[0] - 1 == pytest.approx(-0.075, abs=0.005)
