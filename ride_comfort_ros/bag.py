@@ -154,6 +154,20 @@ class BagWriter:
         except KeyError:
             raise BagError(f'bag {self.path}: topic {topic} was not declared') from None
 
+    def write_serialized(self, topic: str, log_times: np.ndarray, payloads: list[bytes]) -> None:
+        """Write messages serialised elsewhere (as received), one per log time (ns)."""
+        if not payloads:
+            return
+        lengths = {len(p) for p in payloads}
+        if len(lengths) == 1:       # the usual case (one frame id): one call for the batch
+            rows = np.frombuffer(b''.join(payloads), np.uint8).reshape(len(payloads), -1)
+            self.write_rows(topic, log_times, rows)
+            return
+        channel = self._channel(topic)
+        with interrupts.uninterrupted():
+            for t, data in zip(np.asarray(log_times, np.int64).tolist(), payloads):
+                self._guard(lambda: self._mcap.add_message(channel, t, bytes(data)))
+
     def write_rows(self, topic: str, stamps_ns: np.ndarray, rows: np.ndarray) -> None:
         """Write pre-serialised messages: ``rows`` (n, size) uint8, one per stamp."""
         if len(stamps_ns) == 0:

@@ -236,6 +236,101 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                         f'{args.out} closed with its {record.messages_written} messages')
 
 
+def cmd_run(args: argparse.Namespace) -> int:
+    """The two nodes and a recorder as a ROS 2 graph on this machine (pip wheels suffice)."""
+    from .pipeline import replay
+    config = load_config(args.config)
+    vehicle, roughness, label = _run_settings(config, args, VEHICLE_NAMES
+                                              + ('track_roughness_A',))
+    speed = _speeds(args.speed)
+    if len(speed) != 1:
+        raise ParameterError('--speed: a run takes one speed')
+    duration = _positive(args.duration, '--duration', 0.0)
+    factor = SPECS['rate_factor'].check(args.rate_factor, '--rate-factor')
+    seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
+    estimator = _estimator_settings(config, args.weighting)
+    sample_rate = config.node(SIMULATOR_NODE)['sample_rate']
+    try:
+        from .nodes import live
+    except ImportError as exc:
+        raise ParameterError(f'run: rclpy is not importable ({exc}); install the ros extra: '
+                             "pip install 'ride_comfort_ros[ros]'") from None
+    points = list(POINT_NAMES)
+    # ROS parameter values as the command line types them: a float must look like one
+    simulator = {'speed_kmh': repr(float(speed[0])), 'duration': repr(duration),
+                 'rate_factor': repr(float(factor)), 'seed': str(seed),
+                 'weighting': estimator.weighting,
+                 **{k: repr(float(v)) for k, v in _changed_vehicle(config, vehicle).items()}}
+    if args.track is not None:
+        simulator['track_quality'] = args.track
+    if 'track_roughness_A' in ''.join(args.set):
+        simulator['track_roughness_A'] = repr(float(roughness))
+    # the simulated IMUs sit level in the carbody frame: no 120-s mounting estimate (as
+    # ride_comfort.launch.py runs it); the rate is measured from the stamps
+    nodes = {'mounting': "['0,0,0']", 'weighting': estimator.weighting}
+    made = provenance.simulated_run(args.command_line, vehicle, speed[0], seed, label,
+                                    roughness, estimator.weighting, sample_rate, duration)
+    made['kind'] = 'live run'
+    live_result = live.run(Path(args.out), points, simulator, nodes, made, args.force,
+                           args.compression)
+    counts = ', '.join(f'{t} {n}' for t, n in live_result.counts.items() if n)
+    print(f'{args.out}: recorded in {live_result.wall_seconds:.1f} s wall: {counts}',
+          file=sys.stderr)
+    if live_result.interrupted:
+        return _interrupted(live_result, f'after {live_result.wall_seconds:.1f} s; bag '
+                            f'{args.out} closed with what was recorded')
+    # the summary is the recorded bag's, evaluated as `replay BAG` evaluates it
+    record = replay(Path(args.out), config.node(ESTIMATOR_NODE)['imu_topics'],
+                    config.node(ESTIMATOR_NODE)['point_names'], estimator)
+    record.summary['predicted'] = dict(zip(
+        POINT_NAMES, map(float, predict(VehicleModel(vehicle), speed[0] * KMH, roughness,
+                                        estimator.weighting).n_mv[0, 0])))
+    _print_summary(f'{args.out}: {duration:g} s at {speed[0]:g} km/h, track {label}, seed '
+                   f'{seed}, rate factor {factor:g}, weighting {estimator.weighting}',
+                   record.summary, record.points)
+    for w in record.warnings:
+        print(f'warning: {w}', file=sys.stderr)
+    return 0
+
+
+def _changed_vehicle(config: Config, vehicle: VehicleParameters) -> dict[str, float]:
+    """The vehicle parameters --set changed from the config (passed to the simulator node)."""
+    base = config.vehicle
+    return {name: getattr(vehicle, name) for name in VEHICLE_NAMES
+            if getattr(vehicle, name) is not None and getattr(vehicle, name) != getattr(base,
+                                                                                        name)}
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    """Record the package's topics (or --topics) from a running ROS 2 graph."""
+    from .topics import package_topics
+    try:
+        from .nodes import live
+    except ImportError as exc:
+        raise ParameterError(f'record: rclpy is not importable ({exc}); install the ros extra: '
+                             "pip install 'ride_comfort_ros[ros]'") from None
+    config = load_config(args.config)
+    known = package_topics(config.node(ESTIMATOR_NODE)['point_names'])
+    if args.topics is not None:
+        wanted = SPECS['imu_topics'].check(args.topics, '--topics')
+        unknown = [t for t in wanted if t not in known]
+        if unknown:
+            raise ParameterError(f'--topics: {unknown[0]} is not a topic of this package (its '
+                                 'type must be known before it is published): '
+                                 + ', '.join(known))
+        known = {t: known[t] for t in wanted}
+    duration = args.duration or 0.0
+    if duration < 0 or not np.isfinite(duration):
+        raise ParameterError(f'--duration {duration:g}: must be a non-negative number of s')
+    result = live.record(Path(args.out), known, duration,
+                         provenance.base(args.command_line, 'recording'), args.force,
+                         args.compression)
+    counts = ', '.join(f'{t} {n}' for t, n in result.counts.items() if n) or 'no message'
+    print(f'{args.out}: {result.wall_seconds:.1f} s recorded: {counts}')
+    return _interrupted(result, f'after {result.wall_seconds:.1f} s; bag {args.out} closed '
+                        'with what was recorded')
+
+
 def _interrupted(record: Any, what: str) -> int:
     """0, or the one line and exit status (128 + signal) of a run a signal cut short."""
     if not record.interrupted:
@@ -394,6 +489,41 @@ def build_parser() -> argparse.ArgumentParser:
     force(p)
     common(p)
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser('run', help='simulator, estimator and recorder as ROS 2 nodes '
+                       '(rclpy from the ros extra; no ROS install needed)')
+    p.add_argument('--speed', required=True, metavar='KMH', help='speed in km/h')
+    p.add_argument('--duration', required=True, type=float, metavar='S',
+                   help='simulated duration in seconds')
+    p.add_argument('--rate-factor', type=float, default=4.0, metavar='F',
+                   help='simulated seconds per wall-clock second (default 4; 0: as fast as '
+                   'it can)')
+    p.add_argument('--seed', type=int, metavar='N', help='track seed (default from config)')
+    p.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
+                   help='override a vehicle parameter (or track_roughness_A); repeatable')
+    p.add_argument('--track', choices=('low', 'high'), help='ORE B176 track quality level')
+    p.add_argument('--out', required=True, metavar='BAG', help='bag directory to create '
+                   '(its parent must exist)')
+    p.add_argument('--compression', choices=COMPRESSIONS, default=DEFAULT_COMPRESSION,
+                   help='MCAP chunk compression (default zstd)')
+    force(p)
+    common(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser('record', help="record the package's topics from a running ROS 2 "
+                       'graph (rclpy from the ros extra)')
+    p.add_argument('--out', required=True, metavar='BAG', help='bag directory to create '
+                   '(its parent must exist)')
+    p.add_argument('--topics', metavar='T1,T2,...', help='topics to record (default: every '
+                   'topic of the package)')
+    p.add_argument('--duration', type=float, metavar='S', help='wall seconds to record '
+                   '(default: until Ctrl-C / SIGTERM)')
+    p.add_argument('--compression', choices=COMPRESSIONS, default=DEFAULT_COMPRESSION,
+                   help='MCAP chunk compression (default zstd)')
+    p.add_argument('--config', metavar='FILE', help='ros__parameters YAML (point names; '
+                   "default: the package's)")
+    force(p)
+    p.set_defaults(func=cmd_record)
 
     p = sub.add_parser('replay', help='evaluate a recorded bag (rosbag2 MCAP or sqlite3, ROS 1)')
     p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file '

@@ -213,6 +213,8 @@ RUN_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('duration', 's', 'simulated duration, 0 = unbounded', rule='non_negative'),
     S('publish_clock', '', 'publish /clock and run faster than real time', kind='bool',
       rule='any'),
+    S('wait_for_subscribers', '', 'hold the first sample until every IMU topic has this '
+      'many subscribers (0: start at once)', kind='int', rule='non_negative', optional=True),
     S('rate_factor', '1', 'simulated seconds per wall-clock second with publish_clock, '
       '0 = as fast as possible', rule='non_negative'),
     SAMPLE_RATE,

@@ -45,12 +45,14 @@ IMU_TYPE = 'sensor_msgs/msg/Imu'
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
+CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 
 TRACK_TOPIC = '/track/irregularity'
 COMFORT_TOPIC = '/comfort/n_mv'
 CC_TOPIC = '/comfort/cc'
 PREDICTED_TOPIC = '/comfort/predicted_n_mv'
 DIAGNOSTICS_TOPIC = '/diagnostics'
+CLOCK_TOPIC = '/clock'
 AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
 COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
                   'n_mv_vertical_en12299')
@@ -70,3 +72,21 @@ def frame_id(point: str) -> str:
 def point_comfort_topic(point: str) -> str:
     """Plain-number EN 12299 N_MV topic of a point."""
     return f'/comfort/{point}/n_mv'
+
+
+# how a topic is offered: SENSOR best effort (the 500 Hz streams), RELIABLE, LATCHED
+# (reliable and transient local: published once, handed to late subscribers)
+SENSOR, RELIABLE, LATCHED = 'sensor', 'reliable', 'latched'
+
+
+def package_topics(points) -> dict[str, tuple[str, str]]:
+    """Every topic the two nodes publish for ``points``: topic -> (type, QoS kind)."""
+    topics = {imu_topic(p): (IMU_TYPE, SENSOR) for p in points}
+    topics.update({TRACK_TOPIC: (JOINT_STATE_TYPE, SENSOR),
+                   COMFORT_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
+                   CC_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
+                   PREDICTED_TOPIC: (JOINT_STATE_TYPE, LATCHED),
+                   DIAGNOSTICS_TOPIC: (DIAGNOSTICS_TYPE, RELIABLE),
+                   CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE)})
+    topics.update({point_comfort_topic(p): (FLOAT64_TYPE, RELIABLE) for p in points})
+    return topics

@@ -41,6 +41,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from . import ros_parameters
+from .recorder import never_called, take_all
 from .runner import run
 from .. import messages
 from ..diagnostics import point_status
@@ -55,7 +56,8 @@ NS = 1_000_000_000
 DRAIN_PERIOD = 0.1          # s, wall time between estimator updates
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
 # best effort like qos_profile_sensor_data, but deep enough for bursts of samples
-SENSOR_QOS = QoSProfile(depth=500, reliability=qos_profile_sensor_data.reliability,
+# (10 000: ~1 s of one topic at rate_factor 16, between two drains every 0.1 s)
+SENSOR_QOS = QoSProfile(depth=10_000, reliability=qos_profile_sensor_data.reliability,
                         durability=qos_profile_sensor_data.durability)
 
 
@@ -81,7 +83,6 @@ class ComfortEstimator(Node):
                                       dict(zip(self.points, mountings)))
         self.collator = BlockCollator(self.points, p['block_duration'])
         self.cc_collator = BlockCollator(self.points, CC_STEP)
-        self._buffers: dict[str, list[bytes]] = {pt: [] for pt in self.points}
         self._failure: dict[str, str] = dict.fromkeys(self.points, '')
         self._reported: dict[str, tuple] = dict.fromkeys(self.points, (None, None, 0))
         self._latest: dict[str, ComfortUpdate] = {}
@@ -90,8 +91,13 @@ class ComfortEstimator(Node):
         self._silent: dict[str, bool] = dict.fromkeys(self.points, False)
         self._topics = dict(zip(self.points, topics))
         self._decoders = {pt: ImuDecoder(topic) for topic, pt in zip(topics, self.points)}
-        for topic, point in zip(topics, self.points):
-            self.create_subscription(Imu, topic, self._receiver(point), SENSOR_QOS, raw=True)
+        # raw subscriptions drained by the _drain timer itself (take_all), not one executor
+        # callback per message: rclpy's executor wraps every taken message in a coroutine
+        # (Executor._take_subscription) and tops out near 8 500 msg/s, a third of what
+        # rate_factor 16 sends; `subscriptions` below hides these from the executor
+        self._intake = {pt: self.create_subscription(Imu, topic, never_called, SENSOR_QOS,
+                                                     raw=True)
+                        for topic, pt in zip(topics, self.points)}
         self._comfort = self.create_publisher(JointState, COMFORT_TOPIC, 10)
         self._cc = self.create_publisher(JointState, CC_TOPIC, 10)
         self._per_point = {pt: self.create_publisher(Float64, point_comfort_topic(pt), 10)
@@ -105,26 +111,24 @@ class ComfortEstimator(Node):
         self.get_logger().info(f"N_MV of {', '.join(topics)}, sample rate {rate}, "
                                f"{p['weighting']} weighting, mounting {', '.join(p['mounting'])}")
 
-    def _receiver(self, point: str):
-        raw = self._buffers[point]
-
-        def receive(data: bytes) -> None:
-            # raw=True: the serialised message as rmw delivers it, decoded in batches by
-            # the bag reader's ImuDecoder in _drain (no rclpy Imu object per sample)
-            raw.append(data)
-            self._last_arrival[point] = time.monotonic()
-        return receive
+    @property
+    def subscriptions(self):
+        """Subscriptions an executor serves: all but the drained IMU intake (rclpy API)."""
+        drained = set(map(id, getattr(self, '_intake', {}).values()))
+        return (s for s in super().subscriptions if id(s) not in drained)
 
     def _drain(self) -> None:
         updates: list[ComfortUpdate] = []
         continuous = []
-        for point, raw in self._buffers.items():
-            if not raw:
+        for point, subscription in self._intake.items():
+            batch = [data for data, _ in take_all(subscription)]
+            if not batch:
                 continue
-            batch = raw[:]
-            del raw[:len(batch)]
+            self._last_arrival[point] = time.monotonic()
             if self._failure[point]:
                 continue
+            # the serialised messages as rmw delivered them, decoded in one batch by the bag
+            # reader's ImuDecoder (no rclpy Imu object per sample)
             t, x, problems = self._decoders[point].decode(batch)
             for problem in problems:            # undecodable messages: counted, said
                 self.get_logger().warning(problem)

@@ -96,6 +96,9 @@ class TrackVehicleSim(Node):
         self._clock_publisher = self.create_publisher(Clock, '/clock', 10) \
             if run['publish_clock'] else None
         self._wall_start = time.monotonic()
+        # best-effort samples published before a subscriber has matched are lost: a
+        # recorder and an estimator started first ask the simulator to wait for them
+        self._waiting_for = run.get('wait_for_subscribers', 0)
         self.add_on_set_parameters_callback(self._check_change)
         self.add_post_set_parameters_callback(self._apply_change)
         self._publish_prediction()
@@ -149,6 +152,12 @@ class TrackVehicleSim(Node):
     def _tick(self) -> None:
         if self.finished:
             return
+        if self._waiting_for:
+            if min(p.get_subscription_count() for p in self._imu) < self._waiting_for:
+                return
+            self._waiting_for = 0
+            self._wall_start = time.monotonic()
+            self.get_logger().info('subscribers matched: starting')
         elapsed = time.monotonic() - self._wall_start
         rate = self.run['rate_factor'] if self._clock_publisher else 1.0
         limit = int(MAX_BURST_SECONDS * self.sample_rate)

@@ -1,0 +1,200 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The package's ROS graph without a ROS install: ``record`` and ``run`` on the pip wheels.
+
+``run`` starts the simulator and the estimator as **processes of their own** (the console
+entry points a launch file would start) and records in this one. Own processes because
+each node is Python bound by its GIL: the simulator at ``rate_factor`` 8 publishes 16 000
+messages per second and the estimator decodes 12 000, which one executor in one process
+cannot serve beside a recorder taking 16 000 more; as processes they use both cores, and
+the graph is the one ``ride_comfort.launch.py`` builds.
+
+Start order, so that nothing is lost (the IMU streams are best effort: a sample sent before
+a subscriber has matched is gone): recorder subscriptions, then the estimator, then the
+simulator with ``wait_for_subscribers`` 2, which holds its first sample until the recorder
+and the estimator have both matched every IMU topic.
+
+Signals: rclpy's handlers are not installed (``SignalHandlerOptions.NO``); SIGINT/SIGTERM
+reach ``interrupts``, which stops the recording between two writes; the nodes are stopped
+with SIGINT (their clean stop) and the bag is closed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Mapping, Sequence
+
+from .recorder import Recorder
+from .. import interrupts
+from ..bag import BagWriter
+from ..errors import RideComfortError
+from ..topics import imu_topic, package_topics
+
+GRACE = 2.0            # s of wall time the estimator gets to finish after the simulator
+STARTUP_TIMEOUT = 60.0  # s for a node to come up and match
+
+
+class LiveError(RideComfortError):
+    """A node of the live graph failed (its last log lines are in the message)."""
+
+
+@dataclass
+class LiveResult:
+    """What a live recording did."""
+
+    counts: dict[str, int] = field(default_factory=dict)    # messages recorded per topic
+    interrupted: int = 0                                      # signal that stopped it, or 0
+    wall_seconds: float = 0.0
+
+
+def _init():
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    return rclpy, context
+
+
+def record(out: Path, topics: Mapping[str, tuple[str, str]], duration: float = 0.0,
+           custom_data: dict[str, str] | None = None, force: bool = False,
+           compression: str = 'zstd') -> LiveResult:
+    """Record ``topics`` into ``out`` until ``duration`` s of wall time (0: a signal)."""
+    rclpy, context = _init()
+    result = LiveResult()
+    start = time.monotonic()
+    try:
+        node = rclpy.create_node('ride_comfort_recorder', context=context)
+        with BagWriter(out, compression, custom_data, force, '--out') as writer:
+            recorder = Recorder(node, writer, topics)
+            try:
+                while not duration or time.monotonic() - start < duration:
+                    interrupts.check()
+                    recorder.drain()
+                    time.sleep(0.005)
+            except KeyboardInterrupt as exc:
+                result.interrupted = interrupts.signum(exc)
+            recorder.drain()
+            result.counts = dict(recorder.counts)
+        node.destroy_node()
+    finally:
+        context.try_shutdown()
+    result.wall_seconds = time.monotonic() - start
+    return result
+
+
+def _node_process(module: str, parameters: Mapping[str, str], log) -> subprocess.Popen:
+    argv = [sys.executable, '-m', f'ride_comfort_ros.nodes.{module}', '--ros-args']
+    for name, value in parameters.items():
+        argv += ['-p', f'{name}:={value}']
+    # its own process group: a Ctrl-C at the terminal reaches this process, which stops
+    # the nodes in order (estimator after the simulator) instead of all at once
+    return subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def _tail(log) -> str:
+    log.flush()
+    lines = Path(log.name).read_text(errors='replace').strip().splitlines()
+    return lines[-1] if lines else 'no output'
+
+
+def _stop(process: subprocess.Popen, timeout: float = 10.0) -> None:
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+def run(out: Path, points: Sequence[str], simulator: Mapping[str, str],
+        estimator: Mapping[str, str], custom_data: dict[str, str] | None = None,
+        force: bool = False, compression: str = 'zstd',
+        progress=lambda text: None) -> LiveResult:
+    """
+    Simulator and estimator as nodes, recorded into ``out`` until the simulation ends.
+
+    ``simulator`` / ``estimator``: ROS parameters (name -> value as on a command line).
+    """
+    rclpy, context = _init()
+    result = LiveResult()
+    start = time.monotonic()
+    processes: list[subprocess.Popen] = []
+    with tempfile.NamedTemporaryFile('w+', suffix='.log', delete=False) as sim_log, \
+            tempfile.NamedTemporaryFile('w+', suffix='.log', delete=False) as est_log:
+        try:
+            node = rclpy.create_node('ride_comfort_run', context=context)
+            with BagWriter(out, compression, custom_data, force, '--out') as writer:
+                recorder = Recorder(node, writer, package_topics(points), sim_time=True)
+                try:
+                    est = _node_process('comfort_estimator',
+                                        {'use_sim_time': 'true', **estimator}, est_log)
+                    processes.append(est)
+                    _wait(lambda: all(node.count_subscribers(imu_topic(p)) >= 2
+                                      for p in points), est, est_log, 'comfort_estimator')
+                    sim = _node_process('track_vehicle_sim',
+                                        {'publish_clock': 'true', 'wait_for_subscribers': '2',
+                                         **simulator}, sim_log)
+                    processes.append(sim)
+                    progress('simulating')
+                    while sim.poll() is None:
+                        interrupts.check()
+                        recorder.drain()
+                        if est.poll() is not None:
+                            raise LiveError(f'comfort_estimator stopped: {_tail(est_log)}')
+                        time.sleep(0.005)
+                    if sim.returncode != 0:
+                        raise LiveError(f'track_vehicle_sim exited with {sim.returncode}: '
+                                        f'{_tail(sim_log)}')
+                    progress('finishing')
+                    recorder.drain_for(GRACE)      # the estimator's last blocks
+                    _stop(est)
+                    recorder.drain_for(0.3)
+                except KeyboardInterrupt as exc:
+                    result.interrupted = interrupts.signum(exc)
+                finally:
+                    with interrupts.uninterrupted():
+                        for process in reversed(processes):
+                            _stop(process)
+                    recorder.drain()
+                    result.counts = dict(recorder.counts)
+            node.destroy_node()
+        finally:
+            context.try_shutdown()
+            for log in (sim_log, est_log):
+                os.unlink(log.name)
+    result.wall_seconds = time.monotonic() - start
+    return result
+
+
+def _wait(condition, process: subprocess.Popen, log, name: str) -> None:
+    """Wait for ``condition`` (a node matched); fail with its log if it stops first."""
+    deadline = time.monotonic() + STARTUP_TIMEOUT
+    while not condition():
+        interrupts.check()
+        if process.poll() is not None:
+            raise LiveError(f'{name} stopped at start-up: {_tail(log)}')
+        if time.monotonic() > deadline:
+            raise LiveError(f'{name} did not subscribe within {STARTUP_TIMEOUT:g} s')
+        time.sleep(0.02)

@@ -1,0 +1,130 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Recording topics to a rosbag2 MCAP bag with rclpy alone (no rosbag2): raw subscriptions.
+
+Why not one executor callback per message: rclpy's executor runs a coroutine per taken
+message (``Executor._take_subscription`` wraps each in ``async def _execute``), which tops
+out near 8 500 msg/s here, while a run at ``rate_factor`` 8 sends 16 000. So the recorder's
+node is never spun: ``drain`` takes every waiting message of each subscription itself
+(``Subscription.handle.take_message(type, raw=True)``, as the executor does, until it
+returns None), and writes each topic's batch in one call. The messages stay the bytes that
+arrived (the bag holds what was on the wire).
+
+Log time is the receive time (``message_info['received_timestamp']``), or with ``sim_time``
+the latest ``/clock`` taken, as ``ros2 bag record --use-sim-time`` stamps them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from typing import Mapping
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from ..bag import BagWriter
+from ..topics import CLOCK_TOPIC, CLOCK_TYPE, LATCHED, RELIABLE, SENSOR
+
+NS = 1_000_000_000
+DEPTH = 10_000          # messages a subscription holds between two drains (~0.5 s at 16x)
+QOS = {SENSOR: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+                          reliability=ReliabilityPolicy.BEST_EFFORT,
+                          durability=DurabilityPolicy.VOLATILE),
+       RELIABLE: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.VOLATILE),
+       LATCHED: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)}
+
+
+def message_class(msgtype: str):
+    """The rclpy message class of ``pkg/msg/Name``."""
+    package, _, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+def _clock_ns(data: bytes) -> int:
+    """Stamp of a serialised rosgraph_msgs/Clock: int32 sec, uint32 nanosec after the header."""
+    sec, nanosec = np.frombuffer(data, '<i4', 1, 4)[0], np.frombuffer(data, '<u4', 1, 8)[0]
+    return int(sec) * NS + int(nanosec)
+
+
+class Recorder:
+    """Raw subscriptions of ``topics`` (topic -> (type, QoS kind)) written into ``writer``."""
+
+    def __init__(self, node: Node, writer: BagWriter, topics: Mapping[str, tuple[str, str]],
+                 sim_time: bool = False):
+        self.node, self.writer, self.sim_time = node, writer, sim_time
+        self.counts = dict.fromkeys(topics, 0)
+        self._subscriptions = {}
+        for topic, (msgtype, kind) in topics.items():
+            # a best-effort stream gets a best-effort subscription (which matches either
+            # publisher), a reliable topic a reliable one (no loss); a latched topic needs
+            # reliable + transient local to be handed what was published before
+            self._subscriptions[topic] = node.create_subscription(
+                message_class(msgtype), topic, never_called, QOS[kind], raw=True)
+            writer.add_topic(topic, msgtype, reliable=kind != SENSOR,
+                             transient_local=kind == LATCHED)
+        self._clock = None
+        if sim_time and CLOCK_TOPIC not in topics:
+            self._clock = node.create_subscription(message_class(CLOCK_TYPE), CLOCK_TOPIC,
+                                                   never_called, QOS[RELIABLE], raw=True)
+        self.now_ns = 0                   # sim time: the latest /clock taken
+
+    def drain(self) -> int:
+        """Write every message waiting now; return how many."""
+        total = 0
+        if self._clock is not None:
+            for data, _ in take_all(self._clock):
+                self.now_ns = max(self.now_ns, _clock_ns(data))
+        for topic, subscription in self._subscriptions.items():
+            taken = take_all(subscription)
+            if not taken:
+                continue
+            if topic == CLOCK_TOPIC and self.sim_time:
+                self.now_ns = max(self.now_ns, max(_clock_ns(d) for d, _ in taken))
+            if self.sim_time:
+                times = np.full(len(taken), self.now_ns, dtype=np.int64)
+            else:
+                times = np.array([info['received_timestamp'] for _, info in taken], np.int64)
+            self.writer.write_serialized(topic, times, [data for data, _ in taken])
+            self.counts[topic] += len(taken)
+            total += len(taken)
+        return total
+
+    def drain_for(self, seconds: float, period: float = 0.005) -> int:
+        """Drain every ``period`` for ``seconds`` of wall time."""
+        end, total = time.monotonic() + seconds, 0
+        while time.monotonic() < end:
+            total += self.drain()
+            time.sleep(period)
+        return total
+
+
+def take_all(subscription) -> list[tuple[bytes, dict]]:
+    """Every message waiting on a raw subscription: (bytes, message_info) in arrival order."""
+    taken = []
+    with subscription.handle:
+        while (item := subscription.handle.take_message(subscription.msg_type, True)):
+            taken.append(item)
+    return taken
+
+
+def never_called(_message) -> None:
+    """A drained subscription's callback: no executor takes from it (see ``take_all``)."""
