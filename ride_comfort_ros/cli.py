@@ -237,7 +237,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """The two nodes and a recorder as a ROS 2 graph on this machine (pip wheels suffice)."""
+    """Run the two nodes and a recorder as a ROS 2 graph here (the pip wheels suffice)."""
     from .pipeline import replay
     config = load_config(args.config)
     vehicle, roughness, label = _run_settings(config, args, VEHICLE_NAMES
@@ -294,7 +294,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _changed_vehicle(config: Config, vehicle: VehicleParameters) -> dict[str, float]:
-    """The vehicle parameters --set changed from the config (passed to the simulator node)."""
+    """Return the vehicle parameters --set changed from the config (for the simulator)."""
     base = config.vehicle
     return {name: getattr(vehicle, name) for name in VEHICLE_NAMES
             if getattr(vehicle, name) is not None and getattr(vehicle, name) != getattr(base,

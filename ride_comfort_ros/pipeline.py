@@ -169,8 +169,8 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
     chunk = max(1, int(round(chunk_seconds * sample_rate)))
     with BagWriter(out, compression, custom_data, force, '--out') as writer:
         for p in points:
-            writer.add_topic(imu_topic(p), IMU_TYPE, reliable=False)
-        writer.add_topic(TRACK_TOPIC, JOINT_STATE_TYPE, reliable=False)
+            writer.add_topic(imu_topic(p), IMU_TYPE)      # offered as the simulator node does
+        writer.add_topic(TRACK_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(PREDICTED_TOPIC, JOINT_STATE_TYPE, transient_local=True)
         outputs = ComfortOutputs(writer, points, estimator.block_duration)
         writer.write(PREDICTED_TOPIC, START_NS, predicted_message(START_NS, points, predicted))

@@ -74,8 +74,8 @@ def point_comfort_topic(point: str) -> str:
     return f'/comfort/{point}/n_mv'
 
 
-# how a topic is offered: SENSOR best effort (the 500 Hz streams), RELIABLE, LATCHED
-# (reliable and transient local: published once, handed to late subscribers)
+# how a topic is offered, all reliable: SENSOR (the 500 Hz streams, keep last 10 000),
+# RELIABLE, LATCHED (transient local too: published once, handed to late subscribers)
 SENSOR, RELIABLE, LATCHED = 'sensor', 'reliable', 'latched'
 
 

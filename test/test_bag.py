@@ -87,8 +87,9 @@ def test_bag_layout_and_metadata(simulated):
     assert topics['/track/irregularity']['message_count'] == 70 * 500
     qos = topics['/comfort/predicted_n_mv']['topic_metadata']['offered_qos_profiles']
     assert 'transient_local' in str(qos)
-    assert 'best_effort' in str(topics['/carbody/rear/imu']['topic_metadata'][
-        'offered_qos_profiles'])
+    # offered as the simulator node offers it: reliable (resent when dropped under load)
+    offered = topics['/carbody/rear/imu']['topic_metadata']['offered_qos_profiles']
+    assert [q['reliability'] for q in offered] == ['reliable']
 
 
 def test_imu_messages_follow_rep145(simulated):

@@ -133,7 +133,7 @@ def run(out: Path, points: Sequence[str], simulator: Mapping[str, str],
         force: bool = False, compression: str = 'zstd',
         progress=lambda text: None) -> LiveResult:
     """
-    Simulator and estimator as nodes, recorded into ``out`` until the simulation ends.
+    Run simulator and estimator as nodes, recorded into ``out`` until the simulation ends.
 
     ``simulator`` / ``estimator``: ROS parameters (name -> value as on a command line).
     """

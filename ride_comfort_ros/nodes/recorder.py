@@ -43,7 +43,7 @@ from ..topics import CLOCK_TOPIC, CLOCK_TYPE, LATCHED, RELIABLE, SENSOR
 NS = 1_000_000_000
 DEPTH = 10_000          # messages a subscription holds between two drains (~0.5 s at 16x)
 QOS = {SENSOR: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
-                          reliability=ReliabilityPolicy.BEST_EFFORT,
+                          reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE),
        RELIABLE: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
                             reliability=ReliabilityPolicy.RELIABLE,
@@ -54,7 +54,7 @@ QOS = {SENSOR: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
 
 
 def message_class(msgtype: str):
-    """The rclpy message class of ``pkg/msg/Name``."""
+    """Return the rclpy message class of ``pkg/msg/Name``."""
     package, _, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{package}.msg'), name)
 
@@ -74,13 +74,12 @@ class Recorder:
         self.counts = dict.fromkeys(topics, 0)
         self._subscriptions = {}
         for topic, (msgtype, kind) in topics.items():
-            # a best-effort stream gets a best-effort subscription (which matches either
-            # publisher), a reliable topic a reliable one (no loss); a latched topic needs
-            # reliable + transient local to be handed what was published before
+            # the package offers every topic reliable (the 500 Hz streams too, so that the
+            # transport resends what it drops under load); a latched topic needs reliable +
+            # transient local to be handed what was published before
             self._subscriptions[topic] = node.create_subscription(
                 message_class(msgtype), topic, never_called, QOS[kind], raw=True)
-            writer.add_topic(topic, msgtype, reliable=kind != SENSOR,
-                             transient_local=kind == LATCHED)
+            writer.add_topic(topic, msgtype, transient_local=kind == LATCHED)
         self._clock = None
         if sim_time and CLOCK_TOPIC not in topics:
             self._clock = node.create_subscription(message_class(CLOCK_TYPE), CLOCK_TOPIC,
@@ -127,4 +126,4 @@ def take_all(subscription) -> list[tuple[bytes, dict]]:
 
 
 def never_called(_message) -> None:
-    """A drained subscription's callback: no executor takes from it (see ``take_all``)."""
+    """Stand in as a drained subscription's callback: no executor takes from it."""

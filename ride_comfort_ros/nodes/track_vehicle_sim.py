@@ -30,7 +30,7 @@ import time
 
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
@@ -50,8 +50,12 @@ from ..vehicle import POINT_NAMES
 BURST = 10                  # samples per publication burst (50 Hz at 500 Hz)
 MAX_BURST_SECONDS = 0.1     # catch-up limit per timer tick, simulated seconds
 DYNAMIC = ('speed_kmh', 'track_quality', 'track_roughness_A')
-SENSOR_QOS = QoSProfile(depth=100, reliability=qos_profile_sensor_data.reliability,
-                        durability=qos_profile_sensor_data.durability)
+# Reliable, keep last 10 000 (2 s of 500 Hz at rate_factor 10): a sample the transport
+# drops under load (shared memory when a reader is descheduled) is sent again; measured, a
+# best-effort stream lost 1.2 % at rate_factor 8 on 2 busy cores. A best-effort subscriber
+# (any sensor-data tool) still matches. Keep-last never blocks the simulator.
+SENSOR_QOS = QoSProfile(depth=10_000, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 

@@ -1,0 +1,104 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""
+`ride-comfort run` and `record` with rclpy from the pip wheels: real node processes.
+
+DDS stays on loopback, on a domain of this run (``loopback_dds``). Skipped where rclpy is
+not importable, except in CI's ROS suite, where it must run.
+"""
+
+import json
+from pathlib import Path
+import re
+import signal
+import subprocess
+import sys
+import time
+
+from loopback_dds import use_loopback_dds  # noqa: I100
+from mcap.reader import make_reader
+from ros_required import import_or_skip  # noqa: I100
+from rosbags.rosbag2 import Reader
+
+use_loopback_dds()      # inherited by every process started below
+import_or_skip('rclpy', 'rclpy not importable: no ROS 2 install here')
+
+CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
+IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
+
+
+def _counts(bag: Path) -> dict[str, int]:
+    """Messages per topic, read by rosbags and checked against the mcap library's."""
+    with Reader(bag) as reader:
+        counts = {c.topic: 0 for c in reader.connections}
+        for connection, _, _ in reader.messages():
+            counts[connection.topic] += 1
+    (mcap_file,) = bag.glob('*.mcap')
+    with mcap_file.open('rb') as f:
+        stats = make_reader(f).get_summary().statistics
+    assert sum(counts.values()) == stats.message_count
+    return counts
+
+
+def test_run_contract(tmp_path):
+    # the issue's contract: exit 0, 3 x 30 000 IMU messages (+-0.5 %), 12 /comfort/n_mv,
+    # /diagnostics, and replay --json on the bag matches what run printed
+    bag = tmp_path / 'run'
+    done = subprocess.run(CLI + ['run', '--speed', '250', '--duration', '60', '--rate-factor',
+                                 '8', '--out', str(bag)], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    counts = _counts(bag)
+    for topic in IMU:       # measured here: 30 000 each (nothing lost at 8x)
+        assert abs(counts[topic] - 30_000) <= 150, counts
+    assert counts['/comfort/n_mv'] == 12 and counts['/diagnostics'] >= 5, counts
+    assert counts['/comfort/predicted_n_mv'] == 1
+    replayed = subprocess.run(CLI + ['replay', str(bag), '--json'], capture_output=True,
+                              text=True, timeout=300)
+    values = json.loads(replayed.stdout)
+    line = next(x for x in done.stdout.splitlines() if 'EN 12299 standard' in x)
+    printed = dict(re.findall(r'(\w+) (\d+\.\d{3}) \(', line))
+    assert printed.keys() == {'centre', 'front', 'rear'}
+    for point, text in printed.items():
+        assert f"{values['n_mv_en12299'][point]:.3f}" == text
+    assert values['provenance']['kind'] == 'live run'
+
+
+def test_record_a_running_simulator_until_sigint(tmp_path):
+    # a simulator node (20 s at 4x) waits for one subscriber per IMU topic; record takes
+    # them all, SIGINT closes the bag: every sample, log times in order, exit 130
+    bag = tmp_path / 'rec'
+    recorder = subprocess.Popen(CLI + ['record', '--out', str(bag), '--topics',
+                                       ','.join(IMU + ['/track/irregularity'])],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    sim = subprocess.Popen([sys.executable, '-m', 'ride_comfort_ros.nodes.track_vehicle_sim',
+                            '--ros-args', '-p', 'duration:=20.0', '-p', 'publish_clock:=true',
+                            '-p', 'rate_factor:=4.0', '-p', 'wait_for_subscribers:=1'],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        assert sim.wait(timeout=120) == 0, sim.stderr.read()
+        time.sleep(1.0)                  # the last burst reaches the recorder
+    finally:
+        sim.kill()
+    recorder.send_signal(signal.SIGINT)
+    out, err = recorder.communicate(timeout=60)
+    assert recorder.returncode == 130 and 'Traceback' not in err, err
+    assert 'interrupted by SIGINT' in err
+    counts = _counts(bag)
+    assert counts == {**dict.fromkeys(IMU, 10_000), '/track/irregularity': 10_000}, counts
+    with Reader(bag) as reader:
+        times = [t for _, t, _ in reader.messages()]
+    assert times == sorted(times)
