@@ -331,6 +331,26 @@ def cmd_record(args: argparse.Namespace) -> int:
                         'with what was recorded')
 
 
+def cmd_play(args: argparse.Namespace) -> int:
+    """Publish a bag's topics at their recorded pace, for the live estimator."""
+    try:
+        from .nodes import live
+    except ImportError as exc:
+        raise ParameterError(f'play: rclpy is not importable ({exc}); install the ros extra: '
+                             "pip install 'ride_comfort_ros[ros]'") from None
+    rate = args.rate
+    if not (np.isfinite(rate) and rate > 0):
+        raise ParameterError(f'--rate {rate:g}: must be a positive number (1 = as recorded)')
+    if not (np.isfinite(args.delay) and args.delay >= 0):
+        raise ParameterError(f'--delay {args.delay:g}: must be a non-negative number of s')
+    topics = SPECS['imu_topics'].check(args.topics, '--topics') \
+        if args.topics is not None else None
+    result = live.play(Path(args.bag), topics, rate, args.clock, args.delay)
+    counts = ', '.join(f'{t} {n}' for t, n in result.counts.items() if n) or 'no message'
+    print(f'{args.bag}: played in {result.wall_seconds:.1f} s: {counts}')
+    return _interrupted(result, f'after {result.wall_seconds:.1f} s of playing {args.bag}')
+
+
 def _interrupted(record: Any, what: str) -> int:
     """0, or the one line and exit status (128 + signal) of a run a signal cut short."""
     if not record.interrupted:
@@ -524,6 +544,18 @@ def build_parser() -> argparse.ArgumentParser:
                    "default: the package's)")
     force(p)
     p.set_defaults(func=cmd_record)
+
+    p = sub.add_parser('play', help="publish a bag's topics at their recorded pace "
+                       '(rclpy from the ros extra)')
+    p.add_argument('bag', metavar='BAG', help='rosbag2 directory or .mcap / .db3 file')
+    p.add_argument('--rate', type=float, default=1.0, metavar='R',
+                   help='playback speed, 1 = as recorded (default 1)')
+    p.add_argument('--clock', action='store_true', help='publish /clock with the recorded '
+                   'time (40 Hz of bag time), for nodes on use_sim_time')
+    p.add_argument('--topics', metavar='T1,T2,...', help='topics to play (default: all)')
+    p.add_argument('--delay', type=float, default=1.0, metavar='S',
+                   help='wall seconds for discovery before the first message (default 1)')
+    p.set_defaults(func=cmd_play)
 
     p = sub.add_parser('replay', help='evaluate a recorded bag (rosbag2 MCAP or sqlite3, ROS 1)')
     p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file '

@@ -102,3 +102,34 @@ def test_record_a_running_simulator_until_sigint(tmp_path):
     with Reader(bag) as reader:
         times = [t for _, t, _ in reader.messages()]
     assert times == sorted(times)
+
+
+def _payloads(bag: Path) -> dict[str, list[bytes]]:
+    (mcap_file,) = bag.glob('*.mcap')
+    out: dict[str, list[bytes]] = {}
+    with mcap_file.open('rb') as f:
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=True):
+            out.setdefault(channel.topic, []).append(message.data)
+    return out
+
+
+def test_play_into_record_gives_back_every_byte(tmp_path):
+    # a 10-s simulated bag played at 4x (with /clock) into `record`: the same messages,
+    # byte for byte and in order, on every IMU and the track topic; /clock at 40 Hz
+    source, copy = tmp_path / 'source', tmp_path / 'copy'
+    subprocess.run(CLI + ['simulate', '--speed', '250', '--duration', '10', '--out',
+                          str(source)], check=True, capture_output=True, timeout=120)
+    topics = IMU + ['/track/irregularity', '/clock']
+    recorder = subprocess.Popen(CLI + ['record', '--out', str(copy), '--duration', '12',
+                                       '--topics', ','.join(topics)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    played = subprocess.run(CLI + ['play', str(source), '--rate', '4', '--clock', '--delay',
+                                   '3'], capture_output=True, text=True, timeout=120)
+    assert played.returncode == 0, played.stderr
+    assert '/carbody/centre/imu 5000' in played.stdout
+    _, err = recorder.communicate(timeout=60)
+    assert recorder.returncode == 0, err
+    ours, theirs = _payloads(copy), _payloads(source)
+    for topic in IMU + ['/track/irregularity']:
+        assert ours[topic] == theirs[topic], topic
+    assert 395 <= len(ours['/clock']) <= 405       # 10 s of bag time / 25 ms

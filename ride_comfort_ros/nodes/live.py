@@ -44,12 +44,16 @@ import tempfile
 import time
 from typing import Mapping, Sequence
 
-from .recorder import Recorder
-from .. import interrupts
-from ..bag import BagWriter
-from ..errors import RideComfortError
-from ..topics import imu_topic, package_topics
+import numpy as np
 
+from .recorder import message_class, QOS, Recorder
+from .. import interrupts, messages
+from ..bag import BagWriter
+from ..bag_reader import iter_batches, open_bag
+from ..errors import RideComfortError
+from ..topics import CLOCK_TOPIC, CLOCK_TYPE, imu_topic, package_topics, RELIABLE
+
+NS = 1_000_000_000
 GRACE = 2.0            # s of wall time the estimator gets to finish after the simulator
 STARTUP_TIMEOUT = 60.0  # s for a node to come up and match
 
@@ -198,3 +202,113 @@ def _wait(condition, process: subprocess.Popen, log, name: str) -> None:
         if time.monotonic() > deadline:
             raise LiveError(f'{name} did not subscribe within {STARTUP_TIMEOUT:g} s')
         time.sleep(0.02)
+
+
+def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
+         clock: bool = False, delay: float = 1.0) -> LiveResult:
+    """
+    Publish a bag's topics at the pace of their log times (``rate`` times faster).
+
+    Messages are published as the bytes the bag holds (publish_raw), in log-time order
+    across topics: the reader's batches (one topic at a time) are merged up to the log
+    time every topic has reached. With ``clock``, ``/clock`` carries the log time (every
+    25 ms of bag time, 40 Hz as ``ros2 bag play --clock``). ``delay``: wall seconds for
+    discovery before the first message.
+    """
+    bag = open_bag(path)
+    wanted = list(bag.topics) if topics is None else list(topics)
+    missing = [t for t in wanted if t not in bag.topics]
+    if missing:
+        raise RideComfortError(f'bag {bag.path}: no topic {missing[0]} (it has '
+                               + ', '.join(bag.topics) + ')')
+    if clock:
+        wanted = [t for t in wanted if t != CLOCK_TOPIC]   # the played clock replaces it
+    kinds = package_topics([])
+    rclpy, context = _init()
+    result = LiveResult(counts=dict.fromkeys(wanted, 0))
+    start = time.monotonic()
+    try:
+        node = rclpy.create_node('ride_comfort_player', context=context)
+        player = _Player(
+            {t: node.create_publisher(message_class(bag.topics[t]), t,
+                                      QOS[kinds.get(t, (None, RELIABLE))[1]]) for t in wanted},
+            node.create_publisher(message_class(CLOCK_TYPE), CLOCK_TOPIC, QOS[RELIABLE])
+            if clock else None, rate, result)
+        time.sleep(delay)
+        try:
+            reached: dict[str, int] = {}
+            for topic, payloads, times, encoding in iter_batches(bag, wanted):
+                interrupts.check()
+                if encoding != 'cdr':
+                    raise RideComfortError(f'bag {bag.path}: topic {topic} is {encoding}, '
+                                           'not CDR: a ROS 1 bag cannot be played as ROS 2')
+                player.add(topic, times, payloads)
+                reached[topic] = int(times[-1])
+                player.publish_until(min(reached.values()))
+            player.publish_until(None)
+        except KeyboardInterrupt as exc:
+            result.interrupted = interrupts.signum(exc)
+        node.destroy_node()
+    finally:
+        context.try_shutdown()
+    result.wall_seconds = time.monotonic() - start
+    return result
+
+
+class _Player:
+    """Pending messages of several topics, published in log-time order at a pace."""
+
+    CLOCK_STEP = 25_000_000     # ns of bag time between two /clock messages
+
+    def __init__(self, publishers, clock_publisher, rate: float, result: LiveResult):
+        self.publishers, self.clock_publisher = publishers, clock_publisher
+        self.rate, self.result = rate, result
+        self.pending: list[tuple[np.ndarray, str, list[bytes]]] = []
+        self.t0: int | None = None
+        self.wall0 = 0.0
+        self.next_clock: int | None = None
+
+    def add(self, topic: str, times: Sequence[int], payloads: list[bytes]) -> None:
+        self.pending.append((np.asarray(times, np.int64), topic, payloads))
+
+    def _wait(self, t: int) -> None:
+        if self.t0 is None:
+            self.t0, self.wall0 = t, time.monotonic()
+        ahead = self.wall0 + (t - self.t0) / (NS * self.rate) - time.monotonic()
+        if ahead > 0.002:        # below 2 ms the sleep costs more than it paces
+            time.sleep(ahead)
+
+    def publish_until(self, limit: int | None) -> None:
+        """Publish what is pending up to log time ``limit`` (None: everything)."""
+        if not self.pending:
+            return
+        times = np.concatenate([p[0] for p in self.pending])
+        source = np.concatenate([np.full(len(p[0]), i) for i, p in enumerate(self.pending)])
+        index = np.concatenate([np.arange(len(p[0])) for p in self.pending])
+        order = np.argsort(times, kind='stable')
+        if limit is not None:
+            order = order[times[order] <= limit]
+        for n, k in enumerate(order):
+            t = int(times[k])
+            self._wait(t)
+            if self.clock_publisher is not None:
+                if self.next_clock is None:
+                    self.next_clock = t
+                if t >= self.next_clock:     # on a 25-ms grid of bag time, not after each
+                    self.clock_publisher.publish(messages.cdr(messages.clock_message(t)))
+                    self.next_clock += self.CLOCK_STEP * (1 + (t - self.next_clock)
+                                                          // self.CLOCK_STEP)
+            _, topic, payloads = self.pending[source[k]]
+            self.publishers[topic].publish(bytes(payloads[index[k]]))
+            self.result.counts[topic] += 1
+            if n % 256 == 255:
+                interrupts.check()
+        if limit is None:
+            self.pending = []
+            return
+        kept = []
+        for t, topic, payloads in self.pending:
+            later = np.flatnonzero(t > limit)
+            if len(later):
+                kept.append((t[later], topic, [payloads[j] for j in later]))
+        self.pending = kept
