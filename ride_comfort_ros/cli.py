@@ -39,6 +39,7 @@ from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_
                          load_config, parse_assignments, replace_vehicle, SIMULATOR_NODE,
                          SPECS, VEHICLE_NAMES, VehicleParameters)
 from .spectral import predict
+from .topics import imu_topic
 from .track import KMH, roughness_for
 from .vehicle import POINT_NAMES, VehicleModel
 from .weighting import rate_assessment
@@ -267,7 +268,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         simulator['track_roughness_A'] = repr(float(roughness))
     # the simulated IMUs sit level in the carbody frame: no 120-s mounting estimate (as
     # ride_comfort.launch.py runs it); the rate is measured from the stamps
-    nodes = {'mounting': "['0,0,0']", 'weighting': estimator.weighting}
+    nodes = {'mounting': "['0,0,0']", 'weighting': estimator.weighting,
+             # the simulator offers its streams reliable: take them so (lossless under load)
+             **{f'qos_overrides.{imu_topic(p)}.subscription.reliability': 'reliable'
+                for p in points}}
     made = provenance.simulated_run(args.command_line, vehicle, speed[0], seed, label,
                                     roughness, estimator.weighting, sample_rate, duration)
     made['kind'] = 'live run'

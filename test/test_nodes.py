@@ -69,7 +69,9 @@ class Probe:
 
     def __init__(self, context):
         self.node = rclpy.create_node('probe', context=context)
-        qos = QoSProfile(depth=500, reliability=ReliabilityPolicy.BEST_EFFORT)
+        # reliable, and the estimator takes it so (qos_overrides below): in-process under a
+        # busy machine a best-effort sample can be dropped, which would fail a value check
+        qos = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
         self.imu = {p: self.node.create_publisher(Imu, f'/carbody/{p}/imu', qos) for p in POINTS}
         self.comfort, self.diagnostics, self.predicted, self.track = [], [], [], []
         self.cc = []
@@ -95,7 +97,9 @@ def estimator_node(context, **overrides):
     # a level sensor at a given rate, so that results come after seconds, not minutes
     params = [Parameter(k, value=v) for k, v in {
         'block_duration': 1.0, 'evaluation_blocks': 5, 'stale_timeout': 0.5,
-        'sample_rate': 500.0, 'mounting': ['0,0,0'], **overrides}.items()]
+        'sample_rate': 500.0, 'mounting': ['0,0,0'],
+        **{f'qos_overrides./carbody/{p}/imu.subscription.reliability': 'reliable'
+           for p in POINTS}, **overrides}.items()]
     return ComfortEstimator(context=context, parameter_overrides=params)
 
 

@@ -29,6 +29,7 @@ cannot serve is a diagnostic ERROR for that point.
 
 from __future__ import annotations
 
+import copy
 import sys
 import time
 
@@ -37,6 +38,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
@@ -95,9 +97,14 @@ class ComfortEstimator(Node):
         # callback per message: rclpy's executor wraps every taken message in a coroutine
         # (Executor._take_subscription) and tops out near 8 500 msg/s, a third of what
         # rate_factor 16 sends; `subscriptions` below hides these from the executor
-        self._intake = {pt: self.create_subscription(Imu, topic, never_called, SENSOR_QOS,
-                                                     raw=True)
-                        for topic, pt in zip(topics, self.points)}
+        # best effort by default, so any sensor driver matches; where the publisher offers
+        # reliable (the package's simulator), qos_overrides.<topic>.subscription.reliability
+        # := reliable makes the intake lossless under load (`ride-comfort run` sets it)
+        # (a copy each: rclpy writes an override into the profile it is given)
+        self._intake = {pt: self.create_subscription(
+            Imu, topic, never_called, copy.copy(SENSOR_QOS), raw=True,
+            qos_overriding_options=QoSOverridingOptions.with_default_policies())
+            for topic, pt in zip(topics, self.points)}
         self._comfort = self.create_publisher(JointState, COMFORT_TOPIC, 10)
         self._cc = self.create_publisher(JointState, CC_TOPIC, 10)
         self._per_point = {pt: self.create_publisher(Float64, point_comfort_topic(pt), 10)
@@ -117,23 +124,27 @@ class ComfortEstimator(Node):
         drained = set(map(id, getattr(self, '_intake', {}).values()))
         return (s for s in super().subscriptions if id(s) not in drained)
 
+    def _take(self, point: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """Stamps (ns) and specific force (n, 3) that arrived for ``point`` (None: none)."""
+        batch = [data for data, _ in take_all(self._intake[point])]
+        if not batch:
+            return None
+        self._last_arrival[point] = time.monotonic()
+        # the serialised messages as rmw delivered them, decoded in one batch by the bag
+        # reader's ImuDecoder (no rclpy Imu object per sample)
+        t, x, problems = self._decoders[point].decode(batch)
+        for problem in problems:                # undecodable messages: counted, said
+            self.get_logger().warning(problem)
+        return t, x
+
     def _drain(self) -> None:
         updates: list[ComfortUpdate] = []
         continuous = []
-        for point, subscription in self._intake.items():
-            batch = [data for data, _ in take_all(subscription)]
-            if not batch:
+        for point in self.points:
+            taken = self._take(point)
+            if taken is None or self._failure[point] or not len(taken[0]):
                 continue
-            self._last_arrival[point] = time.monotonic()
-            if self._failure[point]:
-                continue
-            # the serialised messages as rmw delivered them, decoded in one batch by the bag
-            # reader's ImuDecoder (no rclpy Imu object per sample)
-            t, x, problems = self._decoders[point].decode(batch)
-            for problem in problems:            # undecodable messages: counted, said
-                self.get_logger().warning(problem)
-            if not len(t):
-                continue
+            t, x = taken
             try:
                 result = self.monitor.step(point, t, x)
             except RateError as exc:           # measured, and beyond what W_b/W_d can do
