@@ -204,31 +204,37 @@ def _print_summary(title: str, summary: dict, points: Sequence[str]) -> None:
             print(f'  {label:32s} ' + '   '.join(cells))
 
 
-def cmd_simulate(args: argparse.Namespace) -> int:
-    """Track -> vehicle -> IMU -> estimator, recorded to a rosbag2 MCAP bag."""
-    from .pipeline import simulate
-    config = load_config(args.config)
+def _one_run(config: Config, args: argparse.Namespace, what: str):
+    """Vehicle, roughness, track label, speed (km/h), duration (s), seed of one run."""
     vehicle, roughness, label = _run_settings(config, args, VEHICLE_NAMES
                                               + ('track_roughness_A',))
     speed = _speeds(args.speed)
     if len(speed) != 1:
-        raise ParameterError('--speed: a simulation takes one speed')
+        raise ParameterError(f'--speed: a {what} takes one speed')
     duration = _positive(args.duration, '--duration', 0.0)
+    seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
+    return vehicle, roughness, label, speed[0], duration, seed
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """Track -> vehicle -> IMU -> estimator, recorded to a rosbag2 MCAP bag."""
+    from .pipeline import simulate
+    config = load_config(args.config)
+    vehicle, roughness, label, speed, duration, seed = _one_run(config, args, 'simulation')
     sample_rate = _positive(args.sample_rate, '--sample-rate',
                             config.node(SIMULATOR_NODE)['sample_rate'])
     if round(duration * sample_rate) < 1:
         raise ParameterError(f'--duration {duration:g}: shorter than one sample period at '
                              f'{sample_rate:g} Hz ({1 / sample_rate:g} s); the bag would hold '
                              'no IMU message')
-    seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
     estimator = _estimator_settings(config, args.weighting)
     weighting = estimator.weighting
-    made = provenance.simulated_run(args.command_line, vehicle, speed[0], seed, label,
+    made = provenance.simulated_run(args.command_line, vehicle, speed, seed, label,
                                     roughness, weighting, sample_rate, duration)
-    record = simulate(vehicle, speed[0] * KMH, duration, roughness, seed, sample_rate,
+    record = simulate(vehicle, speed * KMH, duration, roughness, seed, sample_rate,
                       args.out, estimator, compression=args.compression, force=args.force,
                       custom_data=made)
-    _print_summary(f'{args.out}: {record.duration:g} s at {speed[0]:g} km/h, track {label}, '
+    _print_summary(f'{args.out}: {record.duration:g} s at {speed:g} km/h, track {label}, '
                    f'seed {seed}, {sample_rate:g} Hz, weighting {weighting}',
                    record.summary, record.points)
     for w in record.warnings:
@@ -241,14 +247,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run the two nodes and a recorder as a ROS 2 graph here (the pip wheels suffice)."""
     from .pipeline import replay
     config = load_config(args.config)
-    vehicle, roughness, label = _run_settings(config, args, VEHICLE_NAMES
-                                              + ('track_roughness_A',))
-    speed = _speeds(args.speed)
-    if len(speed) != 1:
-        raise ParameterError('--speed: a run takes one speed')
-    duration = _positive(args.duration, '--duration', 0.0)
+    vehicle, roughness, label, speed, duration, seed = _one_run(config, args, 'run')
     factor = SPECS['rate_factor'].check(args.rate_factor, '--rate-factor')
-    seed = SPECS['seed'].check(args.seed if args.seed is not None else config['seed'], '--seed')
     estimator = _estimator_settings(config, args.weighting)
     sample_rate = config.node(SIMULATOR_NODE)['sample_rate']
     try:
@@ -258,7 +258,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                              "pip install 'ride_comfort_ros[ros]'") from None
     points = list(POINT_NAMES)
     # ROS parameter values as the command line types them: a float must look like one
-    simulator = {'speed_kmh': repr(float(speed[0])), 'duration': repr(duration),
+    simulator = {'speed_kmh': repr(float(speed)), 'duration': repr(duration),
                  'rate_factor': repr(float(factor)), 'seed': str(seed),
                  'weighting': estimator.weighting,
                  **{k: repr(float(v)) for k, v in _changed_vehicle(config, vehicle).items()}}
@@ -272,7 +272,7 @@ def cmd_run(args: argparse.Namespace) -> int:
              # the simulator offers its streams reliable: take them so (lossless under load)
              **{f'qos_overrides.{imu_topic(p)}.subscription.reliability': 'reliable'
                 for p in points}}
-    made = provenance.simulated_run(args.command_line, vehicle, speed[0], seed, label,
+    made = provenance.simulated_run(args.command_line, vehicle, speed, seed, label,
                                     roughness, estimator.weighting, sample_rate, duration)
     made['kind'] = 'live run'
     live_result = live.run(Path(args.out), points, simulator, nodes, made, args.force,
@@ -287,9 +287,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     record = replay(Path(args.out), config.node(ESTIMATOR_NODE)['imu_topics'],
                     config.node(ESTIMATOR_NODE)['point_names'], estimator)
     record.summary['predicted'] = dict(zip(
-        POINT_NAMES, map(float, predict(VehicleModel(vehicle), speed[0] * KMH, roughness,
+        POINT_NAMES, map(float, predict(VehicleModel(vehicle), speed * KMH, roughness,
                                         estimator.weighting).n_mv[0, 0])))
-    _print_summary(f'{args.out}: {duration:g} s at {speed[0]:g} km/h, track {label}, seed '
+    _print_summary(f'{args.out}: {duration:g} s at {speed:g} km/h, track {label}, seed '
                    f'{seed}, rate factor {factor:g}, weighting {estimator.weighting}',
                    record.summary, record.points)
     for w in record.warnings:
