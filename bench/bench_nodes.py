@@ -121,7 +121,8 @@ def case(intake: str, factor: float, seconds: float) -> dict:
                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     while node.count_subscribers('/carbody/centre/imu') < 2:
         time.sleep(0.05)
-    sim_args = ['-p', f'duration:={seconds:.1f}', '-p', 'wait_for_subscribers:=2']
+    # every IMU topic has the estimator; the listener (centre only) matched before that
+    sim_args = ['-p', f'duration:={seconds:.1f}', '-p', 'wait_for_subscribers:=1']
     if factor != 1.0:
         sim_args += ['-p', 'publish_clock:=true', '-p', f'rate_factor:={factor:.1f}']
     sim = subprocess.Popen([sys.executable, '-m', 'ride_comfort_ros.nodes.track_vehicle_sim',
@@ -129,7 +130,8 @@ def case(intake: str, factor: float, seconds: float) -> dict:
                            stderr=subprocess.DEVNULL, start_new_session=True)
     first = last = None
     cpu0 = None
-    n_imu, latencies = 0, []
+    n_imu = 0
+    imu_stamps, imu_arrivals, blocks = [], [], []   # ns; blocks: (end stamp, arrival)
     while sim.poll() is None:
         got = take_all(imu)
         if got:
@@ -137,15 +139,23 @@ def case(intake: str, factor: float, seconds: float) -> dict:
             if first is None:
                 first, cpu0 = now, _cpu_seconds(est.pid)
             last, n_imu = now, n_imu + len(got)
-        for data, info in take_all(comfort):
-            latencies.append((info['received_timestamp'] - _stamp(data)) / NS)
+            imu_stamps += [_stamp(d) for d, _ in got]
+            imu_arrivals += [info['received_timestamp'] for _, info in got]
+        blocks += [(_stamp(d), info['received_timestamp']) for d, info in take_all(comfort)]
         time.sleep(0.002)
     cpu1 = _cpu_seconds(est.pid)
     deadline = time.monotonic() + 3.0
     while time.monotonic() < deadline:      # the last blocks
-        for data, info in take_all(comfort):
-            latencies.append((info['received_timestamp'] - _stamp(data)) / NS)
+        blocks += [(_stamp(d), info['received_timestamp']) for d, info in take_all(comfort)]
         time.sleep(0.01)
+    # latency: a block's /comfort/n_mv arrival after the arrival (here) of the block's last
+    # sample, both receive times of this process; the stamps are only used to pair them
+    stamps = np.array(imu_stamps, np.int64)
+    latencies = []
+    for end, arrival in blocks:
+        k = np.searchsorted(stamps, end) - 1
+        if 0 <= k < len(stamps):
+            latencies.append((arrival - imu_arrivals[k]) / NS)
     est.send_signal(signal.SIGINT)
     est.wait(30)
     node.destroy_node()

@@ -36,6 +36,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile
 from rclpy.qos_overriding_options import QoSOverridingOptions
@@ -55,10 +56,11 @@ from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
 from ..topics import CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
 
 NS = 1_000_000_000
-DRAIN_PERIOD = 0.1          # s, wall time between estimator updates
+DRAIN_PERIOD = 0.15         # s between estimator updates: <= 5 % of a core at real time (0.1 s: 6 %)
+#                             and a block's value within 0.2 s of its last sample (bench_nodes.py)
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
 # best effort like qos_profile_sensor_data, but deep enough for bursts of samples
-# (10 000: ~1 s of one topic at rate_factor 16, between two drains every 0.1 s)
+# (10 000: ~1 s of one topic at rate_factor 16; a drain comes every 0.15 s)
 SENSOR_QOS = QoSProfile(depth=10_000, reliability=qos_profile_sensor_data.reliability,
                         durability=qos_profile_sensor_data.durability)
 
@@ -101,9 +103,14 @@ class ComfortEstimator(Node):
         # reliable (the package's simulator), qos_overrides.<topic>.subscription.reliability
         # := reliable makes the intake lossless under load (`ride-comfort run` sets it)
         # (a copy each: rclpy writes an override into the profile it is given)
+        # No QoS event handlers on them either: with the subscription out of the wait set,
+        # its default event handlers (incompatible QoS / type) kept the executor's wait
+        # returning at once with nothing to run: a busy loop, 93 % of a core at real time
+        # (bench/bench_nodes.py).
         self._intake = {pt: self.create_subscription(
             Imu, topic, never_called, copy.copy(SENSOR_QOS), raw=True,
-            qos_overriding_options=QoSOverridingOptions.with_default_policies())
+            qos_overriding_options=QoSOverridingOptions.with_default_policies(),
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
             for topic, pt in zip(topics, self.points)}
         self._comfort = self.create_publisher(JointState, COMFORT_TOPIC, 10)
         self._cc = self.create_publisher(JointState, CC_TOPIC, 10)
