@@ -56,8 +56,9 @@ from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
 from ..topics import CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
 
 NS = 1_000_000_000
-DRAIN_PERIOD = 0.15         # s between estimator updates: <= 5 % of a core at real time (0.1 s: 6 %)
-#                             and a block's value within 0.2 s of its last sample (bench_nodes.py)
+# s between estimator updates: <= 5 % of a core at real time (0.1 s cost 6 %) and a block's
+# value within 0.2 s of its last sample (bench/bench_nodes.py)
+DRAIN_PERIOD = 0.15
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
 # best effort like qos_profile_sensor_data, but deep enough for bursts of samples
 # (10 000: ~1 s of one topic at rate_factor 16; a drain comes every 0.15 s)
