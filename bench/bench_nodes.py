@@ -55,6 +55,8 @@ FACTORS = (1.0, 4.0, 16.0, 0.0)
 
 def _callback_node():
     """Return the estimator with the previous intake: an executor callback per Imu object."""
+    import copy
+    from rclpy.qos_overriding_options import QoSOverridingOptions
     from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator, SENSOR_QOS
     from sensor_msgs.msg import Imu
 
@@ -68,7 +70,9 @@ def _callback_node():
             self._buffers = {p: ([], []) for p in self.points}
             for point in self.points:
                 self.create_subscription(Imu, self._topics[point], self._receiver(point),
-                                         SENSOR_QOS)
+                                         copy.copy(SENSOR_QOS),
+                                         qos_overriding_options=QoSOverridingOptions
+                                         .with_default_policies())
 
         def _receiver(self, point):
             stamps, values = self._buffers[point]
@@ -116,8 +120,11 @@ def case(intake: str, factor: float, seconds: float) -> dict:
     comfort = node.create_subscription(JointState, '/comfort/n_mv', lambda m: None,
                                        QOS[RELIABLE], raw=True)
     log = tempfile.NamedTemporaryFile('w+', suffix='.log', delete=False)
+    # the intake reliable, as `ride-comfort run` sets it (the simulator offers reliable)
+    reliable = [a for p in ('centre', 'front', 'rear') for a in (
+        '-p', f'qos_overrides./carbody/{p}/imu.subscription.reliability:=reliable')]
     est = subprocess.Popen([sys.executable, __file__, '--node', intake, '--ros-args', '-p',
-                            "mounting:=['0,0,0']", '-p', 'sample_rate:=500.0'],
+                            "mounting:=['0,0,0']", '-p', 'sample_rate:=500.0', *reliable],
                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     while node.count_subscribers('/carbody/centre/imu') < 2:
         time.sleep(0.05)
