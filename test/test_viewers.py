@@ -1,0 +1,100 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+
+"""The viewer layouts shipped with the package name only topics and fields it publishes."""
+
+import json
+from pathlib import Path
+import re
+import xml.etree.ElementTree as ElementTree
+
+from ride_comfort_ros import messages
+from ride_comfort_ros.diagnostics import point_status
+from ride_comfort_ros.estimator import ComfortUpdate, ContinuousComfort
+from ride_comfort_ros.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, FLOAT64_TYPE,
+                                     IMU_TYPE, JOINT_STATE_TYPE, package_topics,
+                                     PREDICTED_TOPIC)
+from ride_comfort_ros.vehicle import POINT_NAMES
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+TOPICS = package_topics(POINT_NAMES)
+
+
+def _joint_names() -> dict[str, list[str]]:
+    """Return the name list each JointState topic carries, from the codec that writes it."""
+    update = ComfortUpdate('x', 0, 0.1, 1.0, 1.0, False, 60)
+    comfort = messages.comfort_message(0, [update.__class__(**{**update.__dict__, 'point': p})
+                                           for p in POINT_NAMES])
+    cc = messages.cc_message(0, [ContinuousComfort(p, 0, (0.0, 0.0, 0.0)) for p in POINT_NAMES])
+    predicted = messages.predicted_message(0, POINT_NAMES, [1.0] * len(POINT_NAMES))
+    return {COMFORT_TOPIC: list(comfort.name), CC_TOPIC: list(cc.name),
+            PREDICTED_TOPIC: list(predicted.name)}
+
+
+NAMES = _joint_names()
+VECTORS = ('linear_acceleration', 'angular_velocity')
+FIELDS = {FLOAT64_TYPE: {'data'}, IMU_TYPE: {f'{v}.{a}' for v in VECTORS for a in 'xyz'}}
+
+
+def test_foxglove_layout_paths_exist():
+    layout = json.loads((ROOT / 'viewers' / 'foxglove_layout.json').read_text())
+    entries = [p for panel in layout['configById'].values() for p in panel.get('paths', [])]
+    assert len(entries) == 12
+    for entry in entries:
+        path = entry['value']
+        topic, field = re.fullmatch(r'(/[\w/]+)\.(.+)', path).groups()
+        msgtype = TOPICS[topic][0]
+        if msgtype == JOINT_STATE_TYPE:
+            index = int(re.fullmatch(r'position\[(\d+)\]', field).group(1))
+            assert index < len(NAMES[topic]), path
+            # the label names the point whose value the index holds
+            assert entry['label'].endswith(NAMES[topic][index].split('/')[0]), entry
+        else:
+            assert field in FIELDS[msgtype], path
+    # the Cc plot shows cc_z of each point: the indices must land on those names
+    cc = [p['value'] for p in layout['configById']['Plot!cc']['paths']]
+    assert [NAMES[CC_TOPIC][int(re.search(r'\[(\d+)\]', v).group(1))] for v in cc] == \
+        [f'{p}/cc_z' for p in POINT_NAMES]
+    predicted = [p for p in layout['configById']['Plot!nmv']['paths'] if 'predicted' in p['value']]
+    assert [NAMES[PREDICTED_TOPIC][int(re.search(r'\[(\d+)\]', p['value']).group(1))]
+            for p in predicted] == [f'{p}/n_mv_gaussian' for p in POINT_NAMES]
+    assert layout['configById']['DiagnosticSummary!diag']['topicToRender'] == DIAGNOSTICS_TOPIC
+    # every panel the layout tree places is configured, and every configured one placed
+    placed = set(re.findall(r'"(\w+![\w]+)"', json.dumps(layout['layout'])))
+    assert placed == set(layout['configById'])
+
+
+def test_plotjuggler_layout_curves_exist():
+    root = ElementTree.parse(ROOT / 'viewers' / 'plotjuggler_layout.xml').getroot()
+    curves = [c.get('name') for c in root.iter('curve')]
+    assert len(curves) == 12
+    for name in curves:
+        topic = next(t for t in TOPICS if name.startswith(t + '/'))
+        rest = name[len(topic) + 1:]
+        msgtype = TOPICS[topic][0]
+        if msgtype == JOINT_STATE_TYPE:      # PlotJuggler: /topic/<joint name>/position
+            joint, _, field = rest.rpartition('/')
+            assert field == 'position' and joint in NAMES[topic], name
+        else:
+            assert rest.replace('/', '.') in FIELDS[msgtype], name
+
+
+def test_aggregator_groups_every_point_status():
+    analyzers = yaml.safe_load((ROOT / 'config' / 'diagnostic_aggregator.yaml').read_text())
+    params = analyzers['analyzers']['ros__parameters']
+    prefix = params['ride_comfort']['startswith'][0]
+    for point in POINT_NAMES:
+        assert point_status(point, None).name.startswith(prefix)
