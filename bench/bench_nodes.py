@@ -100,16 +100,10 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
-def _stamp(data: bytes) -> int:
-    sec = int(np.frombuffer(data, '<i4', 1, 4)[0])
-    nanosec = int(np.frombuffer(data, '<u4', 1, 8)[0])
-    return sec * NS + nanosec
-
-
 def case(intake: str, factor: float, seconds: float) -> dict:
     import rclpy
     from rclpy.signals import SignalHandlerOptions
-    from ride_comfort_ros.nodes.recorder import QOS, take_all
+    from ride_comfort_ros.nodes.recorder import QOS, stamp_ns, take_all
     from ride_comfort_ros.topics import RELIABLE, SENSOR
     from sensor_msgs.msg import Imu, JointState
     context = rclpy.Context()
@@ -146,14 +140,14 @@ def case(intake: str, factor: float, seconds: float) -> dict:
             if first is None:
                 first, cpu0 = now, _cpu_seconds(est.pid)
             last, n_imu = now, n_imu + len(got)
-            imu_stamps += [_stamp(d) for d, _ in got]
+            imu_stamps += [stamp_ns(d) for d, _ in got]
             imu_arrivals += [info['received_timestamp'] for _, info in got]
-        blocks += [(_stamp(d), info['received_timestamp']) for d, info in take_all(comfort)]
+        blocks += [(stamp_ns(d), info['received_timestamp']) for d, info in take_all(comfort)]
         time.sleep(0.002)
     cpu1 = _cpu_seconds(est.pid)
     deadline = time.monotonic() + 3.0
     while time.monotonic() < deadline:      # the last blocks
-        blocks += [(_stamp(d), info['received_timestamp']) for d, info in take_all(comfort)]
+        blocks += [(stamp_ns(d), info['received_timestamp']) for d, info in take_all(comfort)]
         time.sleep(0.01)
     # latency: a block's /comfort/n_mv arrival after the arrival (here) of the block's last
     # sample, both receive times of this process; the stamps are only used to pair them

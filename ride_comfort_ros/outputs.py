@@ -25,9 +25,12 @@ One rule for every file or directory a command writes.
 
 from __future__ import annotations
 
+import json
+import math
 import os
 from pathlib import Path
 import shutil
+from typing import Any
 
 from .errors import OutputError
 
@@ -87,3 +90,16 @@ class StagedOutput:
             os.replace(self.partial, self.path)
         COMMITTED.append(self.path)
         return self.path
+
+
+def strict_json(value: Any, sort_keys: bool = False) -> str:
+    """JSON for tools: a value that does not exist (NaN, inf) is null, never NaN."""
+    def clean(x: Any) -> Any:
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {str(k): clean(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v) for v in x]
+        return x
+    return json.dumps(clean(value), allow_nan=False, sort_keys=sort_keys)

@@ -25,29 +25,18 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import shlex
 from typing import Any, Mapping, Sequence
 
 from .bag import package_version
+from .outputs import strict_json
 from .vehicle_parameters import VehicleParameters
 
 JSON_KEYS = ('vehicle', 'summary')
 
 
-def _clean(value: Any) -> Any:
-    """JSON-safe: NaN/inf become null (strict JSON has no NaN)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    return value
-
-
 def _json(value: Any) -> str:
-    return json.dumps(_clean(value), allow_nan=False, sort_keys=True)
+    return strict_json(value, sort_keys=True)
 
 
 def base(command: Sequence[str], kind: str) -> dict[str, str]:

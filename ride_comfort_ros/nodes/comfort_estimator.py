@@ -96,18 +96,17 @@ class ComfortEstimator(Node):
         self._silent: dict[str, bool] = dict.fromkeys(self.points, False)
         self._topics = dict(zip(self.points, topics))
         self._decoders = {pt: ImuDecoder(topic) for topic, pt in zip(topics, self.points)}
-        # raw subscriptions drained by the _drain timer itself (take_all), not one executor
-        # callback per message: rclpy's executor wraps every taken message in a coroutine
-        # (Executor._take_subscription) and tops out near 8 500 msg/s, a third of what
-        # rate_factor 16 sends; `subscriptions` below hides these from the executor
-        # best effort by default, so any sensor driver matches; where the publisher offers
-        # reliable (the package's simulator), qos_overrides.<topic>.subscription.reliability
-        # := reliable makes the intake lossless under load (`ride-comfort run` sets it)
-        # (a copy each: rclpy writes an override into the profile it is given)
-        # No QoS event handlers on them either: with the subscription out of the wait set,
-        # its default event handlers (incompatible QoS / type) kept the executor's wait
-        # returning at once with nothing to run: a busy loop, 93 % of a core at real time
-        # (bench/bench_nodes.py).
+        # The IMU intake: raw subscriptions that the _drain timer empties itself (take_all),
+        # not one executor callback per message. rclpy's executor wraps every taken message
+        # in a coroutine (Executor._take_subscription) and tops out near 8 500 msg/s, a
+        # third of what rate_factor 16 sends; `subscriptions` below hides these from it.
+        # - No QoS event handlers: with the subscription out of the wait set, its default
+        #   handlers (incompatible QoS / type) kept the wait returning at once with nothing
+        #   to run, a busy loop of 93 % of a core at real time (bench/bench_nodes.py).
+        # - Best effort by default, so any sensor driver matches; where the publisher offers
+        #   reliable (the package's simulator), qos_overrides.<topic>.subscription.reliability
+        #   := reliable makes the intake lossless under load (`ride-comfort run` sets it).
+        #   A profile copy each: rclpy writes an override into the profile it is given.
         self._intake = {pt: self.create_subscription(
             Imu, topic, never_called, copy.copy(SENSOR_QOS), raw=True,
             qos_overriding_options=QoSOverridingOptions.with_default_policies(),

@@ -42,12 +42,10 @@ from ..topics import CLOCK_TOPIC, CLOCK_TYPE, LATCHED, RELIABLE, SENSOR
 
 NS = 1_000_000_000
 DEPTH = 10_000          # messages a subscription holds between two drains (~0.5 s at 16x)
-QOS = {SENSOR: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE),
-       RELIABLE: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
-                            reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.VOLATILE),
+_DEEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+                   reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+# the package offers its 500 Hz streams reliable too, so both kinds take the same profile
+QOS = {SENSOR: _DEEP, RELIABLE: _DEEP,
        LATCHED: QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                            reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)}
@@ -59,8 +57,13 @@ def message_class(msgtype: str):
     return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
-def _clock_ns(data: bytes) -> int:
-    """Stamp of a serialised rosgraph_msgs/Clock: int32 sec, uint32 nanosec after the header."""
+def stamp_ns(data: bytes) -> int:
+    """
+    Return the first stamp of a serialised message, in ns.
+
+    That is int32 sec, uint32 nanosec right after the CDR header: a rosgraph_msgs/Clock, or
+    any message that begins with a Header.
+    """
     sec, nanosec = np.frombuffer(data, '<i4', 1, 4)[0], np.frombuffer(data, '<u4', 1, 8)[0]
     return int(sec) * NS + int(nanosec)
 
@@ -91,13 +94,13 @@ class Recorder:
         total = 0
         if self._clock is not None:
             for data, _ in take_all(self._clock):
-                self.now_ns = max(self.now_ns, _clock_ns(data))
+                self.now_ns = max(self.now_ns, stamp_ns(data))
         for topic, subscription in self._subscriptions.items():
             taken = take_all(subscription)
             if not taken:
                 continue
             if topic == CLOCK_TOPIC and self.sim_time:
-                self.now_ns = max(self.now_ns, max(_clock_ns(d) for d, _ in taken))
+                self.now_ns = max(self.now_ns, max(stamp_ns(d) for d, _ in taken))
             if self.sim_time:
                 times = np.full(len(taken), self.now_ns, dtype=np.int64)
             else:
