@@ -133,3 +133,31 @@ def test_play_into_record_gives_back_every_byte(tmp_path):
     for topic in IMU + ['/track/irregularity']:
         assert ours[topic] == theirs[topic], topic
     assert 395 <= len(ours['/clock']) <= 405       # 10 s of bag time / 25 ms
+
+
+def test_run_hands_its_vehicle_and_track_to_the_nodes(tmp_path):
+    # --config, --set and --track reach the simulator node: the prediction it publishes
+    # (from its own vehicle) is the one run prints from the command's, to 3 decimals. (The
+    # nodes used to start from the package's config and got only the --set changes.)
+    import yaml
+    from ride_comfort_ros.parameters import default_config_path
+    from rosbags.typesys import get_typestore, Stores
+    document = yaml.safe_load(default_config_path().read_text())
+    document['track_vehicle_sim']['ros__parameters']['secondary_vertical_damping'] = 20000.0
+    config = tmp_path / 'config.yaml'
+    config.write_text(yaml.safe_dump(document))
+    bag = tmp_path / 'run'
+    done = subprocess.run(CLI + ['run', '--speed', '230', '--duration', '10', '--rate-factor',
+                                 '8', '--config', str(config), '--set', 'EI=2e9', '--track',
+                                 'high', '--out', str(bag)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    line = next(x for x in done.stdout.splitlines() if 'spectral prediction' in x)
+    printed = dict(re.findall(r'(\w+) (\d+\.\d{3}) \(', line))
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(bag) as reader:
+        (connection,) = [c for c in reader.connections if c.topic == '/comfort/predicted_n_mv']
+        (_, _, data), = list(reader.messages([connection]))
+    message = store.deserialize_cdr(data, connection.msgtype)
+    published = {n.split('/')[0]: f'{v:.3f}' for n, v in zip(message.name, message.position)}
+    assert published == printed

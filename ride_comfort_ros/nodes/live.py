@@ -42,7 +42,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -106,10 +106,22 @@ def record(out: Path, topics: Mapping[str, tuple[str, str]], duration: float = 0
     return result
 
 
-def _node_process(module: str, parameters: Mapping[str, str], log) -> subprocess.Popen:
+def ros_value(value: Any) -> str:
+    """Format a parameter value as ``-p name:=VALUE`` types it (YAML: 250 is an integer)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return '[' + ', '.join(ros_value(v) if not isinstance(v, str) else repr(v)
+                               for v in value) + ']'
+    return str(value)
+
+
+def _node_process(module: str, parameters: Mapping[str, Any], log) -> subprocess.Popen:
     argv = [sys.executable, '-m', f'ride_comfort_ros.nodes.{module}', '--ros-args']
     for name, value in parameters.items():
-        argv += ['-p', f'{name}:={value}']
+        argv += ['-p', f'{name}:={ros_value(value)}']
     # its own process group: a Ctrl-C at the terminal reaches this process, which stops
     # the nodes in order (estimator after the simulator) instead of all at once
     return subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
@@ -132,14 +144,13 @@ def _stop(process: subprocess.Popen, timeout: float = 10.0) -> None:
             process.wait()
 
 
-def run(out: Path, points: Sequence[str], simulator: Mapping[str, str],
-        estimator: Mapping[str, str], custom_data: dict[str, str] | None = None,
-        force: bool = False, compression: str = 'zstd',
-        progress=lambda text: None) -> LiveResult:
+def run(out: Path, points: Sequence[str], simulator: Mapping[str, Any],
+        estimator: Mapping[str, Any], custom_data: dict[str, str] | None = None,
+        force: bool = False, compression: str = 'zstd') -> LiveResult:
     """
     Run simulator and estimator as nodes, recorded into ``out`` until the simulation ends.
 
-    ``simulator`` / ``estimator``: ROS parameters (name -> value as on a command line).
+    ``simulator`` / ``estimator``: ROS parameters, name -> Python value (``ros_value``).
     """
     rclpy, context = _init()
     result = LiveResult()
@@ -153,15 +164,14 @@ def run(out: Path, points: Sequence[str], simulator: Mapping[str, str],
                 recorder = Recorder(node, writer, package_topics(points), sim_time=True)
                 try:
                     est = _node_process('comfort_estimator',
-                                        {'use_sim_time': 'true', **estimator}, est_log)
+                                        {'use_sim_time': True, **estimator}, est_log)
                     processes.append(est)
                     _wait(lambda: all(node.count_subscribers(imu_topic(p)) >= 2
                                       for p in points), est, est_log, 'comfort_estimator')
                     sim = _node_process('track_vehicle_sim',
-                                        {'publish_clock': 'true', 'wait_for_subscribers': '2',
+                                        {'publish_clock': True, 'wait_for_subscribers': 2,
                                          **simulator}, sim_log)
                     processes.append(sim)
-                    progress('simulating')
                     while sim.poll() is None:
                         interrupts.check()
                         recorder.drain()
@@ -171,7 +181,6 @@ def run(out: Path, points: Sequence[str], simulator: Mapping[str, str],
                     if sim.returncode != 0:
                         raise LiveError(f'track_vehicle_sim exited with {sim.returncode}: '
                                         f'{_tail(sim_log)}')
-                    progress('finishing')
                     recorder.drain_for(GRACE)      # the estimator's last blocks
                     _stop(est)
                     recorder.drain_for(0.3)
