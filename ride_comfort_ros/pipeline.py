@@ -309,8 +309,8 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
             for series, add in ((record.updates, outputs.add),
                                 (record.continuous, lambda c: outputs.add((), c))):
                 ordered = series.in_stamp_order()
-                while batch := list(itertools.islice(ordered, OUTPUT_BATCH)):
-                    add(batch)
+                while rows := list(itertools.islice(ordered, OUTPUT_BATCH)):
+                    add(rows)
             outputs.flush()
             _add_summary(writer, monitor)
     finally:
