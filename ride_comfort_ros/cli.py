@@ -337,6 +337,10 @@ def cmd_play(args: argparse.Namespace) -> int:
     result = live.play(Path(args.bag), topics, rate, args.clock, args.delay)
     counts = ', '.join(f'{t} {n}' for t, n in result.counts.items() if n) or 'no message'
     print(f'{args.bag}: played in {result.wall_seconds:.1f} s: {counts}')
+    if result.unacknowledged:
+        print(f'{PROG}: warning: a reader of ' + ', '.join(result.unacknowledged)
+              + f' had not acknowledged every message {live.ACK_TIMEOUT:g} s after the end',
+              file=sys.stderr)
     return _interrupted(result, f'after {result.wall_seconds:.1f} s of playing {args.bag}')
 
 

@@ -74,9 +74,16 @@ def point_comfort_topic(point: str) -> str:
     return f'/comfort/{point}/n_mv'
 
 
-# how a topic is offered, all reliable: SENSOR (the 500 Hz streams, keep last 10 000),
+# how a topic is offered, all reliable: SENSOR (the 500 Hz streams, keep last STREAM_DEPTH),
 # RELIABLE, LATCHED (transient local too: published once, handed to late subscribers)
 SENSOR, RELIABLE, LATCHED = 'sensor', 'reliable', 'latched'
+# messages a stream's writer keeps for resending, and a drained reader holds. A reliable
+# writer resends a dropped sample when the reader's NACK answers its heartbeat (Fast DDS:
+# every 3 s), so its history must outlast that at the fastest pace: 60 000 is 7.5 s of a
+# 500 Hz stream at rate_factor 16. Measured (run at 8x beside 2 busy loops on 2 cores):
+# with 10 000 (2.5 s) 1-13 % of each stream was lost in 3 of 4 runs, with 60 000 none in 4.
+# The writer's memory did not change (150 MB RSS either way): acknowledged samples go.
+STREAM_DEPTH = 60_000
 
 
 def package_topics(points) -> dict[str, tuple[str, str]]:

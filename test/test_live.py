@@ -21,12 +21,16 @@ not importable, except in CI's ROS suite, where it must run.
 """
 
 import json
+import os
 from pathlib import Path
 import re
 import signal
 import subprocess
 import sys
 import time
+
+import numpy as np
+import pytest
 
 from loopback_dds import use_loopback_dds  # noqa: I100
 from mcap.reader import make_reader
@@ -38,6 +42,29 @@ import_or_skip('rclpy', 'rclpy not importable: no ROS 2 install here')
 
 CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
 IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
+
+
+@pytest.fixture
+def busy_cores():
+    """Keep every core busy with a spinning process for the test's duration."""
+    # what CI's machine did to the live tests once (a reader descheduled, shared memory
+    # dropping samples): every reliable resend path has to work, not only the first send
+    spinners = [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+                for _ in range(os.cpu_count() or 2)]
+    yield
+    for spinner in spinners:
+        spinner.kill()
+        spinner.wait()
+
+
+def _stamps(bag: Path, topic: str) -> np.ndarray:
+    """Header stamps (ns) of ``topic`` in log-time order, read by the mcap library."""
+    (mcap_file,) = bag.glob('*.mcap')
+    with mcap_file.open('rb') as f:
+        data = [m.data for _, c, m in make_reader(f).iter_messages(log_time_order=True)
+                if c.topic == topic]
+    head = np.frombuffer(b''.join(d[4:12] for d in data), '<u4').reshape(-1, 2)
+    return head[:, 0].astype(np.int64) * 1_000_000_000 + head[:, 1]
 
 
 def _counts(bag: Path) -> dict[str, int]:
@@ -113,9 +140,11 @@ def _payloads(bag: Path) -> dict[str, list[bytes]]:
     return out
 
 
-def test_play_into_record_gives_back_every_byte(tmp_path):
+def test_play_into_record_gives_back_every_byte(tmp_path, busy_cores):
     # a 10-s simulated bag played at 4x (with /clock) into `record`: the same messages,
-    # byte for byte and in order, on every IMU and the track topic; /clock at 40 Hz
+    # byte for byte and in order, on every IMU and the track topic; /clock at 40 Hz. On
+    # busy cores: before play waited for acknowledgements, 13 to 72 of the 401 /clock
+    # messages arrived (the rest was behind a dropped sample when play quit)
     source, copy = tmp_path / 'source', tmp_path / 'copy'
     subprocess.run(CLI + ['simulate', '--speed', '250', '--duration', '10', '--out',
                           str(source)], check=True, capture_output=True, timeout=120)
@@ -133,6 +162,21 @@ def test_play_into_record_gives_back_every_byte(tmp_path):
     for topic in IMU + ['/track/irregularity']:
         assert ours[topic] == theirs[topic], topic
     assert 395 <= len(ours['/clock']) <= 405       # 10 s of bag time / 25 ms
+
+
+def test_run_on_busy_cores_loses_nothing(tmp_path, busy_cores):
+    # 60 s at 8x beside a spinning process per core: every sample of every stream, stamps
+    # an unbroken 2-ms sequence. With a writer history of 10 000 (2.5 s at 8x, shorter than
+    # Fast DDS's 3-s heartbeat) 1-13 % of a stream was lost in 3 of 4 such runs
+    bag = tmp_path / 'run'
+    done = subprocess.run(CLI + ['run', '--speed', '250', '--duration', '60', '--rate-factor',
+                                 '8', '--out', str(bag)], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    for topic in IMU + ['/track/irregularity']:
+        steps = np.diff(_stamps(bag, topic))
+        assert len(steps) == 29_999 and (steps == 2_000_000).all(), \
+            (topic, len(steps), np.flatnonzero(steps != 2_000_000)[:5])
 
 
 def test_run_hands_its_vehicle_and_track_to_the_nodes(tmp_path):

@@ -53,7 +53,8 @@ from ..estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
 from ..messages import ImuDecoder
 from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
                           ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
-from ..topics import CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic
+from ..topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic,
+                      STREAM_DEPTH)
 
 NS = 1_000_000_000
 # s between estimator updates: <= 5 % of a core at real time (0.1 s cost 6 %) and a block's
@@ -61,8 +62,8 @@ NS = 1_000_000_000
 DRAIN_PERIOD = 0.15
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
 # best effort like qos_profile_sensor_data, but deep enough for bursts of samples
-# (10 000: ~1 s of one topic at rate_factor 16; a drain comes every 0.15 s)
-SENSOR_QOS = QoSProfile(depth=10_000, reliability=qos_profile_sensor_data.reliability,
+# (a drain comes every 0.15 s)
+SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=qos_profile_sensor_data.reliability,
                         durability=qos_profile_sensor_data.durability)
 
 

@@ -46,7 +46,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from .recorder import message_class, QOS, Recorder
+from .recorder import ACK_TIMEOUT, message_class, QOS, Recorder, unacknowledged
 from .. import interrupts, messages
 from ..bag import BagWriter
 from ..bag_reader import iter_batches, open_bag
@@ -69,6 +69,7 @@ class LiveResult:
     counts: dict[str, int] = field(default_factory=dict)    # messages recorded per topic
     interrupted: int = 0                                      # signal that stopped it, or 0
     wall_seconds: float = 0.0
+    unacknowledged: list[str] = field(default_factory=list)   # play: topics not all acked
 
 
 def _init():
@@ -255,6 +256,7 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
                 reached[topic] = int(times[-1])
                 player.publish_until(min(reached.values()))
             player.publish_until(None)
+            result.unacknowledged = player.wait_for_acknowledgements(ACK_TIMEOUT)
         except KeyboardInterrupt as exc:
             result.interrupted = interrupts.signum(exc)
         node.destroy_node()
@@ -279,6 +281,13 @@ class _Player:
 
     def add(self, topic: str, times: Sequence[int], payloads: list[bytes]) -> None:
         self.pending.append((np.asarray(times, np.int64), topic, payloads))
+
+    def wait_for_acknowledgements(self, timeout: float) -> list[str]:
+        """Wait up to ``timeout`` s in all; return the topics whose readers lack messages."""
+        publishers = dict(self.publishers)
+        if self.clock_publisher is not None:
+            publishers[CLOCK_TOPIC] = self.clock_publisher
+        return unacknowledged(publishers.values(), timeout)
 
     def _wait(self, t: int) -> None:
         if self.t0 is None:

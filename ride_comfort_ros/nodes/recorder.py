@@ -31,18 +31,20 @@ from __future__ import annotations
 
 import importlib
 import time
-from typing import Mapping
+from typing import Iterable, Mapping
 
 import numpy as np
+from rclpy.duration import Duration
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..bag import BagWriter
-from ..topics import CLOCK_TOPIC, CLOCK_TYPE, LATCHED, RELIABLE, SENSOR
+from ..topics import CLOCK_TOPIC, CLOCK_TYPE, LATCHED, RELIABLE, SENSOR, STREAM_DEPTH
 
 NS = 1_000_000_000
-DEPTH = 10_000          # messages a subscription holds between two drains (~0.5 s at 16x)
-_DEEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+ACK_TIMEOUT = 10.0      # s a finished publisher waits for its readers' acknowledgements
+_DEEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=STREAM_DEPTH,
                    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 # the package offers its 500 Hz streams reliable too, so both kinds take the same profile
 QOS = {SENSOR: _DEEP, RELIABLE: _DEEP,
@@ -117,6 +119,22 @@ class Recorder:
             total += self.drain()
             time.sleep(period)
         return total
+
+
+def unacknowledged(publishers: Iterable[Publisher], timeout: float) -> list[str]:
+    """Wait up to ``timeout`` s in all for every reader's acknowledgements; topics still short."""
+    # a reliable sample the transport dropped is resent only while its writer lives: a
+    # player or simulator that quits on its last publish loses the tail for a reader that
+    # is behind a gap under CPU load (13 of 400 /clock messages recorded in CI, 1.3 s of
+    # each 500 Hz stream under a loaded run). ros2 bag play waits so only with
+    # --wait-for-all-acked; a publisher whose job is to hand over every byte always waits
+    end = time.monotonic() + timeout
+    short = []
+    for publisher in publishers:
+        left = Duration(nanoseconds=int(max(0.0, end - time.monotonic()) * NS))
+        if not publisher.wait_for_all_acked(left):
+            short.append(publisher.topic_name)
+    return short
 
 
 def take_all(subscription) -> list[tuple[bytes, dict]]:

@@ -22,6 +22,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from .recorder import ACK_TIMEOUT, unacknowledged
 from ..errors import RideComfortError
 
 EXIT_OK, EXIT_SHUTDOWN, EXIT_BAD_PARAMETER = 0, 1, 2
@@ -40,6 +41,11 @@ def run(name: str, factory: Callable[[], Node], args=None) -> int:
         node = factory()
         while rclpy.ok() and not getattr(node, 'finished', False):
             rclpy.spin_once(node, timeout_sec=0.1)
+        if getattr(node, 'finished', False):     # the whole run is published: hand it over
+            short = unacknowledged(node.publishers, ACK_TIMEOUT)
+            if short:
+                node.get_logger().warning(f'after {ACK_TIMEOUT:g} s a reader of '
+                                          + ', '.join(short) + ' still lacked messages')
     except RideComfortError as exc:
         rclpy.logging.get_logger(name).fatal(str(exc))
         code = EXIT_BAD_PARAMETER

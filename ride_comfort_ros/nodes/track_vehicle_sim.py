@@ -43,18 +43,18 @@ from ..parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULA
                           SPECS, vehicle_from_mapping, VEHICLE_NAMES)
 from ..simulation import TrackVehicleSimulation
 from ..spectral import predict
-from ..topics import imu_topic, PREDICTED_TOPIC, TRACK_TOPIC
+from ..topics import imu_topic, PREDICTED_TOPIC, STREAM_DEPTH, TRACK_TOPIC
 from ..track import KMH, roughness_for
 from ..vehicle import POINT_NAMES
 
 BURST = 10                  # samples per publication burst (50 Hz at 500 Hz)
 MAX_BURST_SECONDS = 0.1     # catch-up limit per timer tick, simulated seconds
 DYNAMIC = ('speed_kmh', 'track_quality', 'track_roughness_A')
-# Reliable, keep last 10 000 (2 s of 500 Hz at rate_factor 10): a sample the transport
-# drops under load (shared memory when a reader is descheduled) is sent again; measured, a
-# best-effort stream lost 1.2 % at rate_factor 8 on 2 busy cores. A best-effort subscriber
-# (any sensor-data tool) still matches. Keep-last never blocks the simulator.
-SENSOR_QOS = QoSProfile(depth=10_000, reliability=ReliabilityPolicy.RELIABLE,
+# Reliable, keep last STREAM_DEPTH: a sample the transport drops under load (shared memory
+# when a reader is descheduled) is sent again; measured, a best-effort stream lost 1.2 % at
+# rate_factor 8 on 2 busy cores. A best-effort subscriber (any sensor-data tool) still
+# matches. Keep-last never blocks the simulator.
+SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
