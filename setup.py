@@ -19,6 +19,7 @@ from glob import glob
 from setuptools import find_packages, setup
 
 package_name = 'ride_comfort_ros'
+FLEET = ['dask[distributed]>=2024.1', 'pyarrow>=14']
 JAZZY_WHEELS = ('python_version == "3.12" and platform_machine == "x86_64" and '
                 'sys_platform == "linux"')
 
@@ -46,7 +47,10 @@ setup(
         'lz4>=4.0',         # --compression lz4, and reading lz4 MCAP chunks
     ],
     extras_require={
-        'test': ['pytest>=7'],
+        # ride-comfort fleet: Parquet results (pyarrow) and the dask engine; the local
+        # engine needs only pyarrow
+        'fleet': FLEET,
+        'test': ['pytest>=7'] + FLEET,
         # ROS 2 Jazzy from the package registry (CPython 3.12 wheels, Linux x86_64): the nodes
         # run with their console scripts, no colcon needed
         'ros': [f'{name}; {JAZZY_WHEELS}' for name in (

@@ -29,6 +29,7 @@ import sys
 from typing import Any, Sequence
 
 import numpy as np
+import yaml
 
 from . import interrupts, outputs, provenance
 from .bag import DEFAULT_COMPRESSION
@@ -383,10 +384,8 @@ def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any 
                              node['evaluation_blocks'], tuple(specs))
 
 
-def cmd_replay(args: argparse.Namespace) -> int:
-    """Evaluate a recorded bag (simulated or measured) with the estimator."""
-    from .pipeline import replay
-    config = load_config(args.config)
+def _topics_and_points(args: argparse.Namespace, config: Config) -> tuple[list, list]:
+    """The IMU topics and their point names: --topics/--points, else the config's."""
     # an empty --topics or --points is a mistake, not "use the config's"
     topics = SPECS['imu_topics'].check(args.topics, '--topics') \
         if args.topics is not None else config['imu_topics']
@@ -401,6 +400,66 @@ def cmd_replay(args: argparse.Namespace) -> int:
     given = args.topics is not None or args.points is not None
     check_point_topics(topics, points, '--topics/--points' if given
                        else f'config file {config.path}')
+    return list(topics), list(points)
+
+
+def cmd_fleet(args: argparse.Namespace) -> int:
+    """Evaluate every bag under the paths into a Parquet results directory."""
+    from .bag import package_version
+    from .fleet import find_bags, FleetSettings
+    from .fleet_engines import run_fleet
+    from .fleet_results import pyarrow, ResultsStore
+    pyarrow()
+    config = load_config(args.config)
+    topics, points = _topics_and_points(args, config)
+    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
+                                    points)
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f'--workers {args.workers}: must be at least 1')
+    store = ResultsStore(args.out)
+    bags = find_bags(args.paths)
+    if not bags:
+        raise ParameterError('fleet: no bag under ' + ', '.join(args.paths))
+    settings = FleetSettings(tuple(topics), tuple(points), estimator,
+                             _vehicle_patterns(args.vehicles), package_version())
+    summary = run_fleet(bags, settings, store, args.engine, args.workers, args.address)
+    rate = summary.messages / max(summary.wall_seconds, 1e-9)
+    print(f'{args.out}: {summary.bags} bags: {summary.evaluated} evaluated '
+          f'({len(summary.failed)} failed), {summary.skipped} already there; '
+          f'{summary.rows} rows written in {summary.wall_seconds:.1f} s '
+          f'({rate:,.0f} IMU messages/s)')
+    for name in summary.removed:
+        print(f'warning: removed {name}, an unfinished part of an earlier run')
+    for error in summary.failed:
+        print(f'warning: {error}')
+    return _interrupted(summary, f'after {summary.evaluated} of the bags; what finished is '
+                        f'in {args.out}: the same command goes on from there')
+
+
+def _vehicle_patterns(path: str | None) -> tuple[tuple[str, str], ...]:
+    """``--vehicles FILE``: a YAML mapping of bag-path glob patterns to vehicle ids."""
+    if path is None:
+        return ()
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParameterError(f'--vehicles {path}: {str(exc).splitlines()[0]}') from None
+    if not isinstance(data, dict) or not data:
+        raise ParameterError(f'--vehicles {path}: must be a mapping of bag-path patterns to '
+                             "vehicle ids, e.g. '*/train_017/*': '017'")
+    for pattern, vehicle in data.items():
+        if not isinstance(pattern, str) or not isinstance(vehicle, (str, int)) or \
+                isinstance(vehicle, bool):
+            raise ParameterError(f'--vehicles {path}: {pattern!r}: a pattern must map to a '
+                                 'vehicle id (a string)')
+    return tuple((pattern, str(vehicle)) for pattern, vehicle in data.items())
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    """Evaluate a recorded bag (simulated or measured) with the estimator."""
+    from .pipeline import replay
+    config = load_config(args.config)
+    topics, points = _topics_and_points(args, config)
     estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
                                     points)
     stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
@@ -569,6 +628,29 @@ def build_parser() -> argparse.ArgumentParser:
     force(p)
     common(p)
     p.set_defaults(func=cmd_replay)
+
+    p = sub.add_parser('fleet', help='evaluate many bags into a Parquet table (resumable)')
+    p.add_argument('paths', nargs='+', metavar='PATH', help='bags, bag directories, or '
+                   'folders searched for bags')
+    p.add_argument('--out', required=True, metavar='RESULTS', help='results directory of '
+                   'Parquet parts; created, or added to: bags already in it are skipped')
+    p.add_argument('--engine', choices=('local', 'dask'), default='local',
+                   help='local: a process pool (default); dask: a Dask cluster')
+    p.add_argument('--address', metavar='ADDR', help='scheduler of an existing Dask cluster, '
+                   'e.g. tcp://HOST:8786 (default: a local cluster on 127.0.0.1)')
+    p.add_argument('--workers', type=int, metavar='N', help='worker processes (default: '
+                   'one per core)')
+    p.add_argument('--vehicles', metavar='FILE', help='YAML mapping of bag-path glob '
+                   'patterns to vehicle ids (where the bag names none)')
+    p.add_argument('--topics', metavar='T1,T2,...', help='sensor_msgs/Imu topics (default '
+                   'from config: the three carbody IMUs)')
+    p.add_argument('--points', metavar='P1,P2,...', help='point name of each topic')
+    p.add_argument('--sample-rate', metavar='HZ|auto', help='IMU sample rate in Hz, or auto '
+                   '(default from config: auto)')
+    p.add_argument('--mounting', metavar='SPEC[;SPEC...]', help='as for replay (default '
+                   'from config: auto)')
+    common(p)
+    p.set_defaults(func=cmd_fleet)
 
     p = sub.add_parser('figures', help="regenerate the paper's Figures 2-7 and Tables 3-6")
     p.add_argument('--out', required=True, metavar='DIR', help='directory to create (its '

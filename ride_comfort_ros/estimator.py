@@ -153,6 +153,17 @@ def n_mv_gaussian_of_blocks(block_rms: np.ndarray) -> float:
         else math.nan
 
 
+def comfort_of_blocks(block_rms: np.ndarray) -> dict:
+    """N_MV (three ways), a_P95 per axis (m/s^2) and the count of valid blocks (m, 3)."""
+    blocks = np.asarray(block_rms, dtype=float).reshape(-1, 3)
+    p95 = a_p95(blocks)
+    return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
+            'n_mv_vertical_en12299': 6.0 * float(p95[2]),
+            'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks[:, 2]),
+            'a_p95': dict(zip(AXES, map(float, p95))),
+            'valid_blocks': int(len(blocks))}
+
+
 @dataclass
 class _Bin:
     index: int
@@ -252,7 +263,8 @@ class PointEstimator:
         self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
         # every valid block's rms (x, y, z) for the whole-record P95: an exact percentile
         # needs them all, kept as 24 bytes per block (0.4 MB per point and day)
-        self.history = GrowingTable([('rms', 'f8', (3,))])
+        # every closed block: its end, per-axis rms (NaN when excluded) and validity
+        self.history = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?')])
         self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
         self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]
         self._start_timeline()
@@ -690,7 +702,7 @@ class PointEstimator:
         rms = np.sqrt(block.sum_squares / block.count) if valid else np.full(3, math.nan)
         if valid:
             self._window.append(rms)
-            self.history.append([(rms,)])
+        self.history.append([(end, rms, bool(valid))])
         window = np.array(self._window).reshape(-1, 3)
         p95 = a_p95(window)
         out.updates.append(ComfortUpdate(
@@ -747,15 +759,41 @@ class PointEstimator:
 
     def record_summary(self) -> dict:
         """Whole-record values over every valid block (what ``replay --json`` reports)."""
-        blocks = self.history.rows['rms'].reshape(-1, 3)
-        p95 = a_p95(blocks)
-        return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
-                'n_mv_vertical_en12299': 6.0 * float(p95[2]),
-                'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks[:, 2]),
-                'a_p95': dict(zip(AXES, map(float, p95))),
-                'valid_blocks': int(len(blocks)),
+        rows = self.history.rows
+        return {**comfort_of_blocks(rows['rms'][rows['valid']]),
                 'sample_rate': self.rate if self.rate is not None else math.nan,
                 'mounting': self.mounting.as_dict() if self.mounting else None}
+
+    def first_valid_block_start(self) -> int | None:
+        """Stamp (ns) where this point's first valid block began; None without one."""
+        ends = self.history.rows['end_ns'][self.history.rows['valid']]
+        return int(ends[0]) - self.block_ns if len(ends) else None
+
+    def periods(self, origin_ns: int) -> list[dict]:
+        """
+        The values of every evaluation period this point has a closed block in.
+
+        Periods are ``evaluation_blocks`` blocks long (5 min), one after the other from
+        ``origin_ns`` (a block boundary: the record's first valid block, shared by every
+        point; the filters' settling before it belongs to no period). Each period's values
+        are over its own valid blocks only (the rolling value at its end may reach back
+        into the period before).
+        """
+        rows = self.history.rows
+        rows = rows[rows['end_ns'] - self.block_ns >= origin_ns]
+        if not len(rows):
+            return []
+        period_ns = self.evaluation_blocks * self.block_ns
+        index = (rows['end_ns'] - self.block_ns - origin_ns) // period_ns
+        starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
+        out = []
+        for lo, hi in zip(starts, np.r_[starts[1:], len(rows)]):
+            part = rows[lo:hi]
+            begin = origin_ns + int(index[lo]) * period_ns
+            # the end of its last closed block: start + 5 min unless the record ends first
+            out.append({'period_start': begin, 'period_end': int(part['end_ns'][-1]),
+                        **comfort_of_blocks(part['rms'][part['valid']])})
+        return out
 
 
 @dataclass

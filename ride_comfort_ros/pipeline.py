@@ -66,6 +66,7 @@ class ComfortRecord:
     continuous: ContinuousSeries = field(default_factory=ContinuousSeries)
     warnings: list[str] = field(default_factory=list)
     summary: dict[str, dict] = field(default_factory=dict)      # key -> point -> value
+    periods: dict[str, list[dict]] = field(default_factory=dict)   # point -> its periods
     counts: dict[str, int] = field(default_factory=dict)        # messages read per topic
     truncated: bool = False
     formats: list[str] = field(default_factory=list)            # storage of each bag file
@@ -219,6 +220,11 @@ def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
               estimator: EstimatorSettings) -> None:
     """Whole-record summary per point, and a warning for every null and short record."""
     record.summary = _summary(monitor)
+    # every point's periods from the record's first valid block: one grid for all points
+    firsts = [f for est in monitor.estimators.values()
+              if (f := est.first_valid_block_start()) is not None]
+    record.periods = {p: est.periods(min(firsts)) for p, est in monitor.estimators.items()} \
+        if firsts else {}
     notes: list[str] = []
     for p, est in monitor.estimators.items():
         notes += est.notes

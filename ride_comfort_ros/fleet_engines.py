@@ -1,0 +1,255 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Where ``fleet.bag_rows`` runs: a local process pool or a Dask cluster; the run around it.
+
+Both engines run the same function on the same (bag, key) items and hand back each bag's
+rows as it finishes; the rows do not depend on the engine, the worker count or the order
+(the results are read back sorted). ``run_fleet`` skips the bags already in RESULTS,
+writes the rows a part at a time, and on an interrupt writes what is finished first.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+import multiprocessing
+import os
+import signal
+import sys
+import time
+from typing import Any, Iterator, Sequence
+
+from . import interrupts
+from .errors import RideComfortError
+from .fleet import BAG, bag_rows, content_key, error_row, FleetSettings
+from .fleet_results import ResultsStore
+
+LOCAL, DASK = 'local', 'dask'
+FLUSH_BAGS = 32             # a part is written every this many finished bags ...
+FLUSH_SECONDS = 30.0        # ... or this many seconds, whichever comes first
+
+
+def _evaluate(item: tuple[str, str], settings: FleetSettings) -> list[dict[str, Any]]:
+    bag, key = item
+    return bag_rows(bag, settings, key)
+
+
+def _ignore_signals() -> None:
+    # a Ctrl-C at the terminal reaches the whole process group: the parent decides (it
+    # writes what is finished, then stops the workers); a worker must not die mid-bag first
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+class LocalEngine:
+    """A process pool on this machine (no extra dependency)."""
+
+    name = LOCAL
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        # spawn, not fork: the parent may hold threads (rclpy, a progress bar) and a fork
+        # copies their locks held
+        self._pool = ProcessPoolExecutor(workers, multiprocessing.get_context('spawn'),
+                                         initializer=_ignore_signals)
+
+    def run(self, items: Sequence[tuple[str, str]],
+            settings: FleetSettings) -> Iterator[list[dict[str, Any]]]:
+        pending = {self._pool.submit(_evaluate, item, settings) for item in items}
+        while pending:
+            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            interrupts.check()
+            for future in done:
+                yield future.result()
+
+    def close(self, interrupted: bool = False) -> None:
+        if interrupted:
+            # shutdown() would wait for every running bag to end (minutes for a long one);
+            # what they would give is not written anyway, so they are stopped
+            for process in list(getattr(self._pool, '_processes', {}).values()):
+                process.terminate()
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskEngine:
+    """A Dask cluster: joined at ``address``, or a LocalCluster bound to 127.0.0.1."""
+
+    name = DASK
+
+    def __init__(self, workers: int, address: str | None = None):
+        try:
+            import distributed
+        except ImportError:
+            raise RideComfortError("--engine dask needs dask.distributed: pip install "
+                                   "'ride_comfort_ros[fleet]'") from None
+        import logging
+        self._cluster = None
+        if address is None:
+            # every listener (scheduler, nannies, workers) on loopback, no dashboard
+            self._cluster = distributed.LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, host='127.0.0.1',
+                dashboard_address=None, worker_dashboard_address=None,
+                silence_logs=logging.ERROR)
+            self.client = distributed.Client(self._cluster)
+        else:
+            try:
+                self.client = distributed.Client(address, timeout='20s')
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise RideComfortError(f'--address {address}: no Dask scheduler answered '
+                                       f'({exc})') from None
+        self.workers = len(self.client.scheduler_info().get('workers', {})) or workers
+        self._futures: list = []
+
+    def listeners(self) -> list[str]:
+        """Addresses of the scheduler and every worker (for the loopback check)."""
+        info = self.client.scheduler_info()
+        return [info['address']] + list(info.get('workers', {}))
+
+    def run(self, items: Sequence[tuple[str, str]],
+            settings: FleetSettings) -> Iterator[list[dict[str, Any]]]:
+        import distributed
+        # pure=False: a bag evaluated twice (a rerun) is evaluated again, not looked up
+        self._futures = self.client.map(_evaluate, list(items), settings=settings,
+                                        pure=False)
+        for future in distributed.as_completed(self._futures):
+            interrupts.check()
+            yield future.result()
+
+    def close(self, interrupted: bool = False) -> None:
+        if self._futures:
+            self.client.cancel(self._futures)
+        self.client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def open_engine(engine: str, workers: int, address: str | None = None):
+    """Start the engine named ``engine`` with ``workers`` worker processes."""
+    if engine == LOCAL:
+        if address is not None:
+            raise RideComfortError('--address: only with --engine dask')
+        return LocalEngine(workers)
+    if engine == DASK:
+        return DaskEngine(workers, address)
+    raise RideComfortError(f'--engine {engine}: one of {LOCAL}, {DASK}')
+
+
+@dataclass
+class FleetSummary:
+    """What a fleet run did."""
+
+    bags: int = 0                       # found
+    skipped: int = 0                    # already in RESULTS (or the same content twice)
+    evaluated: int = 0                  # this run, failed ones included
+    failed: list[str] = field(default_factory=list)     # their one-line errors
+    rows: int = 0                       # written this run
+    messages: int = 0                   # IMU messages read this run
+    wall_seconds: float = 0.0
+    parts: list[str] = field(default_factory=list)
+    removed: list[str] = field(default_factory=list)    # unfinished parts of a killed run
+    interrupted: int = 0
+
+
+def _keys(bags: Sequence[str], settings: FleetSettings) -> tuple[list, list]:
+    """(bag, key) of every bag; the rows of the bags whose files cannot even be read."""
+    items, failed = [], []
+    for bag in bags:
+        try:
+            items.append((bag, content_key(bag)))
+        except (RideComfortError, OSError) as exc:
+            # keyed by path, so that a rerun does not try it again and again
+            failed.append(error_row(bag, f'unreadable:{bag}', settings,
+                                    str(exc).splitlines()[0]))
+    return items, failed
+
+
+def _progress(summary: FleetSummary, todo: int, start: float) -> None:
+    if not sys.stderr.isatty():
+        return
+    rate = summary.messages / max(time.monotonic() - start, 1e-9)
+    sys.stderr.write(f'\rfleet: {summary.evaluated}/{todo} bags, {len(summary.failed)} '
+                     f'failed, {rate:,.0f} IMU messages/s ')
+    if summary.evaluated >= todo:
+        sys.stderr.write('\n')
+    sys.stderr.flush()
+
+
+def run_fleet(bags: Sequence[str], settings: FleetSettings, store: ResultsStore,
+              engine: str = LOCAL, workers: int | None = None,
+              address: str | None = None) -> FleetSummary:
+    """Evaluate every bag not yet in ``store`` and write its rows there."""
+    start = time.monotonic()
+    summary = FleetSummary(bags=len(bags))
+    summary.removed = store.remove_temporaries()
+    done = store.keys()
+    items, unreadable = _keys(bags, settings)
+    todo: list[tuple[str, str]] = []
+    for bag, key in items:
+        if key in done:
+            summary.skipped += 1
+        else:
+            done.add(key)               # the same content found twice is evaluated once
+            todo.append((bag, key))
+    unreadable = [r for r in unreadable if r['content_key'] not in done]
+    # largest first: the pool ends together instead of waiting on one long bag at the end
+    todo.sort(key=lambda item: -_size(item[0]))
+    buffer: list[dict[str, Any]] = list(unreadable)
+    summary.evaluated += len(unreadable)
+    summary.failed += [r['error'] for r in unreadable]
+    last_flush = time.monotonic()
+
+    def flush() -> None:
+        nonlocal buffer, last_flush
+        part = store.write(buffer)
+        if part is not None:
+            summary.parts.append(str(part))
+            summary.rows += len(buffer)
+        buffer, last_flush = [], time.monotonic()
+
+    runner = None
+    try:
+        if todo:
+            runner = open_engine(engine, workers or os.cpu_count() or 1, address)
+            for rows in runner.run(todo, settings):
+                buffer += rows
+                summary.evaluated += 1
+                errors = [r['error'] for r in rows if r['error']]
+                summary.failed += errors
+                summary.messages += sum(r['messages'] or 0 for r in rows if r['kind'] == BAG)
+                _progress(summary, len(todo) + len(unreadable), start)
+                if summary.evaluated % FLUSH_BAGS == 0 or \
+                        time.monotonic() - last_flush > FLUSH_SECONDS:
+                    flush()
+        flush()
+    except KeyboardInterrupt as exc:
+        summary.interrupted = interrupts.signum(exc)
+        with interrupts.uninterrupted():
+            flush()
+    finally:
+        if runner is not None:
+            with interrupts.uninterrupted():
+                runner.close(interrupted=bool(summary.interrupted))
+    summary.wall_seconds = time.monotonic() - start
+    return summary
+
+
+def _size(bag: str) -> int:
+    try:
+        if os.path.isdir(bag):
+            return sum(e.stat().st_size for e in os.scandir(bag) if e.is_file())
+        return os.path.getsize(bag)
+    except OSError:
+        return 0
