@@ -416,6 +416,8 @@ def cmd_fleet(args: argparse.Namespace) -> int:
                                     points)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f'--workers {args.workers}: must be at least 1')
+    if args.address is not None and args.engine != 'dask':
+        raise ParameterError('--address: only with --engine dask')
     store = ResultsStore(args.out)
     bags = find_bags(args.paths)
     if not bags:

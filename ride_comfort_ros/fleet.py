@@ -72,7 +72,7 @@ COLUMNS = (
     ('weighting', 'string'),
 )
 COLUMN_NAMES = tuple(name for name, _ in COLUMNS)
-VEHICLE_KEYS, RUN_KEYS = ('vehicle_id', 'vehicle'), ('run_id', 'run')   # in custom_data
+VEHICLE_KEY, RUN_KEY = 'vehicle_id', 'run_id'    # in a bag's custom_data ('vehicle' is the model)
 
 
 @dataclass(frozen=True)
@@ -149,12 +149,12 @@ def _number(value: Any) -> float | None:
 
 
 def _identity(bag: str, custom: dict[str, str], settings: FleetSettings) -> tuple:
-    vehicle = next((custom[k] for k in VEHICLE_KEYS if custom.get(k)), None)
+    vehicle = custom.get(VEHICLE_KEY) or None
     if vehicle is None:
         path = Path(bag).as_posix()
         vehicle = next((v for pattern, v in settings.vehicles
                         if fnmatch.fnmatchcase(path, pattern)), None)
-    run = next((custom[k] for k in RUN_KEYS if custom.get(k)), None)
+    run = custom.get(RUN_KEY) or None
     return vehicle, run
 
 

@@ -176,8 +176,10 @@ def _keys(bags: Sequence[str], settings: FleetSettings) -> tuple[list, list]:
     return items, failed
 
 
-def _progress(summary: FleetSummary, todo: int, start: float) -> None:
-    if not sys.stderr.isatty():
+def _progress(summary: FleetSummary, todo: int, start: float, bag: str, error: bool) -> None:
+    if not sys.stderr.isatty():     # a batch job's log: a line per bag
+        print(f"fleet: {summary.evaluated}/{todo} bags: {bag}{' (failed)' if error else ''}",
+              file=sys.stderr, flush=True)
         return
     rate = summary.messages / max(time.monotonic() - start, 1e-9)
     sys.stderr.write(f'\rfleet: {summary.evaluated}/{todo} bags, {len(summary.failed)} '
@@ -229,7 +231,8 @@ def run_fleet(bags: Sequence[str], settings: FleetSettings, store: ResultsStore,
                 errors = [r['error'] for r in rows if r['error']]
                 summary.failed += errors
                 summary.messages += sum(r['messages'] or 0 for r in rows if r['kind'] == BAG)
-                _progress(summary, len(todo) + len(unreadable), start)
+                _progress(summary, len(todo) + len(unreadable), start, rows[0]['bag'],
+                          bool(errors))
                 if summary.evaluated % FLUSH_BAGS == 0 or \
                         time.monotonic() - last_flush > FLUSH_SECONDS:
                     flush()

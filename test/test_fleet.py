@@ -1,0 +1,300 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``ride-comfort fleet`` on a generated fleet: two vehicles, a vehicle named by its bag's
+metadata, a sqlite3 copy, a split copy, a corrupt file. Both engines, 1 and 2 workers.
+
+The bags are short (60 s), so the evaluation period is made 4 blocks (20 s) by a config:
+several periods per bag, same code path as 5 min.
+"""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+
+from mcap.reader import make_reader
+from mcap.writer import Writer as McapWriter
+import pyarrow.parquet as pq
+import pytest
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_typestore, Stores
+import yaml
+
+from ride_comfort_ros.cli import main
+from ride_comfort_ros.fleet import COLUMN_NAMES
+from ride_comfort_ros.fleet_results import read_results
+from ride_comfort_ros.parameters import default_config_path
+
+CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
+NS = 1_000_000_000
+BLOCKS = 4                          # blocks per evaluation period in the fleet's config
+IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
+
+
+def _simulate(out: Path, seed: int, speed: int) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    assert main(['simulate', '--speed', str(speed), '--duration', '60', '--seed', str(seed),
+                 '--out', str(out)]) == 0
+    return out
+
+
+def _messages(bag: Path):
+    (mcap_file,) = bag.glob('*.mcap')
+    with mcap_file.open('rb') as f:
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
+            if channel.topic in IMU:
+                yield schema, channel, message
+
+
+def _sqlite_copy(source: Path, out: Path) -> Path:
+    """The IMU topics of ``source`` as a rosbag2 sqlite3 bag (rosbags' writer)."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Writer(out, version=9, storage_plugin=StoragePlugin.SQLITE3) as writer:
+        connections = {t: writer.add_connection(t, 'sensor_msgs/msg/Imu', typestore=store)
+                       for t in IMU}
+        for _, channel, message in _messages(source):
+            writer.write(connections[channel.topic], message.log_time, message.data)
+    return out
+
+
+def _split_copy(source: Path, out: Path) -> Path:
+    """``source`` cut in two MCAP files at half time (mcap's writer), with its metadata."""
+    out.mkdir()
+    messages = list(_messages(source))
+    middle = (messages[0][2].log_time + messages[-1][2].log_time) // 2
+    names = ['split_0.mcap', 'split_1.mcap']
+    for k, name in enumerate(names):
+        with (out / name).open('wb') as handle:
+            writer = McapWriter(handle)
+            writer.start(profile='ros2', library='test')
+            ids: dict[str, int] = {}
+            for schema, channel, message in messages:
+                if (message.log_time >= middle) != bool(k):
+                    continue
+                if channel.topic not in ids:
+                    schema_id = writer.register_schema(schema.name, schema.encoding,
+                                                       schema.data)
+                    ids[channel.topic] = writer.register_channel(
+                        channel.topic, channel.message_encoding, schema_id)
+                writer.add_message(ids[channel.topic], message.log_time, message.data,
+                                   message.publish_time)
+            writer.finish()
+    meta = yaml.safe_load((source / 'metadata.yaml').read_text())
+    info = meta['rosbag2_bagfile_information']
+    info['relative_file_paths'] = names
+    info.pop('files', None)
+    info.pop('custom_data', None)
+    (out / 'metadata.yaml').write_text(yaml.safe_dump(meta))
+    return out
+
+
+@pytest.fixture(scope='module')
+def fleet(tmp_path_factory):
+    root = tmp_path_factory.mktemp('fleet')
+    bags = root / 'archive'
+    a1 = _simulate(bags / 'vehicle_A' / 'day1' / 'run_1', 1, 250)
+    _simulate(bags / 'vehicle_A' / 'day2' / 'run_2', 2, 200)
+    b1 = _simulate(bags / 'vehicle_B' / 'run_3', 3, 300)
+    _sqlite_copy(a1, bags / 'vehicle_B' / 'as_sqlite')
+    _split_copy(b1, bags / 'vehicle_B' / 'as_split')
+    named = _simulate(bags / 'unsorted' / 'run_4', 4, 250)
+    meta = yaml.safe_load((named / 'metadata.yaml').read_text())
+    meta['rosbag2_bagfile_information']['custom_data'].update(vehicle_id='C7', run_id='r4')
+    (named / 'metadata.yaml').write_text(yaml.safe_dump(meta))
+    (bags / 'broken').mkdir()
+    (bags / 'broken' / 'corrupt.mcap').write_bytes(b'\x89MCAP0\r\n' + b'\xff' * 5000)
+    config = yaml.safe_load(default_config_path().read_text())
+    config['comfort_estimator']['ros__parameters']['evaluation_blocks'] = BLOCKS
+    (root / 'fleet.yaml').write_text(yaml.safe_dump(config))
+    (root / 'vehicles.yaml').write_text("'*/vehicle_A/*': A\n'*/vehicle_B/*': B\n")
+    return root
+
+
+def _fleet(fleet: Path, out: str, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run(CLI + ['fleet', str(fleet / 'archive'), '--out', str(fleet / out),
+                                 '--config', str(fleet / 'fleet.yaml'),
+                                 '--vehicles', str(fleet / 'vehicles.yaml'), *extra],
+                          capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture(scope='module')
+def reference(fleet):
+    done = _fleet(fleet, 'local_2', '--workers', '2')
+    assert done.returncode == 0, done.stderr
+    return read_results(fleet / 'local_2'), done
+
+
+def _replay_json(fleet: Path, bag: str, capsys) -> dict:
+    capsys.readouterr()
+    assert main(['replay', bag, '--json', '--config', str(fleet / 'fleet.yaml')]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_rows_follow_the_contract(fleet, reference):
+    table, done = reference
+    assert tuple(table.column_names) == COLUMN_NAMES
+    rows = table.to_pylist()
+    bags = sorted({r['bag'] for r in rows})
+    assert sorted(Path(b).name for b in bags) == ['as_split', 'as_sqlite', 'corrupt.mcap',
+                                                  'run_1', 'run_2', 'run_3', 'run_4']
+    assert '7 bags: 7 evaluated (1 failed), 0 already there' in done.stdout
+    # the corrupt file: one row, its error, no point, still a row
+    (broken,) = [r for r in rows if r['bag'].endswith('corrupt.mcap')]
+    assert broken['kind'] == 'bag' and broken['point'] is None and broken['n_mv_en12299'] is None
+    assert broken['error'].startswith('bag ') and 'corrupt.mcap' in broken['error']
+    assert f"warning: {broken['error']}" in done.stdout
+    good = [r for r in rows if r['error'] is None]
+    # identities: the path mapping for A and B, the bag's own metadata for run_4
+    vehicles = {Path(r['bag']).name: r['vehicle'] for r in good}
+    assert vehicles == {'run_1': 'A', 'run_2': 'A', 'run_3': 'B', 'as_sqlite': 'B',
+                        'as_split': 'B', 'run_4': 'C7'}
+    assert {r['run'] for r in good if Path(r['bag']).name == 'run_4'} == {'r4'}
+    for row in good:
+        assert row['package_version'] and row['weighting'] == 'en12299'
+        assert row['point'] in ('centre', 'front', 'rear') and row['kind'] in ('period', 'bag')
+
+
+def test_bag_rows_equal_replay_json(fleet, reference, capsys):
+    # the contract: a bag row is what replay --json prints for that bag, to the last bit
+    rows = reference[0].to_pylist()
+    for name in ('run_1', 'as_split', 'as_sqlite'):
+        (bag,) = {r['bag'] for r in rows if Path(r['bag']).name == name}
+        printed = _replay_json(fleet, bag, capsys)
+        for row in (r for r in rows if r['bag'] == bag and r['kind'] == 'bag'):
+            p = row['point']
+            for key in ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian',
+                        'valid_blocks', 'sample_rate'):
+                assert row[key] == printed[key][p], (name, p, key)
+            assert [row[f'a_p95_{a}'] for a in 'xyz'] == \
+                [printed['a_p95'][p][a] for a in 'xyz']
+            assert row['messages'] == printed['messages'][f'/carbody/{p}/imu']
+            assert row['warnings'] == printed['warnings']
+
+
+def test_copies_in_other_formats_give_the_same_values(reference):
+    # sqlite3 (rosbags' writer) and a split MCAP (mcap's writer) hold the same messages as
+    # their sources: every value of every row is the same
+    rows = reference[0].to_pylist()
+    values = [c for c in COLUMN_NAMES if c.startswith(('n_mv', 'a_p95', 'period', 'valid'))]
+
+    def of(name):
+        return sorted(tuple(r[c] for c in ['point', 'kind'] + values)
+                      for r in rows if Path(r['bag']).name == name)
+    assert of('as_sqlite') == of('run_1') and len(of('run_1')) > 0
+    assert of('as_split') == of('run_3')
+
+
+def test_periods_cover_the_record(reference):
+    # 60 s at 5-s blocks: 11 valid blocks after the filters settle, periods of 4 blocks
+    # (20 s) from the first valid block: 4 + 4 + 3, each [start, end) of its own blocks
+    rows = [r for r in reference[0].to_pylist()
+            if Path(r['bag']).name == 'run_1' and r['point'] == 'centre']
+    (whole,) = [r for r in rows if r['kind'] == 'bag']
+    periods = sorted((r for r in rows if r['kind'] == 'period'), key=lambda r: r['period_start'])
+    assert [p['valid_blocks'] for p in periods] == [4, 4, 3]
+    assert sum(p['valid_blocks'] for p in periods) == whole['valid_blocks'] == 11
+    assert [p['period_end'] - p['period_start'] for p in periods] == [20 * NS, 20 * NS, 15 * NS]
+    assert all(a['period_end'] == b['period_start'] for a, b in zip(periods, periods[1:]))
+    assert [p['warning_count'] for p in periods] == [0, 0, 1]
+    assert 'short_period: 3 valid 5-s blocks of the 4' in periods[2]['warnings'][0]
+
+
+@pytest.mark.parametrize('engine', [('local', '1'), ('dask', '2')])
+def test_every_engine_and_worker_count_gives_the_same_rows(fleet, reference, engine):
+    name = f'{engine[0]}_{engine[1]}'
+    done = _fleet(fleet, name, '--engine', engine[0], '--workers', engine[1])
+    assert done.returncode == 0, done.stderr
+    assert read_results(fleet / name).to_pylist() == reference[0].to_pylist()
+
+
+def test_a_rerun_skips_every_bag(fleet, reference):
+    parts = sorted((fleet / 'local_2').iterdir())
+    done = _fleet(fleet, 'local_2')
+    assert done.returncode == 0, done.stderr
+    assert '7 bags: 0 evaluated (0 failed), 7 already there; 0 rows written' in done.stdout
+    assert sorted((fleet / 'local_2').iterdir()) == parts
+
+
+def test_an_interrupted_run_resumes_to_the_same_rows(fleet, reference):
+    # SIGINT while the bags are evaluated (one worker: ~1 s per bag): what finished is
+    # written whole, exit 130; the same command then does only the rest
+    out = fleet / 'interrupted'
+    command = CLI + ['fleet', str(fleet / 'archive'), '--out', str(out), '--workers', '1',
+                     '--config', str(fleet / 'fleet.yaml'),
+                     '--vehicles', str(fleet / 'vehicles.yaml')]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    seen = []
+    while not any(line.startswith('fleet: 2/7 bags') for line in seen):
+        seen.append(process.stderr.readline())       # a log line per finished bag
+        assert seen[-1], seen
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert 'interrupted by SIGINT after' in err and 'Traceback' not in err
+    first = read_results(out).to_pylist()
+    assert 2 <= len({r['bag'] for r in first}) < 7, 'the interrupt came too late'
+    assert all(p.name.endswith('.parquet') for p in out.iterdir())
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert read_results(out).to_pylist() == reference[0].to_pylist()
+
+
+def test_dask_listens_on_loopback_only():
+    # every listening socket of the engine: the scheduler (this process) and each worker
+    # and nanny process (its children) binds 127.0.0.1, nothing else
+    psutil = pytest.importorskip('psutil')
+    from ride_comfort_ros.fleet_engines import DaskEngine
+    engine = DaskEngine(2)
+    try:
+        assert all(a.startswith('tcp://127.0.0.1:') for a in engine.listeners())
+        processes = [psutil.Process()] + psutil.Process().children(recursive=True)
+        listening = [c.laddr.ip for p in processes for c in p.net_connections('inet')
+                     if c.status == psutil.CONN_LISTEN]
+        assert len(listening) >= 5, listening     # scheduler + 2 x (nanny, worker)
+        assert set(listening) == {'127.0.0.1'}, listening
+    finally:
+        engine.close()
+
+
+def test_a_parquet_reader_reads_the_results(reference, fleet):
+    # pyarrow's dataset reader on the directory, as pandas, DuckDB and Spark read it
+    table = pq.read_table(fleet / 'local_2')
+    assert table.num_rows == reference[0].num_rows
+    assert set(table.column('kind').to_pylist()) == {'period', 'bag'}
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['nowhere', '--out', 'R'], 'fleet: nowhere: no such file or directory'),
+    (['.', '--out', 'R', '--workers', '0'], '--workers 0: must be at least 1'),
+    (['.', '--out', 'R', '--address', 'tcp://127.0.0.1:1'], '--address: only with --engine dask'),
+    (['.', '--out', 'notes.txt'], '--out notes.txt: is a file, not a results directory'),
+    (['.', '--out', 'other'], '--out other: holds x.csv, which is not a fleet result; not writing there'),
+    (['empty', '--out', 'R'], 'fleet: no bag under empty'),
+])
+def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, argv, message):
+    (tmp_path / 'notes.txt').write_text('mine')
+    (tmp_path / 'other').mkdir()
+    (tmp_path / 'other' / 'x.csv').write_text('mine')
+    (tmp_path / 'empty').mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert main(['fleet'] + argv) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [f'ride-comfort: error: {message}']
+    assert (tmp_path / 'notes.txt').read_text() == 'mine'
+    assert not (tmp_path / 'R').exists()
+    os.stat(tmp_path / 'other' / 'x.csv')
