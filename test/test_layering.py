@@ -24,7 +24,8 @@ SCIENCE = ('columns', 'comfort', 'estimator', 'imu', 'mode_shape', 'mounting', '
            'series', 'simulation', 'spectral', 'state_space', 'track', 'vehicle',
            'vehicle_parameters', 'weighting')
 ABOVE = {'parameters', 'cli', 'pipeline', 'figures', 'nodes', 'bag', 'bag_reader',
-         'mcap_chunks', 'messages', 'launch_support', 'diagnostics'}
+         'mcap_chunks', 'messages', 'launch_support', 'diagnostics', 'fleet', 'fleet_engines',
+         'fleet_results'}
 
 
 @pytest.mark.parametrize('module', SCIENCE)
