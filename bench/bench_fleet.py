@@ -97,7 +97,7 @@ def main() -> None:
     print(f"Dask's overhead over the 2-worker pool: {100 * (dask / two - 1):+.1f} %")
     print(f'rows identical across the three runs: {len(first)} rows')
     print(f'fleet day of {DAY_MESSAGES:.2e} IMU messages at {per_core:,.0f} msg/s per core: '
-          f'{DAY_MESSAGES / per_core / 3600:.0f} core-hours; {DAY_MESSAGES / per_core / 86400:.1f}'
+          f'{DAY_MESSAGES / per_core / 3600:.1f} core-hours; {DAY_MESSAGES / per_core / 86400:.1f}'
           f' cores to keep up (24 h), {DAY_MESSAGES / per_core / (8 * 3600):.1f} cores to do '
           'it overnight (8 h)')
 

@@ -98,11 +98,20 @@ class DaskEngine:
         import logging
         self._cluster = None
         if address is None:
-            # every listener (scheduler, nannies, workers) on loopback, no dashboard
-            self._cluster = distributed.LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, host='127.0.0.1',
-                dashboard_address=None, worker_dashboard_address=None,
-                silence_logs=logging.ERROR)
+            import dask
+            # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which turns
+            # off glibc's adaptive thresholds: the estimator's temporary arrays are then
+            # mapped and unmapped anew, 35 % slower per bag (measured, 1 worker); its
+            # statistical profiler samples the worker every 10 ms on top
+            environ = dict(dask.config.get('distributed.nanny.pre-spawn-environ', {}))
+            environ.pop('MALLOC_TRIM_THRESHOLD_', None)
+            with dask.config.set({'distributed.nanny.pre-spawn-environ': environ,
+                                  'distributed.worker.profile.enabled': False}):
+                # every listener (scheduler, nannies, workers) on loopback, no dashboard
+                self._cluster = distributed.LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True,
+                    host='127.0.0.1', dashboard_address=None, worker_dashboard_address=None,
+                    silence_logs=logging.ERROR)
             self.client = distributed.Client(self._cluster)
         else:
             try:
