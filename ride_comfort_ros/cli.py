@@ -385,7 +385,7 @@ def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any 
 
 
 def _topics_and_points(args: argparse.Namespace, config: Config) -> tuple[list, list]:
-    """The IMU topics and their point names: --topics/--points, else the config's."""
+    """Return the IMU topics and their point names: --topics/--points, else the config's."""
     # an empty --topics or --points is a mistake, not "use the config's"
     topics = SPECS['imu_topics'].check(args.topics, '--topics') \
         if args.topics is not None else config['imu_topics']
@@ -436,6 +436,26 @@ def cmd_fleet(args: argparse.Namespace) -> int:
         print(f'warning: {error}')
     return _interrupted(summary, f'after {summary.evaluated} of the bags; what finished is '
                         f'in {args.out}: the same command goes on from there')
+
+
+def cmd_fleet_report(args: argparse.Namespace) -> int:
+    """Write a fleet's N_MV distributions and worst periods as PNG and Markdown."""
+    from .fleet_report import write_report
+    from .fleet_results import pyarrow, ResultsStore
+    pyarrow()
+    if not ResultsStore(args.results, 'RESULTS').parts():
+        raise ParameterError(f'RESULTS {args.results}: no fleet results there')
+    stage = StagedOutput(args.out, args.force, '--out')
+    stage.partial.mkdir()
+    try:
+        written = write_report(args.results, stage.partial)
+    except BaseException:
+        stage.discard()
+        raise
+    out = stage.commit()
+    for path in written:
+        print(out / path.relative_to(stage.partial))
+    return 0
 
 
 def _vehicle_patterns(path: str | None) -> tuple[tuple[str, str], ...]:
@@ -653,6 +673,14 @@ def build_parser() -> argparse.ArgumentParser:
                    'from config: auto)')
     common(p)
     p.set_defaults(func=cmd_fleet)
+
+    p = sub.add_parser('fleet-report', help="a fleet's N_MV per point and vehicle, worst "
+                       'periods: PNG and Markdown')
+    p.add_argument('results', metavar='RESULTS', help='the results directory of fleet')
+    p.add_argument('--out', required=True, metavar='DIR', help='directory to create (its '
+                   'parent must exist)')
+    force(p)
+    p.set_defaults(func=cmd_fleet_report)
 
     p = sub.add_parser('figures', help="regenerate the paper's Figures 2-7 and Tables 3-6")
     p.add_argument('--out', required=True, metavar='DIR', help='directory to create (its '

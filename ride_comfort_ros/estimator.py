@@ -771,7 +771,7 @@ class PointEstimator:
 
     def periods(self, origin_ns: int) -> list[dict]:
         """
-        The values of every evaluation period this point has a closed block in.
+        Return the values of every evaluation period this point has a closed block in.
 
         Periods are ``evaluation_blocks`` blocks long (5 min), one after the other from
         ``origin_ns`` (a block boundary: the record's first valid block, shared by every

@@ -41,7 +41,8 @@ SECONDARY_RATIOS = tuple(np.linspace(0.02, 0.5, 40))
 PRIMARY_RATIOS = tuple(np.linspace(0.05, 0.5, 40))
 
 
-def _pyplot():
+def pyplot():
+    """Return matplotlib's pyplot on the file-only Agg backend."""
     import matplotlib
     matplotlib.use('Agg')   # files only; no display is needed or wanted
     import matplotlib.pyplot as plt
@@ -49,7 +50,7 @@ def _pyplot():
 
 
 def _panels(title: str):
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True, constrained_layout=True)
     fig.suptitle(title)
     for ax, point in zip(axes, POINT_NAMES):
@@ -58,7 +59,7 @@ def _panels(title: str):
     return fig, axes
 
 
-def _comfort_bands(ax, labels: bool = False) -> None:
+def comfort_bands(ax, labels: bool = False) -> None:
     """
     Shade Table 1's comfort classes; with ``labels``, name each at the right edge.
 
@@ -79,9 +80,9 @@ def _comfort_bands(ax, labels: bool = False) -> None:
         ax.set_ylim(bottom, top)        # the spans reach 1e3; keep the view that was set
 
 
-def _save(fig, path: Path) -> Path:
+def save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=130)
-    _pyplot().close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -112,7 +113,7 @@ def figure_psd(config: Config, out: Path, weighting: str, weighted: bool) -> Pat
     axes[0].set_ylabel(('weighted ' if weighted else '') + 'PSD [(m/s²)²/Hz]')
     axes[0].legend()
     name = 'fig3_weighted_acceleration_psd.png' if weighted else 'fig2_acceleration_psd.png'
-    return _save(fig, out / name)
+    return save(fig, out / name)
 
 
 def figure_sweep(out: Path, name: str, title: str, x: Sequence[float], n_mv: np.ndarray,
@@ -130,12 +131,12 @@ def figure_sweep(out: Path, name: str, title: str, x: Sequence[float], n_mv: np.
         ax.set_xlim(min(x), max(x))
     axes[0].set_ylim(0.0, max(3.0, float(np.nanmax(n_mv)) * 1.05))
     for ax in axes:                 # after the limits: each class named where it shows
-        _comfort_bands(ax, labels=True)
+        comfort_bands(ax, labels=True)
     axes[0].set_ylabel('comfort index N_MV')
     # outside the data (beside the last panel): inside, it covered the paper's marks
     axes[-1].legend(title='bending frequency', fontsize=8, loc='upper left',
                     bbox_to_anchor=(1.02, 1.0))
-    return _save(fig, out / name)
+    return save(fig, out / name)
 
 
 def _write_table(out: Path, stem: str, title: str, header: list[str],
@@ -307,7 +308,7 @@ def write_rolling(record, out: Path) -> list[Path]:
         writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z'])
         for c in continuous:
             writer.writerow([f'{c.stamp_ns / 1e9:.3f}', c.point, *(f'{v:.6f}' for v in c.cc)])
-    plt = _pyplot()
+    plt = pyplot()
     n = len(record.points)
     fig, axes = plt.subplots(2 * n, 1, figsize=(12, 4.6 * n), sharex=True,
                              constrained_layout=True, squeeze=False,
@@ -332,7 +333,7 @@ def write_rolling(record, out: Path) -> list[Path]:
         ax.set_ylabel('N_MV')
         finite = np.concatenate([x[np.isfinite(x)] for x in (en, vert, ga)] + [[1.0]])
         ax.set_ylim(0, max(2.5, finite.max() * 1.15))
-        _comfort_bands(ax, labels=True)
+        comfort_bands(ax, labels=True)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0))
         tc = (continuous.column('stamp_ns', point) - t0) / 1e9
@@ -344,4 +345,4 @@ def write_rolling(record, out: Path) -> list[Path]:
         ax_cc.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0),
                      title='5-s rms, every 1 s', title_fontsize=8)
     axes[-1, 0].set_xlabel('time since the first sample evaluated [s]')
-    return [path_csv, path_cc, _save(fig, out / 'comfort_series.png')]
+    return [path_csv, path_cc, save(fig, out / 'comfort_series.png')]

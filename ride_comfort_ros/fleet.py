@@ -63,6 +63,7 @@ COLUMNS = (
     ('a_p95_y', 'float64'),
     ('a_p95_z', 'float64'),
     ('valid_blocks', 'int64'),
+    ('evaluation_blocks', 'int64'),     # blocks a whole period has (60: 5 min of 5-s blocks)
     ('messages', 'int64'),              # IMU messages read for the point (bag rows)
     ('sample_rate', 'float64'),         # Hz, as used for the point (bag rows)
     ('warning_count', 'int64'),
@@ -72,6 +73,7 @@ COLUMNS = (
     ('weighting', 'string'),
 )
 COLUMN_NAMES = tuple(name for name, _ in COLUMNS)
+VALUE_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95', 'valid_blocks')
 VEHICLE_KEY, RUN_KEY = 'vehicle_id', 'run_id'    # in a bag's custom_data ('vehicle' is the model)
 
 
@@ -161,12 +163,13 @@ def _identity(bag: str, custom: dict[str, str], settings: FleetSettings) -> tupl
 def _base(bag: str, key: str, settings: FleetSettings) -> dict[str, Any]:
     row: dict[str, Any] = dict.fromkeys(COLUMN_NAMES)
     row.update(bag=bag, content_key=key, package_version=settings.package_version,
-               weighting=settings.estimator.weighting, warnings=[], warning_count=0)
+               weighting=settings.estimator.weighting, warnings=[], warning_count=0,
+               evaluation_blocks=settings.estimator.evaluation_blocks)
     return row
 
 
 def error_row(bag: str, key: str, settings: FleetSettings, error: str) -> dict[str, Any]:
-    """The one row of a bag that could not be evaluated."""
+    """Return the one row of a bag that could not be evaluated."""
     row = _base(bag, key, settings)
     row.update(kind=BAG, error=error)
     return row
@@ -225,9 +228,7 @@ def bag_rows(bag: str, settings: FleetSettings, key: str | None = None) -> list[
                    messages=int(record.counts.get(_topic_of(settings, point), 0)),
                    sample_rate=_number(summary['sample_rate'][point]),
                    warnings=list(record.warnings), warning_count=len(record.warnings))
-        _values(row, {k: summary[k][point] for k in ('n_mv_en12299', 'n_mv_vertical_en12299',
-                                                      'n_mv_gaussian', 'a_p95',
-                                                      'valid_blocks')})
+        _values(row, {k: summary[k][point] for k in VALUE_KEYS})
         rows.append(row)
     return rows
 

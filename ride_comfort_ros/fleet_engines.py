@@ -93,7 +93,7 @@ class DaskEngine:
         try:
             import distributed
         except ImportError:
-            raise RideComfortError("--engine dask needs dask.distributed: pip install "
+            raise RideComfortError('--engine dask needs dask.distributed: pip install '
                                    "'ride_comfort_ros[fleet]'") from None
         import logging
         self._cluster = None

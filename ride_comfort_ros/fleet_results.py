@@ -39,7 +39,7 @@ SORT_KEYS = ('bag', 'kind', 'point', 'period_start')
 
 
 def pyarrow():
-    """Return pyarrow (and its parquet module loaded), or say how to install it."""
+    """Import pyarrow and pyarrow.parquet; if absent, say how to install them."""
     try:
         import pyarrow as pa
         import pyarrow.parquet  # noqa: F401
@@ -50,7 +50,7 @@ def pyarrow():
 
 
 def schema():
-    """The results' Arrow schema, from ``fleet.COLUMNS``."""
+    """Return the results' Arrow schema, from ``fleet.COLUMNS``."""
     pa = pyarrow()
     types = {'string': pa.string(), 'int64': pa.int64(), 'float64': pa.float64(),
              'list<string>': pa.list_(pa.string())}
@@ -82,7 +82,7 @@ class ResultsStore:
             name.startswith(PART_PREFIX) and name.endswith(PART_SUFFIX))
 
     def parts(self) -> list[Path]:
-        """The whole part files, in name order."""
+        """Return the whole part files, in name order."""
         if not self.path.is_dir():
             return []
         return sorted(p for p in self.path.iterdir()

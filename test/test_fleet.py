@@ -13,13 +13,16 @@
 # limitations under the License.
 
 """
-``ride-comfort fleet`` on a generated fleet: two vehicles, a vehicle named by its bag's
-metadata, a sqlite3 copy, a split copy, a corrupt file. Both engines, 1 and 2 workers.
+``ride-comfort fleet`` and ``fleet-report`` on a generated fleet.
+
+Two vehicles, a vehicle named by its bag's metadata, a sqlite3 copy, a split copy, a
+corrupt file. Both engines, 1 and 2 workers.
 
 The bags are short (60 s), so the evaluation period is made 4 blocks (20 s) by a config:
 several periods per bag, same code path as 5 min.
 """
 
+import csv
 import json
 import os
 from pathlib import Path
@@ -31,14 +34,13 @@ from mcap.reader import make_reader
 from mcap.writer import Writer as McapWriter
 import pyarrow.parquet as pq
 import pytest
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import get_typestore, Stores
-import yaml
-
 from ride_comfort_ros.cli import main
 from ride_comfort_ros.fleet import COLUMN_NAMES
 from ride_comfort_ros.fleet_results import read_results
 from ride_comfort_ros.parameters import default_config_path
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_typestore, Stores
+import yaml
 
 CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
 NS = 1_000_000_000
@@ -62,7 +64,7 @@ def _messages(bag: Path):
 
 
 def _sqlite_copy(source: Path, out: Path) -> Path:
-    """The IMU topics of ``source`` as a rosbag2 sqlite3 bag (rosbags' writer)."""
+    """Copy the IMU topics of ``source`` into a rosbag2 sqlite3 bag (rosbags' writer)."""
     store = get_typestore(Stores.ROS2_JAZZY)
     with Writer(out, version=9, storage_plugin=StoragePlugin.SQLITE3) as writer:
         connections = {t: writer.add_connection(t, 'sensor_msgs/msg/Imu', typestore=store)
@@ -284,7 +286,8 @@ def test_a_parquet_reader_reads_the_results(reference, fleet):
     (['.', '--out', 'R', '--workers', '0'], '--workers 0: must be at least 1'),
     (['.', '--out', 'R', '--address', 'tcp://127.0.0.1:1'], '--address: only with --engine dask'),
     (['.', '--out', 'notes.txt'], '--out notes.txt: is a file, not a results directory'),
-    (['.', '--out', 'other'], '--out other: holds x.csv, which is not a fleet result; not writing there'),
+    (['.', '--out', 'other'],
+     '--out other: holds x.csv, which is not a fleet result; not writing there'),
     (['empty', '--out', 'R'], 'fleet: no bag under empty'),
 ])
 def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, argv, message):
@@ -298,3 +301,29 @@ def test_bad_input_is_one_line(tmp_path, monkeypatch, capsys, argv, message):
     assert (tmp_path / 'notes.txt').read_text() == 'mine'
     assert not (tmp_path / 'R').exists()
     os.stat(tmp_path / 'other' / 'x.csv')
+
+
+def test_fleet_report_shows_the_distributions_and_the_worst_periods(fleet, reference, capsys):
+    rows = reference[0].to_pylist()
+    whole = [r for r in rows if r['kind'] == 'period' and r['valid_blocks'] == BLOCKS]
+    assert main(['fleet-report', str(fleet / 'local_2'), '--out', str(fleet / 'report')]) == 0
+    printed = capsys.readouterr().out.split()
+    names = sorted(Path(p).name for p in printed)
+    assert names == ['n_mv_by_point.png', 'n_mv_by_vehicle.png', 'report.md',
+                     'worst_periods.csv']
+    for png in ('n_mv_by_point.png', 'n_mv_by_vehicle.png'):
+        assert (fleet / 'report' / png).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    report = (fleet / 'report' / 'report.md').read_text()
+    # the worst period first, to the 3 decimals printed
+    worst = max(whole, key=lambda r: r['n_mv_en12299'])
+    first = report.split('worst periods')[1].splitlines()[4]
+    assert first.startswith(f"| {worst['n_mv_en12299']:.3f} |") and worst['bag'] in first
+    # per vehicle: every vehicle with its count of whole periods
+    for vehicle in ('A', 'B', 'C7'):
+        count = sum(r['vehicle'] == vehicle for r in whole)
+        assert f'| {vehicle} | {count} |' in report, vehicle
+    assert 'corrupt.mcap' in report.split('could not be evaluated')[-1]
+    with (fleet / 'report' / 'worst_periods.csv').open() as f:
+        assert float(next(csv.DictReader(f))['n_mv_en12299']) == worst['n_mv_en12299']
+    # nothing is overwritten
+    assert main(['fleet-report', str(fleet / 'local_2'), '--out', str(fleet / 'report')]) == 2
