@@ -43,9 +43,11 @@ def pyarrow():
     try:
         import pyarrow as pa
         import pyarrow.parquet  # noqa: F401
-    except ImportError:
-        raise RideComfortError("fleet needs pyarrow: pip install 'ride_comfort_ros[fleet]'") \
-            from None
+    except ImportError as exc:
+        # pyarrow 26 installs beside numpy 1.x and refuses at import (needs numpy >= 2)
+        hint = " (with numpy 1.x: pip install 'pyarrow<26')" if 'NumPy' in str(exc) else ''
+        raise RideComfortError(f"fleet needs pyarrow: pip install 'ride_comfort_ros[fleet]'"
+                               f'{hint}; {str(exc).splitlines()[0]}') from None
     return pa
 
 
