@@ -29,6 +29,7 @@ Run: python bench/bench_fleet.py [--bags DIR] [--count N] [--minutes M]  (defaul
 import argparse
 import os
 from pathlib import Path
+import resource
 import shutil
 import tempfile
 import time
@@ -44,6 +45,7 @@ from ride_comfort_ros.track import KMH, ROUGHNESS_A
 from ride_comfort_ros.vehicle import POINT_NAMES
 
 DAY_MESSAGES = 100 * 12 * 3600 * 3 * 500      # the issue's fleet day: 6.48e9
+IMU_BYTES = 332                              # one serialised carbody Imu message
 
 
 def _make_bags(directory: Path, count: int, minutes: float) -> list[str]:
@@ -96,6 +98,12 @@ def main() -> None:
           f'(cores here: {os.cpu_count()})')
     print(f"Dask's overhead over the 2-worker pool: {100 * (dask / two - 1):+.1f} %")
     print(f'rows identical across the three runs: {len(first)} rows')
+    # the largest resident set of any worker process this script started (the pools' and
+    # the LocalCluster's): what one worker needs, against the size of one bag
+    worker_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    bag_mb = sum(f.stat().st_size for f in Path(bags[0]).iterdir()) / 1e6
+    print(f'largest worker RSS: {worker_mb:.0f} MB; one bag: {bag_mb:.0f} MB on disk, '
+          f'{messages / len(bags) * IMU_BYTES / 1e6:.0f} MB of IMU messages')
     print(f'fleet day of {DAY_MESSAGES:.2e} IMU messages at {per_core:,.0f} msg/s per core: '
           f'{DAY_MESSAGES / per_core / 3600:.1f} core-hours; {DAY_MESSAGES / per_core / 86400:.1f}'
           f' cores to keep up (24 h), {DAY_MESSAGES / per_core / (8 * 3600):.1f} cores to do '

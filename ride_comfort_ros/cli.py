@@ -548,6 +548,18 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument('--force', action='store_true', help='replace an existing output '
                        '(default: refuse to overwrite)')
 
+    def estimator_inputs(p: argparse.ArgumentParser) -> None:
+        p.add_argument('--topics', metavar='T1,T2,...', help='sensor_msgs/Imu topics '
+                       '(default from config: the three carbody IMUs)')
+        p.add_argument('--points', metavar='P1,P2,...', help='point name of each topic')
+        p.add_argument('--sample-rate', metavar='HZ|auto',
+                       help='IMU sample rate in Hz, or auto: measured from the header stamps '
+                       '(default from config: auto)')
+        p.add_argument('--mounting', metavar='SPEC[;SPEC...]',
+                       help='sensor-to-carbody rotation, one for all points or one per '
+                       "point: auto (roll, pitch from the median specific force), 'auto "
+                       "yaw=DEG', or ROLL,PITCH,YAW in degrees (default from config: auto)")
+
     def common(p: argparse.ArgumentParser) -> None:
         p.add_argument('--config', metavar='FILE', help='ros__parameters YAML (default: the '
                        "package's config/ride_comfort.yaml)")
@@ -637,16 +649,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.add_argument('--out', metavar='DIR', help='directory to create (its parent must '
                    'exist) with CSV, PNG and an MCAP of the comfort topics')
-    p.add_argument('--topics', metavar='T1,T2,...', help='sensor_msgs/Imu topics (default '
-                   'from config: the three carbody IMUs)')
-    p.add_argument('--points', metavar='P1,P2,...', help='point name of each topic')
-    p.add_argument('--sample-rate', metavar='HZ|auto',
-                   help='IMU sample rate in Hz, or auto: measured from the header stamps '
-                   '(default from config: auto)')
-    p.add_argument('--mounting', metavar='SPEC[;SPEC...]',
-                   help='sensor-to-carbody rotation, one for all points or one per point: '
-                   "auto (roll, pitch from the median specific force), 'auto yaw=DEG', or "
-                   'ROLL,PITCH,YAW in degrees (default from config: auto)')
+    estimator_inputs(p)
     force(p)
     common(p)
     p.set_defaults(func=cmd_replay)
@@ -664,13 +667,7 @@ def build_parser() -> argparse.ArgumentParser:
                    'one per core)')
     p.add_argument('--vehicles', metavar='FILE', help='YAML mapping of bag-path glob '
                    'patterns to vehicle ids (where the bag names none)')
-    p.add_argument('--topics', metavar='T1,T2,...', help='sensor_msgs/Imu topics (default '
-                   'from config: the three carbody IMUs)')
-    p.add_argument('--points', metavar='P1,P2,...', help='point name of each topic')
-    p.add_argument('--sample-rate', metavar='HZ|auto', help='IMU sample rate in Hz, or auto '
-                   '(default from config: auto)')
-    p.add_argument('--mounting', metavar='SPEC[;SPEC...]', help='as for replay (default '
-                   'from config: auto)')
+    estimator_inputs(p)
     common(p)
     p.set_defaults(func=cmd_fleet)
 

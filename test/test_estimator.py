@@ -47,10 +47,35 @@ def jittered(n, fs, seed=0, start=T0):
     return start + np.cumsum(steps).astype(np.int64)
 
 
-def feed(estimator, t, x, chunk=10):
+SINGLES = 1500      # samples each side of an event fed one at a time (``feed(near=...)``)
+
+
+def _edges(n, chunk, near):
+    """Chunk starts: ``chunk`` apart, but one sample at a time within SINGLES of ``near``."""
+    if not near:
+        return list(range(0, n, chunk))
+    single = np.zeros(n, bool)
+    for k in near:
+        single[max(0, k - SINGLES):k + SINGLES] = True
+    edges, i = [], 0
+    while i < n:
+        edges.append(i)
+        i += 1 if single[i] else min(499, max(1, int(np.argmax(single[i:])) or n - i))
+    return edges
+
+
+def feed(estimator, t, x, chunk=10, near=()):
+    """
+    Feed ``t``, ``x`` in chunks of ``chunk`` samples; return updates, incidents, Cc.
+
+    ``near`` (sample indices, with chunk 1): one sample at a time only around these (the
+    events a test is about), chunks of up to 499 elsewhere: a one-sample chunk at every
+    event, at a fraction of the cost of a whole record fed sample by sample.
+    """
     updates, incidents, continuous = [], [], []
-    for i in range(0, len(t), chunk):
-        r = estimator.step(t[i:i + chunk], x[i:i + chunk])
+    edges = _edges(len(t), chunk, near if chunk == 1 else ())
+    for i, j in zip(edges, edges[1:] + [len(t)]):
+        r = estimator.step(t[i:j], x[i:j])
         updates += r.updates
         incidents += r.incidents
         continuous += r.continuous
@@ -432,7 +457,7 @@ def test_a_bag_replayed_again_is_one_time_jump_and_evaluation_carries_on(auto):
     results = []
     for chunk in (1, 500, 100000):      # every chunking: the same incidents and updates
         est = PointEstimator('centre', None if auto else FS, mounting=LEVEL)
-        updates, incidents, _ = feed(est, t2, x2, chunk=chunk)
+        updates, incidents, _ = feed(est, t2, x2, chunk=chunk, near=(len(t),))
         results.append(_summary(updates, incidents))
     assert results[0] == results[1] == results[2]
     incidents, updates = results[0]
@@ -449,7 +474,8 @@ def test_one_stamp_far_in_the_future_does_not_silence_the_point():
     k = len(t) // 2
     t = np.insert(t, k, t[k] + 10 ** 6 * NS)    # one sample 11.6 days ahead
     x = np.insert(x, k, G)
-    results = [_summary(*feed(estimator(), t, x, chunk=c)[:2]) for c in (1, 7, 100000)]
+    results = [_summary(*feed(estimator(), t, x, chunk=c, near=(k,))[:2])
+               for c in (1, 7, 100000)]
     assert results[0] == results[1] == results[2]
     incidents, updates = results[0]
     assert [k for k, _, _ in incidents] == ['time_jump']    # no gap, no out_of_order
@@ -464,7 +490,7 @@ def test_a_run_of_bad_stamps_across_chunks_is_counted_whole():
     x = np.concatenate([x[:5000], np.full(37, G), x[5000:]])
     x[8000:8025] = np.nan
     for chunk in (1, 10, 16, 500, 100000):
-        _, incidents, _ = feed(estimator(), t, x, chunk=chunk)
+        _, incidents, _ = feed(estimator(), t, x, chunk=chunk, near=(5000, 8000))
         assert [(i.kind, i.detail.split(' ')[0]) for i in incidents] == \
             [('duplicate', '37'), ('non_finite', '25')], chunk
 
@@ -509,6 +535,6 @@ def test_a_nan_sample_stamped_far_ahead_is_only_a_nan_whatever_the_chunking():
     t, x = t.copy(), x.copy()
     t[7000], x[7000] = t[7000] + 10 ** 6 * NS, np.nan
     for chunk in (1, 500, 100000):
-        _, incidents, _ = feed(estimator(), t, x, chunk=chunk)
+        _, incidents, _ = feed(estimator(), t, x, chunk=chunk, near=(7000,))
         assert [(i.kind, i.detail) for i in incidents] == \
             [('non_finite', '1 NaN/inf sample(s) dropped')], chunk

@@ -224,6 +224,17 @@ def test_every_engine_and_worker_count_gives_the_same_rows(fleet, reference, eng
     assert read_results(fleet / name).to_pylist() == reference[0].to_pylist()
 
 
+def test_an_existing_dask_cluster_is_joined_at_its_address(fleet, reference):
+    # a scheduler started elsewhere (here: this process, on loopback): --address joins it
+    distributed = pytest.importorskip('distributed')
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, host='127.0.0.1',
+                                  dashboard_address=None) as cluster:
+        done = _fleet(fleet, 'joined', '--engine', 'dask', '--address',
+                      cluster.scheduler_address)
+    assert done.returncode == 0, done.stderr
+    assert read_results(fleet / 'joined').to_pylist() == reference[0].to_pylist()
+
+
 def test_a_rerun_skips_every_bag(fleet, reference):
     parts = sorted((fleet / 'local_2').iterdir())
     done = _fleet(fleet, 'local_2')
