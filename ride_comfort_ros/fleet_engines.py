@@ -79,8 +79,12 @@ class LocalEngine:
         if interrupted:
             # shutdown() would wait for every running bag to end (minutes for a long one);
             # what they would give is not written anyway, so they are stopped
-            for process in list(getattr(self._pool, '_processes', {}).values()):
-                process.terminate()
+            terminate = getattr(self._pool, 'terminate_workers', None)   # Python >= 3.14
+            if terminate is not None:
+                terminate()
+            else:
+                for process in list((getattr(self._pool, '_processes', None) or {}).values()):
+                    process.terminate()
         self._pool.shutdown(wait=True, cancel_futures=True)
 
 
