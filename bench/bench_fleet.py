@@ -18,7 +18,7 @@
 N simulated bags of M minutes (3 IMUs at 500 Hz, seeds 1..N; kept in --bags for the next
 run). Baseline: ``fleet.bag_rows`` on every bag in a plain loop in this process (no engine,
 no Parquet). Then ``run_fleet`` into a fresh RESULTS: local with 1 and 2 workers, dask
-(LocalCluster on 127.0.0.1) with 2. Prints wall time, IMU messages/s, speed-up over the
+(LocalCluster on 127.0.0.1) with 2, the pair best of two. Prints wall time, IMU messages/s, speed-up over the
 1-worker pool, Dask's overhead over the 2-worker pool, and what the fleet day of the issue
 (100 trains x 12 h x 3 x 500 Hz = 6.5e9 messages) needs in cores at the 2-worker rate per
 core. Every run's rows are checked equal to the first's.
@@ -36,7 +36,7 @@ import time
 
 from ride_comfort_ros.bag import package_version
 from ride_comfort_ros.fleet import bag_rows, find_bags, FleetSettings
-from ride_comfort_ros.fleet_engines import run_fleet
+from ride_comfort_ros.fleet_engines import open_engine, run_fleet
 from ride_comfort_ros.fleet_results import read_results, ResultsStore
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.pipeline import simulate
@@ -83,20 +83,28 @@ def main() -> None:
           f'{messages / serial_wall:11,.0f}')
     with tempfile.TemporaryDirectory() as tmp:
         for engine, workers in (('local', 1), ('local', 2), ('dask', 2)):
-            out = Path(tmp) / f'{engine}_{workers}'
-            summary = run_fleet(bags, settings, ResultsStore(out), engine, workers)
-            assert not summary.failed, summary.failed
-            rows[engine, workers] = (summary.wall_seconds, read_results(out).to_pylist())
-            wall = summary.wall_seconds
+            walls = []
+            for attempt in range(1 if workers == 1 else 2):    # best of 2 for the pair
+                out = Path(tmp) / f'{engine}_{workers}_{attempt}'
+                summary = run_fleet(bags, settings, ResultsStore(out), engine, workers)
+                assert not summary.failed, summary.failed
+                walls.append(summary.wall_seconds)
+            rows[engine, workers] = (min(walls), read_results(out).to_pylist())
+            wall = min(walls)
             print(f'{engine + " x " + str(workers):<26}{wall:8.1f}{messages / wall:12,.0f}'
                   f'{messages / wall / workers:11,.0f}')
+        start = time.perf_counter()         # the LocalCluster's fixed cost, on its own
+        open_engine('dask', 2).close()
+        startup = time.perf_counter() - start
     first = rows['local', 1][1]
     assert all(r == first for _, r in rows.values()), 'rows differ between runs'
     one, two, dask = (rows[k][0] for k in (('local', 1), ('local', 2), ('dask', 2)))
     per_core = messages / two / 2
     print(f'speed-up of 2 workers over 1 (local): {one / two:.2f}x '
           f'(cores here: {os.cpu_count()})')
-    print(f"Dask's overhead over the 2-worker pool: {100 * (dask / two - 1):+.1f} %")
+    print(f"Dask's overhead over the 2-worker pool: {100 * (dask / two - 1):+.1f} % "
+          f'({100 * ((dask - startup) / two - 1):+.1f} % without the {startup:.1f} s it '
+          'takes to start and stop the LocalCluster)')
     print(f'rows identical across the three runs: {len(first)} rows')
     # the largest resident set of any worker process this script started (the pools' and
     # the LocalCluster's): what one worker needs, against the size of one bag

@@ -40,6 +40,12 @@ from .fleet_results import ResultsStore
 LOCAL, DASK = 'local', 'dask'
 FLUSH_BAGS = 32             # a part is written every this many finished bags ...
 FLUSH_SECONDS = 30.0        # ... or this many seconds, whichever comes first
+# Dask's periodic housekeeping, which shares the two cores with the bags: the event-loop
+# watchdog (20 ms), psutil's system sampling (0.5 s) and memory checks (0.1 s) made a bag
+# about 13 % slower on 2 busy workers than in the process pool
+QUIET_DASK = {'distributed.admin.tick.interval': '1s',
+              'distributed.admin.system-monitor.interval': '5s',
+              'distributed.worker.memory.monitor-interval': '1s'}
 
 
 def _evaluate(item: tuple[str, str], settings: FleetSettings) -> list[dict[str, Any]]:
@@ -110,7 +116,8 @@ class DaskEngine:
             environ = dict(dask.config.get('distributed.nanny.pre-spawn-environ', {}))
             environ.pop('MALLOC_TRIM_THRESHOLD_', None)
             with dask.config.set({'distributed.nanny.pre-spawn-environ': environ,
-                                  'distributed.worker.profile.enabled': False}):
+                                  'distributed.worker.profile.enabled': False,
+                                  **QUIET_DASK}):
                 # every listener (scheduler, nannies, workers) on loopback, no dashboard
                 self._cluster = distributed.LocalCluster(
                     n_workers=workers, threads_per_worker=1, processes=True,
