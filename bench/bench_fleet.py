@@ -18,10 +18,11 @@
 N simulated bags of M minutes (3 IMUs at 500 Hz, seeds 1..N; kept in --bags for the next
 run). Baseline: ``fleet.bag_rows`` on every bag in a plain loop in this process (no engine,
 no Parquet). Then ``run_fleet`` into a fresh RESULTS: local with 1 and 2 workers, dask
-(LocalCluster on 127.0.0.1) with 2, the pair best of two. Prints wall time, IMU messages/s, speed-up over the
-1-worker pool, Dask's overhead over the 2-worker pool, and what the fleet day of the issue
-(100 trains x 12 h x 3 x 500 Hz = 6.5e9 messages) needs in cores at the 2-worker rate per
-core. Every run's rows are checked equal to the first's.
+(LocalCluster on 127.0.0.1) with 2, the 2-worker runs best of two. Prints wall time, IMU
+messages/s, speed-up over the 1-worker pool, Dask's overhead over the 2-worker pool (with
+and without the LocalCluster's start-up, timed on its own), the largest worker RSS, and
+what the fleet day of the issue (100 trains x 12 h x 3 x 500 Hz = 6.5e9 messages) needs
+in cores at the 2-worker rate per core. Every run's rows are checked equal to the first's.
 
 Run: python bench/bench_fleet.py [--bags DIR] [--count N] [--minutes M]  (default 20 x 10)
 """
