@@ -426,7 +426,8 @@ def cmd_fleet(args: argparse.Namespace) -> int:
                              _vehicle_patterns(args.vehicles), package_version())
     summary = run_fleet(bags, settings, store, args.engine, args.workers, args.address)
     rate = summary.messages / max(summary.wall_seconds, 1e-9)
-    print(f'{args.out}: {summary.bags} bags: {summary.evaluated} evaluated '
+    print(f"{args.out}: {summary.bags} bag{'s' if summary.bags != 1 else ''}: "
+          f'{summary.evaluated} evaluated '
           f'({len(summary.failed)} failed), {summary.skipped} already there; '
           f'{summary.rows} rows written in {summary.wall_seconds:.1f} s '
           f'({rate:,.0f} IMU messages/s)')
