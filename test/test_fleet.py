@@ -243,12 +243,14 @@ def test_a_rerun_skips_every_bag(fleet, reference):
     assert sorted((fleet / 'local_2').iterdir()) == parts
 
 
-def test_an_interrupted_run_resumes_to_the_same_rows(fleet, reference):
-    # SIGINT while the bags are evaluated (one worker: ~1 s per bag): what finished is
-    # written whole, exit 130; the same command then does only the rest
-    out = fleet / 'interrupted'
+@pytest.mark.parametrize('engine, signum', [('local', signal.SIGINT),
+                                             ('dask', signal.SIGTERM)])
+def test_an_interrupted_run_resumes_to_the_same_rows(fleet, reference, engine, signum):
+    # a signal while the bags are evaluated (one worker: ~1 s per bag): what finished is
+    # written whole, exit 128 + signal; the same command then does only the rest
+    out = fleet / f'interrupted_{engine}'
     command = CLI + ['fleet', str(fleet / 'archive'), '--out', str(out), '--workers', '1',
-                     '--config', str(fleet / 'fleet.yaml'),
+                     '--engine', engine, '--config', str(fleet / 'fleet.yaml'),
                      '--vehicles', str(fleet / 'vehicles.yaml')]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
@@ -256,10 +258,11 @@ def test_an_interrupted_run_resumes_to_the_same_rows(fleet, reference):
     while not any(line.startswith('fleet: 2/7 bags') for line in seen):
         seen.append(process.stderr.readline())       # a log line per finished bag
         assert seen[-1], seen
-    process.send_signal(signal.SIGINT)
+    process.send_signal(signum)
     _, err = process.communicate(timeout=60)
-    assert process.returncode == 130, err
-    assert 'interrupted by SIGINT after' in err and 'Traceback' not in err
+    assert process.returncode == 128 + signum, err
+    assert f'interrupted by {signal.Signals(signum).name} after' in err
+    assert 'Traceback' not in err
     first = read_results(out).to_pylist()
     assert 2 <= len({r['bag'] for r in first}) < 7, 'the interrupt came too late'
     assert all(p.name.endswith('.parquet') for p in out.iterdir())
