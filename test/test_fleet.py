@@ -243,8 +243,8 @@ def test_a_rerun_skips_every_bag(fleet, reference):
     assert sorted((fleet / 'local_2').iterdir()) == parts
 
 
-@pytest.mark.parametrize('engine, signum', [('local', signal.SIGINT),
-                                             ('dask', signal.SIGTERM)])
+@pytest.mark.parametrize('engine, signum',
+                         [('local', signal.SIGINT), ('dask', signal.SIGTERM)])
 def test_an_interrupted_run_resumes_to_the_same_rows(fleet, reference, engine, signum):
     # a signal while the bags are evaluated (one worker: ~1 s per bag): what finished is
     # written whole, exit 128 + signal; the same command then does only the rest
