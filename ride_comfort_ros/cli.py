@@ -407,7 +407,7 @@ def cmd_fleet(args: argparse.Namespace) -> int:
     """Evaluate every bag under the paths into a Parquet results directory."""
     from .bag import package_version
     from .fleet import find_bags, FleetSettings
-    from .fleet_engines import run_fleet
+    from .fleet_engines import check_engine, run_fleet
     from .fleet_results import pyarrow, ResultsStore
     pyarrow()
     config = load_config(args.config)
@@ -416,8 +416,7 @@ def cmd_fleet(args: argparse.Namespace) -> int:
                                     points)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f'--workers {args.workers}: must be at least 1')
-    if args.address is not None and args.engine != 'dask':
-        raise ParameterError('--address: only with --engine dask')
+    check_engine(args.engine, args.address)      # before the bags are searched
     store = ResultsStore(args.out)
     bags = find_bags(args.paths)
     if not bags:

@@ -261,9 +261,9 @@ class PointEstimator:
         self._remeasure = False                    # a rate change: measure again
         self._settle_until = 0
         self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
-        # every valid block's rms (x, y, z) for the whole-record P95: an exact percentile
-        # needs them all, kept as 24 bytes per block (0.4 MB per point and day)
-        # every closed block: its end, per-axis rms (NaN when excluded) and validity
+        # every closed block: its end, per-axis rms (NaN when excluded) and validity, for
+        # the whole-record P95 and the evaluation periods (an exact percentile needs them
+        # all): 33 bytes per block, 0.6 MB per point and day
         self.history = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?')])
         self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
         self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]

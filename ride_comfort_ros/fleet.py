@@ -222,9 +222,9 @@ def bag_rows(bag: str, settings: FleetSettings, key: str | None = None) -> list[
             row.update(warnings=notes, warning_count=len(notes))
             rows.append(row)
         row = _base(bag, key, settings)
+        start, end = _block_span(record, point, settings)
         row.update(vehicle=vehicle, run=run, point=point, kind=BAG,
-                   period_start=_first_block_start(record, point, settings),
-                   period_end=_last_block_end(record, point),
+                   period_start=start, period_end=end,
                    messages=int(record.counts.get(_topic_of(settings, point), 0)),
                    sample_rate=_number(summary['sample_rate'][point]),
                    warnings=list(record.warnings), warning_count=len(record.warnings))
@@ -241,12 +241,10 @@ def _topic_of(settings: FleetSettings, point: str) -> str:
     return dict(zip(settings.points, settings.topics)).get(point, '')
 
 
-def _first_block_start(record, point: str, settings: FleetSettings) -> int | None:
+def _block_span(record, point: str, settings: FleetSettings) -> tuple:
+    """Return the start of the point's first closed block and the end of its last."""
     ends = record.updates.column('stamp_ns', point)
-    block_ns = round(settings.estimator.block_duration * NS)
-    return int(ends.min()) - block_ns if len(ends) else None
-
-
-def _last_block_end(record, point: str) -> int | None:
-    ends = record.updates.column('stamp_ns', point)
-    return int(ends.max()) if len(ends) else None
+    if not len(ends):
+        return None, None
+    block_ns = int(round(settings.estimator.block_duration * NS))   # as the estimator's
+    return int(ends.min()) - block_ns, int(ends.max())

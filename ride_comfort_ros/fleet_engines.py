@@ -156,15 +156,18 @@ class DaskEngine:
             self._cluster.close()
 
 
+def check_engine(engine: str, address: str | None) -> None:
+    """Refuse an unknown engine, or an address for an engine that joins nothing."""
+    if engine not in (LOCAL, DASK):
+        raise RideComfortError(f'--engine {engine}: one of {LOCAL}, {DASK}')
+    if address is not None and engine != DASK:
+        raise RideComfortError('--address: only with --engine dask')
+
+
 def open_engine(engine: str, workers: int, address: str | None = None):
     """Start the engine named ``engine`` with ``workers`` worker processes."""
-    if engine == LOCAL:
-        if address is not None:
-            raise RideComfortError('--address: only with --engine dask')
-        return LocalEngine(workers)
-    if engine == DASK:
-        return DaskEngine(workers, address)
-    raise RideComfortError(f'--engine {engine}: one of {LOCAL}, {DASK}')
+    check_engine(engine, address)
+    return LocalEngine(workers) if engine == LOCAL else DaskEngine(workers, address)
 
 
 @dataclass

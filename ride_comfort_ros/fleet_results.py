@@ -40,15 +40,20 @@ SORT_KEYS = ('bag', 'kind', 'point', 'period_start')
 
 def pyarrow():
     """Import pyarrow and pyarrow.parquet; if absent, say how to install them."""
+    return _arrow()[0]
+
+
+def _arrow():
+    """Return (pyarrow, pyarrow.parquet), or the one-line error of ``pyarrow``."""
     try:
         import pyarrow as pa
-        import pyarrow.parquet  # noqa: F401
+        import pyarrow.parquet as pq
     except ImportError as exc:
         # pyarrow 26 installs beside numpy 1.x and refuses at import (needs numpy >= 2)
         hint = " (with numpy 1.x: pip install 'pyarrow<26')" if 'NumPy' in str(exc) else ''
         raise RideComfortError(f"fleet needs pyarrow: pip install 'ride_comfort_ros[fleet]'"
                                f'{hint}; {str(exc).splitlines()[0]}') from None
-    return pa
+    return pa, pq
 
 
 def schema():
@@ -57,6 +62,14 @@ def schema():
     types = {'string': pa.string(), 'int64': pa.int64(), 'float64': pa.float64(),
              'list<string>': pa.list_(pa.string())}
     return pa.schema([(name, types[kind]) for name, kind in COLUMNS])
+
+
+def _is_part(name: str) -> bool:
+    return name.startswith(PART_PREFIX) and name.endswith(PART_SUFFIX)
+
+
+def _is_temporary(name: str) -> bool:
+    return name.endswith(PART_SUFFIX + TEMPORARY)
 
 
 class ResultsStore:
@@ -80,20 +93,17 @@ class ResultsStore:
 
     @staticmethod
     def _ours(name: str) -> bool:
-        return name.endswith(PART_SUFFIX + TEMPORARY) or (
-            name.startswith(PART_PREFIX) and name.endswith(PART_SUFFIX))
+        return _is_part(name) or _is_temporary(name)
 
     def parts(self) -> list[Path]:
         """Return the whole part files, in name order."""
         if not self.path.is_dir():
             return []
-        return sorted(p for p in self.path.iterdir()
-                      if p.name.startswith(PART_PREFIX) and p.name.endswith(PART_SUFFIX))
+        return sorted(p for p in self.path.iterdir() if _is_part(p.name))
 
     def keys(self) -> set[str]:
         """Content keys of every bag already in the results."""
-        import pyarrow.parquet as pq
-        pyarrow()
+        _, pq = _arrow()
         keys: set[str] = set()
         for part in self.parts():
             try:
@@ -108,8 +118,7 @@ class ResultsStore:
         """Write ``rows`` as one new part; return it (None for no rows)."""
         if not rows:
             return None
-        import pyarrow.parquet as pq
-        pa = pyarrow()
+        pa, pq = _arrow()
         table = pa.Table.from_pylist(list(rows), schema=schema())
         self.path.mkdir(exist_ok=True)
         self._written += 1
@@ -127,7 +136,7 @@ class ResultsStore:
         """Remove the unfinished parts a killed run left (their bags are evaluated again)."""
         if not self.path.is_dir():
             return []
-        left = [p for p in self.path.iterdir() if p.name.endswith(TEMPORARY)]
+        left = [p for p in self.path.iterdir() if _is_temporary(p.name)]
         for p in left:
             p.unlink()
         return [p.name for p in left]
@@ -138,8 +147,7 @@ def read_results(path: str | Path):
     store = ResultsStore(path, 'RESULTS')
     if not store.path.is_dir():
         raise OutputError(f'RESULTS {path}: no such directory')
-    import pyarrow.parquet as pq
-    pa = pyarrow()
+    pa, pq = _arrow()
     parts = store.parts()
     if not parts:
         return pa.Table.from_pylist([], schema=schema())
