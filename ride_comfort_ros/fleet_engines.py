@@ -122,7 +122,10 @@ class DaskEngine:
                 self._cluster = distributed.LocalCluster(
                     n_workers=workers, threads_per_worker=1, processes=True,
                     host='127.0.0.1', dashboard_address=None, worker_dashboard_address=None,
-                    silence_logs=logging.ERROR)
+                    # CRITICAL: a worker whose heartbeat meets the scheduler closing (an
+                    # interrupt) logs an ERROR with a traceback; a bag's failure comes back
+                    # as its row, not as a log line
+                    silence_logs=logging.CRITICAL)
             self.client = distributed.Client(self._cluster)
         else:
             try:
