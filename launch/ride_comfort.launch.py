@@ -23,18 +23,21 @@ publish_clock (true: the simulator is the clock source and the estimator and rec
 on sim time), rate_factor (simulated seconds per wall second with publish_clock); left
 empty, each comes from the parameter file ``config`` (default: the package's). record
 (default true) runs ``ros2 bag record -s mcap`` of every package topic into ``bag``
-(default rosbag2_<date>-<time>). When a finite duration ends, the launch shuts down and the
-bag is closed.
+(default rosbag2_<date>-<time>). aggregator:=true also starts diagnostic_aggregator's
+aggregator_node with the package's analyzers (config/diagnostic_aggregator.yaml: every point
+under "Vehicle/Ride comfort" on /diagnostics_agg) when diagnostic_aggregator is installed,
+and says so when it is not. When a finite duration ends, the launch shuts down and the bag
+is closed.
 """
 
 from launch import LaunchDescription
-from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess, OpaqueFunction,
-                            RegisterEventHandler)
+from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess, LogInfo,
+                            OpaqueFunction, RegisterEventHandler)
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from ride_comfort_ros.launch_support import config_parameter, package_file
+from ride_comfort_ros.launch_support import aggregator, config_parameter, package_file
 
 PACKAGE = 'ride_comfort_ros'
 POINTS = ('centre', 'front', 'rear')
@@ -71,6 +74,9 @@ def _actions(context):
         cmd += ['-o', bag] if bag else []
         cmd += ['--use-sim-time'] if sim_time else []
         actions.insert(0, ExecuteProcess(cmd=cmd + TOPICS, output='screen'))
+    if LaunchConfiguration('aggregator').perform(context).lower() in ('true', '1'):
+        node, why = aggregator(sim_time)
+        actions.append(Node(**node) if node else LogInfo(msg=why))
     return actions
 
 
@@ -92,5 +98,8 @@ def generate_launch_description():
                               description='record all topics with ros2 bag record -s mcap'),
         DeclareLaunchArgument('bag', default_value='',
                               description='output bag directory (must not exist)'),
+        DeclareLaunchArgument('aggregator', default_value='false',
+                              description='start diagnostic_aggregator with the package '
+                              'analyzers (if installed)'),
         OpaqueFunction(function=_actions),
     ])

@@ -25,6 +25,7 @@ import argparse
 import dataclasses
 import itertools
 from pathlib import Path
+import shlex
 import sys
 from typing import Any, Sequence
 
@@ -536,6 +537,71 @@ def cmd_replay(args: argparse.Namespace) -> int:
                         'cover what was read')
 
 
+def _prediction(args: argparse.Namespace, config: Config, made: dict[str, Any],
+                weighting: str):
+    """Return the report's model spectrum, or None and why (speed: --speed, then the bag)."""
+    from .report import Prediction, prediction_psd
+    if args.speed is not None:
+        speed, source = _speeds(args.speed), '--speed'
+        if len(speed) != 1:
+            raise ParameterError('--speed: a report takes one speed')
+        speed = speed[0]
+    elif 'speed_kmh' in made:
+        speed = SPECS['speed_kmh'].check(float(made['speed_kmh']),
+                                         "bag's custom_data speed_kmh")
+        source = "the bag's custom_data"
+    else:
+        return None, 'the bag does not say its speed; give it with --speed KMH'
+    vehicle, what = config.vehicle, f'config {config.path}'
+    if isinstance(made.get('vehicle'), dict) and args.config is None:
+        vehicle = replace_vehicle(config.vehicle, "bag's custom_data vehicle", **made['vehicle'])
+        what = "the bag's custom_data"
+    if 'track_roughness_A' in made and args.config is None:
+        roughness = float(made['track_roughness_A'])
+        track = str(made.get('track', f'A={roughness:g} rad*m'))
+    else:
+        roughness, track = roughness_for(config['track_quality']), config['track_quality']
+    frequency, psd = prediction_psd(vehicle, speed, roughness, weighting)
+    return Prediction(speed, source, roughness, track, what, frequency, psd), ''
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """One self-contained HTML page: comfort per point, over time, spectra, warnings, run."""
+    from .bag import package_version
+    from .pipeline import replay
+    from .report import render
+    from .spectra import SEGMENT
+    config = load_config(args.config)
+    topics, points = _topics_and_points(args, config)
+    estimator = dataclasses.replace(
+        _estimator_settings(config, args.weighting, args.sample_rate, args.mounting, points),
+        spectrum_segment=SEGMENT)
+    stage = StagedOutput(args.out, args.force, '--out')
+    record = replay(Path(args.bag), topics, points, estimator)
+    made = provenance.parse(record.provenance)
+    prediction, why = _prediction(args, config, made, estimator.weighting)
+    metadata: dict[str, Any] = {
+        'bag': args.bag, 'storage': ', '.join(record.formats),
+        'messages': record.counts, 'seconds read': f'{record.duration:.1f}',
+        'truncated (recovered to its last whole chunk)': str(record.truncated).lower(),
+        'evaluated by': f'ride_comfort_ros {package_version()}: {shlex.join(args.command_line)}',
+        'weighting': estimator.weighting}
+    metadata.update({f'bag: {k}': v for k, v in made.items() if k != 'summary'})
+    page = render(record, args.bag, prediction, metadata, why)
+    try:
+        stage.partial.mkdir()
+        (stage.partial / 'report.html').write_text(page, encoding='utf-8')
+        out = stage.commit()
+    except BaseException:
+        stage.discard()
+        raise
+    print(out / 'report.html')
+    for w in record.warnings:
+        print(f'warning: {w}', file=sys.stderr)
+    return _interrupted(record, f'after {record.duration:g} s of {args.bag}; the report '
+                        'covers what was read')
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog=PROG, description='Railway ride comfort (EN 12299 N_MV) of a flexible-carbody '
@@ -653,6 +719,18 @@ def build_parser() -> argparse.ArgumentParser:
     force(p)
     common(p)
     p.set_defaults(func=cmd_replay)
+
+    p = sub.add_parser('report', help='one self-contained HTML page of a bag: comfort per '
+                       'point, over time, spectra against the model, warnings, metadata')
+    p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file')
+    p.add_argument('--out', required=True, metavar='DIR', help='directory to create (its '
+                   'parent must exist) with report.html')
+    p.add_argument('--speed', metavar='KMH', help="the run's speed in km/h for the model "
+                   "spectrum (default: the bag's own, if it says)")
+    estimator_inputs(p)
+    force(p)
+    common(p)
+    p.set_defaults(func=cmd_report)
 
     p = sub.add_parser('fleet', help='evaluate many bags into a Parquet table (resumable)')
     p.add_argument('paths', nargs='+', metavar='PATH', help='bags, bag directories, or '

@@ -52,6 +52,7 @@ from .columns import GrowingTable
 from .comfort import comfort_class, gaussian_n_mv
 from .mounting import estimate_mounting, Mounting, MountingSpec
 from .sampling import measure_rate, UniformResampler
+from .spectra import WelchSpectrum
 from .weighting import AXES, CarbodyWeighting, rate_assessment
 
 NS = 1_000_000_000
@@ -240,7 +241,8 @@ class PointEstimator:
     def __init__(self, point: str, sample_rate: float | None = None,
                  weighting: str = 'en12299', block_duration: float = 5.0,
                  evaluation_blocks: int = 60, mounting: MountingSpec | None = None,
-                 mounting_window: float = MOUNTING_WINDOW, rate_window: float = RATE_WINDOW):
+                 mounting_window: float = MOUNTING_WINDOW, rate_window: float = RATE_WINDOW,
+                 spectrum_segment: float | None = None):
         self.point = point
         self.weighting = weighting
         self.fixed_rate = float(sample_rate) if sample_rate is not None else None
@@ -267,6 +269,11 @@ class PointEstimator:
         self.history = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?')])
         self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
         self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]
+        # with ``spectrum_segment`` (s): the Welch PSD of the carbody-frame specific force on
+        # the resampler's grid, per rate used (the report's measured spectra)
+        self._spectrum_segment = spectrum_segment
+        self.spectra: dict[float, WelchSpectrum] = {}
+        self._spectrum: WelchSpectrum | None = None
         self._start_timeline()
         if self.fixed_rate is not None:
             self._set_rate(self.fixed_rate)
@@ -675,6 +682,12 @@ class PointEstimator:
         if self._resampler is None:
             self._resampler = UniformResampler(self.rate, 3)
             self._filters.reset()
+            if self._spectrum_segment is not None:
+                if self.rate not in self.spectra:
+                    self.spectra[self.rate] = WelchSpectrum(self.rate, 3,
+                                                            self._spectrum_segment)
+                self._spectrum = self.spectra[self.rate]
+                self._spectrum.restart()       # a new resampler segment: not contiguous
             self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
         g, v = self._resampler.step(stamps, values)
         self._weigh(g, v, out)
@@ -686,6 +699,8 @@ class PointEstimator:
         # chunks and would change the last bits with the chunking
         r = self._rotation
         carbody = values[:, 0:1] * r[:, 0] + values[:, 1:2] * r[:, 1] + values[:, 2:3] * r[:, 2]
+        if self._spectrum is not None:
+            self._spectrum.add(carbody)
         squares = np.square(self._filters.step(carbody))
         settling = stamps < self._settle_until
         for b in self._blocks.add(stamps, squares, settling):
@@ -806,12 +821,14 @@ class ComfortMonitor:
     block_duration: float = 5.0
     evaluation_blocks: int = 60
     mountings: dict[str, MountingSpec] = field(default_factory=dict)   # absent: auto
+    spectrum_segment: float | None = None         # s; None: no measured spectra
     estimators: dict[str, PointEstimator] = field(init=False)
 
     def __post_init__(self) -> None:
         self.estimators = {p: PointEstimator(p, self.sample_rate, self.weighting,
                                              self.block_duration, self.evaluation_blocks,
-                                             self.mountings.get(p))
+                                             self.mountings.get(p),
+                                             spectrum_segment=self.spectrum_segment)
                            for p in self.points}
 
     def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:

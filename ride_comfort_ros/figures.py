@@ -308,6 +308,12 @@ def write_rolling(record, out: Path) -> list[Path]:
         writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z'])
         for c in continuous:
             writer.writerow([f'{c.stamp_ns / 1e9:.3f}', c.point, *(f'{v:.6f}' for v in c.cc)])
+    return [path_csv, path_cc, save(rolling_figure(record), out / 'comfort_series.png')]
+
+
+def rolling_figure(record):
+    """N_MV three ways (with the labelled Table 1 bands) and Cc against time, per point."""
+    updates, continuous = record.updates, record.continuous
     plt = pyplot()
     n = len(record.points)
     fig, axes = plt.subplots(2 * n, 1, figsize=(12, 4.6 * n), sharex=True,
@@ -345,4 +351,4 @@ def write_rolling(record, out: Path) -> list[Path]:
         ax_cc.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0),
                      title='5-s rms, every 1 s', title_fontsize=8)
     axes[-1, 0].set_xlabel('time since the first sample evaluated [s]')
-    return [path_csv, path_cc, save(fig, out / 'comfort_series.png')]
+    return fig

@@ -47,3 +47,26 @@ def config_parameter(config: str, node: str, name: str) -> Any:
         where = f'config file {path}'
         values.update(node_view(read_sections(read_document(path), where), node))
     return values.get(name)
+
+
+AGGREGATOR_PACKAGE = 'diagnostic_aggregator'
+
+
+def aggregator(sim_time: bool) -> tuple[dict[str, Any] | None, str]:
+    """
+    Return the aggregator node's launch_ros ``Node`` arguments, or None and why not.
+
+    diagnostic_aggregator is optional (not an exec_depend: the package works without it),
+    so ``aggregator:=true`` where it is missing is a log line, not a failed launch.
+    """
+    from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
+    try:
+        get_package_share_directory(AGGREGATOR_PACKAGE)
+    except PackageNotFoundError:
+        return None, (f'aggregator:=true: {AGGREGATOR_PACKAGE} is not installed (apt install '
+                      'ros-jazzy-diagnostic-aggregator); not started')
+    # the analyzers file's top key is the node name the file is written for
+    return {'package': AGGREGATOR_PACKAGE, 'executable': 'aggregator_node',
+            'name': 'analyzers', 'output': 'screen',
+            'parameters': [package_file('config', 'diagnostic_aggregator.yaml'),
+                           {'use_sim_time': sim_time}]}, ''

@@ -41,6 +41,7 @@ from .messages import (cc_message, comfort_message, diagnostics_message, float64
 from .mounting import MountingSpec
 from .series import ContinuousSeries, UpdateSeries
 from .simulation import TrackVehicleSimulation
+from .spectra import WelchSpectrum
 from .spectral import predict
 from .topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
                      imu_topic, IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC,
@@ -74,6 +75,9 @@ class ComfortRecord:
     duration: float = 0.0           # seconds simulated or read (stamps)
     messages_written: int = 0       # into the output bag
     provenance: dict[str, str] = field(default_factory=dict)   # the read bag's custom_data
+    # point -> Welch PSD of its carbody-frame specific force at the rate used longest
+    # (only with EstimatorSettings.spectrum_segment)
+    spectra: dict[str, WelchSpectrum] = field(default_factory=dict)
 
     def add(self, result: StepResult) -> None:
         self.updates.extend(result.updates)
@@ -137,13 +141,14 @@ class EstimatorSettings:
     block_duration: float = 5.0
     evaluation_blocks: int = 60
     mountings: tuple[MountingSpec, ...] = ()       # per point, or one for all; () = auto
+    spectrum_segment: float | None = None          # s: keep measured spectra (the report)
 
     def monitor(self, points: Sequence[str]) -> ComfortMonitor:
         specs = list(self.mountings) * len(points) if len(self.mountings) == 1 \
             else list(self.mountings)
         return ComfortMonitor(list(points), self.sample_rate, self.weighting,
                               self.block_duration, self.evaluation_blocks,
-                              dict(zip(points, specs)))
+                              dict(zip(points, specs)), self.spectrum_segment)
 
 
 def simulate(vehicle: VehicleParameters, speed: float, duration: float,
@@ -220,6 +225,8 @@ def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
               estimator: EstimatorSettings) -> None:
     """Whole-record summary per point, and a warning for every null and short record."""
     record.summary = _summary(monitor)
+    record.spectra = {p: max(est.spectra.values(), key=lambda s: s.segments)
+                      for p, est in monitor.estimators.items() if est.spectra}
     # every point's periods from the record's first valid block: one grid for all points
     firsts = [f for est in monitor.estimators.values()
               if (f := est.first_valid_block_start()) is not None]

@@ -20,6 +20,7 @@ from pathlib import Path
 import re
 import xml.etree.ElementTree as ElementTree
 
+import pytest
 from ride_comfort_ros import messages
 from ride_comfort_ros.diagnostics import point_status
 from ride_comfort_ros.estimator import ComfortUpdate, ContinuousComfort
@@ -28,6 +29,8 @@ from ride_comfort_ros.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC,
                                      PREDICTED_TOPIC)
 from ride_comfort_ros.vehicle import POINT_NAMES
 import yaml
+
+from ros_required import import_or_skip  # noqa: I100
 
 ROOT = Path(__file__).resolve().parents[1]
 TOPICS = package_topics(POINT_NAMES)
@@ -98,3 +101,29 @@ def test_aggregator_groups_every_point_status():
     prefix = params['ride_comfort']['startswith'][0]
     for point in POINT_NAMES:
         assert point_status(point, None).name.startswith(prefix)
+
+
+@pytest.mark.parametrize('installed', [False, True])
+def test_launch_starts_the_aggregator_only_where_it_is_installed(tmp_path, monkeypatch,
+                                                                 installed):
+    """aggregator:=true: the node on the package's analyzers, or one line saying why not."""
+    import_or_skip('ament_index_python', 'ament_index_python not importable: no ROS 2 here')
+    from ride_comfort_ros.launch_support import aggregator
+    index = tmp_path / 'share' / 'ament_index' / 'resource_index' / 'packages'
+    index.mkdir(parents=True)
+    for package in ['ride_comfort_ros'] + (['diagnostic_aggregator'] if installed else []):
+        (index / package).touch()
+        (tmp_path / 'share' / package).mkdir()
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(tmp_path))
+    node, why = aggregator(True)
+    if not installed:
+        assert node is None
+        assert why == ('aggregator:=true: diagnostic_aggregator is not installed (apt install '
+                       'ros-jazzy-diagnostic-aggregator); not started')
+        return
+    analyzers = yaml.safe_load((ROOT / 'config' / 'diagnostic_aggregator.yaml').read_text())
+    assert why == '' and node['package'] == 'diagnostic_aggregator'
+    assert node['executable'] == 'aggregator_node' and node['name'] in analyzers
+    assert node['parameters'] == [
+        str(tmp_path / 'share' / 'ride_comfort_ros' / 'config' / 'diagnostic_aggregator.yaml'),
+        {'use_sim_time': True}]

@@ -1,0 +1,80 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Measured acceleration spectra: a streaming Welch average of a uniformly sampled record.
+
+A record may be a day long, so it cannot be handed to ``scipy.signal.welch`` whole. The
+stream is cut into runs of whole segments (Hann window, half overlap, mean removed per
+segment: scipy's defaults); scipy averages each run and this class keeps the
+segment-weighted mean of those averages. Over one contiguous stream that is scipy's Welch
+estimate of the whole stream, up to the order of the sums (test_spectra.py). A
+``restart`` (a gap, a new segment of the resampler) drops the unfinished segment, so no
+segment ever spans a discontinuity.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import integrate, signal
+
+SEGMENT = 10.0        # s: 0.1 Hz resolution, finer than the bending peak (2 zeta f ~ 0.3 Hz)
+
+
+class WelchSpectrum:
+    """One-sided PSD per channel ((unit)^2/Hz) of contiguous pieces: ``add``, ``restart``."""
+
+    def __init__(self, rate: float, channels: int, segment: float = SEGMENT):
+        self.rate = float(rate)
+        self.nperseg = int(round(segment * rate))
+        self.step = self.nperseg // 2
+        self.segments = 0
+        self._sum = np.zeros((self.nperseg // 2 + 1, channels))
+        self._buffer = np.zeros((0, channels))
+
+    def restart(self) -> None:
+        """Drop the unfinished segment: the next sample does not follow the last one."""
+        self._buffer = self._buffer[:0]
+
+    def add(self, values: np.ndarray) -> None:
+        """Append samples (n, channels) that follow the previous ones without a gap."""
+        buffer = np.concatenate([self._buffer, np.asarray(values, dtype=float)])
+        whole = (len(buffer) - self.nperseg) // self.step + 1 if len(buffer) >= self.nperseg \
+            else 0
+        if whole:
+            used = self.nperseg + (whole - 1) * self.step
+            _, psd = signal.welch(buffer[:used], fs=self.rate, window='hann',
+                                  nperseg=self.nperseg, noverlap=self.nperseg - self.step,
+                                  detrend='constant', scaling='density', axis=0)
+            self._sum += psd * whole
+            self.segments += whole
+            buffer = buffer[whole * self.step:]
+        self._buffer = buffer
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """Hz, 0 to the Nyquist frequency in steps of 1/segment."""
+        return np.fft.rfftfreq(self.nperseg, 1.0 / self.rate)
+
+    def psd(self) -> np.ndarray:
+        """Mean over every whole segment so far (NaN before the first)."""
+        if not self.segments:
+            return np.full_like(self._sum, np.nan)
+        return self._sum / self.segments
+
+
+def band_rms(frequency: np.ndarray, psd: np.ndarray, low: float, high: float) -> np.ndarray:
+    """Return the rms (unit) of a one-sided PSD's part between ``low`` and ``high`` Hz."""
+    inside = (frequency >= low) & (frequency <= high)
+    return np.sqrt(integrate.trapezoid(psd[inside], frequency[inside], axis=0))
