@@ -184,6 +184,11 @@ class BagWriter:
         with interrupts.uninterrupted():
             self._guard(lambda: self._mcap.add_message(channel, int(stamp_ns), bytes(data)))
 
+    def flush_if_due(self) -> None:
+        """Hand the chunk in progress to the file once it is due, even with nothing new."""
+        with interrupts.uninterrupted():
+            self._guard(self._mcap.flush_if_due)
+
     def _guard(self, write) -> None:
         try:
             write()

@@ -41,7 +41,7 @@ from typing import Any, Iterator, Sequence
 import yaml
 
 from .errors import BagError
-from .mcap_chunks import iter_mcap, read_summary
+from .mcap_chunks import ChunkCrcError, iter_mcap, read_summary
 
 BATCH = 5000                 # messages per batch from the rosbags readers
 ZSTD_MAGIC = b'\x28\xb5\x2f\xfd'   # the first bytes of a zstd frame
@@ -235,9 +235,10 @@ def iter_batches(bag: BagMessages, topics: Sequence[str] | None = None
             at = f'after log time {last[0] / 1e9:.6f} s' if last[0] is not None else \
                 'before any message'
             later = ' (later files are still read)' if file is not bag.files[-1] else ''
+            # our own finding says what it is; a library's exception text can be anything
+            why = str(exc) if isinstance(exc, ChunkCrcError) else type(exc).__name__
             bag.warnings.append(f'bag file {file.path.name}: truncated or corrupt {at} '
-                                f'({type(exc).__name__}); kept the messages before it'
-                                + later)
+                                f'({why}); kept the messages before it' + later)
 
 
 def _zstd_stream(path: Path):

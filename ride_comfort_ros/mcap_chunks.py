@@ -37,6 +37,10 @@ _MESSAGE_HEADER = struct.Struct('<BQHIQ')   # opcode, length, channel, sequence,
 _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE = 0x03, 0x04, 0x05
 
 
+class ChunkCrcError(ValueError):
+    """A chunk whose records do not match the CRC written with them: damaged on disk."""
+
+
 def read_summary(handle: BinaryIO) -> Any:
     """Return the MCAP summary of an open file, or None (absent: a truncated recording)."""
     from mcap.exceptions import McapError
@@ -68,8 +72,8 @@ def iter_mcap(handle: BinaryIO, file: Path, bag: Any, wanted: set[str] | None,
             data = stream.read(size)
             # a CRC of 0 means "not written"; any other must match, or the chunk is damaged
             if record.uncompressed_crc and zlib.crc32(data) != record.uncompressed_crc:
-                raise ValueError(f'chunk at log time {record.message_start_time / 1e9:.6f} s '
-                                 'fails its CRC')
+                raise ChunkCrcError(f'chunk at log time '
+                                    f'{record.message_start_time / 1e9:.6f} s fails its CRC')
             for topic, payloads, times in _split_chunk(data, channels, schemas, add_channel,
                                                        wanted):
                 yield topic, payloads, times, 'cdr'

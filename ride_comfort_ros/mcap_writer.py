@@ -128,7 +128,7 @@ class McapWriter:
             start = stop
             if self._pending_size > self.chunk_size:
                 self.flush()
-        self._flush_if_due()
+        self.flush_if_due()
 
     def add_message(self, channel: int, log_time: int, data: bytes) -> None:
         self.add_rows(channel, np.array([log_time], np.int64),
@@ -179,7 +179,8 @@ class McapWriter:
         self._pending_counts[channel] = self._pending_counts.get(channel, 0) + n
         self._pending_messages += n
 
-    def _flush_if_due(self) -> None:
+    def flush_if_due(self) -> None:
+        """Write the chunk in progress once ``flush_interval`` s passed since the last one."""
         if self._pending_messages and \
                 time.monotonic() - self._last_flush >= self.flush_interval:
             self.flush()

@@ -36,6 +36,7 @@ import math
 import numpy as np
 from scipy.linalg import eigh
 
+from .errors import ModelError
 from .mode_shape import BendingModeShape
 from .vehicle_parameters import VehicleParameters
 
@@ -179,6 +180,11 @@ class VehicleModel:
 
         Returns ``(A, B_eta, B_deta)`` of shapes (14, 14), (14, 4), (14, 4).
         """
+        if not all(np.all(np.isfinite(m)) for m in (self.mass, self.stiffness, self.damping)):
+            # the contract's bounds keep a vehicle finite; this names a breach (a library
+            # caller's own parameters) instead of numpy's "must not contain infs or NaNs"
+            raise ModelError('vehicle matrices are not finite (its parameters overflow the '
+                             'model)')
         m_inv = np.linalg.inv(self.mass)
         a = np.block([[np.zeros((N_DOF, N_DOF)), np.eye(N_DOF)],
                       [-m_inv @ self.stiffness, -m_inv @ self.damping]])

@@ -23,6 +23,7 @@ import json
 import math
 import shutil
 
+from mcap.reader import make_reader
 import numpy as np
 import pytest
 from ride_comfort_ros.cli import main
@@ -322,3 +323,32 @@ def test_message_compressed_file_without_metadata(records, tmp_path, capsys):
     expected = replay(bag, capsys)
     assert {k: got[k] for k in VALUES} == {k: expected[k] for k in VALUES}
     assert got['formats'] == ['sqlite3+message-zstd']
+
+
+def test_a_flipped_bit_inside_a_chunk_fails_its_crc(tmp_path, capsys):
+    """Damage that leaves every record parsable (one payload bit) is found by the CRC."""
+    bag = tmp_path / 'sim'
+    assert main(['simulate', '--speed', '250', '--duration', '20', '--compression', 'none',
+                 '--out', str(bag)]) == 0
+    imu = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
+
+    def evaluate():
+        capsys.readouterr()
+        assert main(['replay', str(bag), '--json']) == 0
+        return json.loads(capsys.readouterr().out)
+    whole = evaluate()
+    (mcap_file,) = bag.glob('*.mcap')
+    data = bytearray(mcap_file.read_bytes())
+    with mcap_file.open('rb') as f:
+        messages = [m for _, _, m in make_reader(f).iter_messages(topics=imu[:1])]
+    target = messages[len(messages) // 2].data      # a message of a middle chunk
+    at = data.find(target) + len(target) - 80       # its z specific force (before 9 x f8)
+    data[at] ^= 0x01
+    mcap_file.write_bytes(bytes(data))
+    got = evaluate()
+    assert got['truncated'] is True
+    (warning,) = [w for w in got['warnings'] if 'fails its CRC' in w]
+    assert warning.startswith(f'bag file {mcap_file.name}: truncated or corrupt after log '
+                              'time ')
+    # the chunks before the damaged one are kept, the rest of this one-file bag is not
+    assert all(0 < got['messages'][t] < whole['messages'][t] for t in imu)

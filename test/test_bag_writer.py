@@ -34,6 +34,8 @@ from ride_comfort_ros import interrupts
 from ride_comfort_ros.bag import BagWriter
 from ride_comfort_ros.errors import BagError, OutputError
 from ride_comfort_ros.mcap_writer import McapWriter
+from ride_comfort_ros.messages import float64_message
+from ride_comfort_ros.topics import FLOAT64_TYPE
 from rosbags.rosbag2 import Reader
 import yaml
 
@@ -195,6 +197,31 @@ def test_a_chunk_reaches_the_file_within_the_flush_interval(monkeypatch):
     assert w.message_count == 3
 
 
+def test_a_paused_stream_reaches_the_file_without_another_write(monkeypatch, tmp_path):
+    """The recorder asks between writes: what waits in a chunk is on disk within 1 s."""
+    clock = [100.0]
+    monkeypatch.setattr('ride_comfort_ros.mcap_writer.time.monotonic', lambda: clock[0])
+    writer = BagWriter(tmp_path / 'bag', compression='none')
+    writer.add_topic('/a', FLOAT64_TYPE)
+    for k in range(5):
+        writer.write('/a', 10 ** 12 + k, float64_message(float(k)))
+    (mcap_file,) = (tmp_path / 'bag.partial').glob('*.mcap')
+    on_disk = mcap_file.stat().st_size
+    clock[0] += 0.5
+    writer.flush_if_due()
+    assert mcap_file.stat().st_size == on_disk          # 0.5 s: still held
+    clock[0] += 0.51
+    writer.flush_if_due()                               # 1.01 s: out, with no new message
+    messages = []
+    try:
+        for record in StreamReader(mcap_file.open('rb')).records:
+            messages += [record.log_time] if isinstance(record, Message) else []
+    except EndOfFile:          # an open bag has no footer yet
+        pass
+    assert messages == [10 ** 12 + k for k in range(5)]
+    writer.close()
+
+
 class _FullDisk(io.BytesIO):
     """
     A file that refuses a write taking it past ``limit`` bytes (ENOSPC).
@@ -247,7 +274,6 @@ def test_full_disk_keeps_every_whole_chunk_and_counts_agree(limit, stays_full, e
 
 
 def test_bag_writer_bag_is_read_by_rosbags_with_counts(tmp_path):
-    from ride_comfort_ros.messages import float64_message
     with BagWriter(tmp_path / 'b', compression='zstd', custom_data={'seed': '3'}) as w:
         w.add_topic('/x', 'std_msgs/msg/Float64')
         for i in range(100):

@@ -96,8 +96,8 @@ def test_bad_input_one_line_exit_2(argv, message):
     assert len(done.stderr.strip().splitlines()) == 1 and done.stdout == ''
 
 
-def test_figures_written(tmp_path):
-    tmp_path = tmp_path / 'figures'
+def test_figures_written(tmp_path, capsys):
+    root, tmp_path = tmp_path, tmp_path / 'figures'
     assert main(['figures', '--out', str(tmp_path)]) == 0
     for n in range(2, 8):
         (png,) = tmp_path.glob(f'fig{n}_*.png')
@@ -109,3 +109,14 @@ def test_figures_written(tmp_path):
     for n in (3, 5, 6):
         (table,) = tmp_path.glob(f'table{n}_*.md')
         assert table.read_text().count('\n|') >= 6   # header, rule and >= 5 rows
+    # the outputs rule: an existing output is kept, a missing parent is not created
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    capsys.readouterr()
+    assert main(['figures', '--out', str(tmp_path)]) == 2
+    assert capsys.readouterr().err == (f'ride-comfort: error: --out {tmp_path}: exists already; '
+                                       'not overwriting (--force replaces it)\n')
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+    assert main(['figures', '--out', str(root / 'no' / 'figures')]) == 2
+    assert capsys.readouterr().err == (f'ride-comfort: error: --out {root / "no" / "figures"}: '
+                                       f'directory {root / "no"} does not exist\n')
+    assert not (root / 'no').exists()

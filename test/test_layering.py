@@ -21,11 +21,11 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / 'ride_comfort_ros'
 SCIENCE = ('columns', 'comfort', 'estimator', 'imu', 'mode_shape', 'mounting', 'sampling',
-           'series', 'simulation', 'spectral', 'state_space', 'track', 'vehicle',
+           'series', 'simulation', 'spectra', 'spectral', 'state_space', 'track', 'vehicle',
            'vehicle_parameters', 'weighting')
 ABOVE = {'parameters', 'cli', 'pipeline', 'figures', 'nodes', 'bag', 'bag_reader',
          'mcap_chunks', 'messages', 'launch_support', 'diagnostics', 'fleet', 'fleet_engines',
-         'fleet_results'}
+         'fleet_results', 'report'}
 
 
 @pytest.mark.parametrize('module', SCIENCE)

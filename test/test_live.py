@@ -20,6 +20,7 @@ DDS stays on loopback, on a domain of this run (``loopback_dds``). Skipped where
 not importable, except in CI's ROS suite, where it must run.
 """
 
+import io
 import json
 import os
 from pathlib import Path
@@ -33,7 +34,10 @@ import numpy as np
 import pytest
 
 from loopback_dds import use_loopback_dds  # noqa: I100
+from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
+from mcap.records import Message
+from mcap.stream_reader import StreamReader
 from ros_required import import_or_skip  # noqa: I100
 from rosbags.rosbag2 import Reader
 
@@ -104,9 +108,23 @@ def test_run_contract(tmp_path):
     assert values['provenance']['kind'] == 'live run'
 
 
-def test_record_a_running_simulator_until_sigint(tmp_path):
+def _on_disk(bag_file: Path) -> int:
+    """Count the messages of a bag file that is still open (no footer yet): mcap's reader."""
+    count = 0
+    try:
+        for record in StreamReader(io.BytesIO(bag_file.read_bytes())).records:
+            count += isinstance(record, Message)
+    except EndOfFile:
+        pass
+    return count
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_record_a_running_simulator_until_a_signal(tmp_path, signum):
     # a simulator node (20 s at 4x) waits for one subscriber per IMU topic; record takes
-    # them all, SIGINT closes the bag: every sample, log times in order, exit 130
+    # them all; when the stream has paused, all of it is on disk within the flush interval
+    # (a kill -9 then loses nothing); the signal closes the bag: every sample, log times in
+    # order, exit 128 + signal
     bag = tmp_path / 'rec'
     recorder = subprocess.Popen(CLI + ['record', '--out', str(bag), '--topics',
                                        ','.join(IMU + ['/track/irregularity'])],
@@ -120,10 +138,13 @@ def test_record_a_running_simulator_until_sigint(tmp_path):
         time.sleep(1.0)                  # the last burst reaches the recorder
     finally:
         sim.kill()
-    recorder.send_signal(signal.SIGINT)
+    time.sleep(1.5)                      # > the 1-s flush interval, nothing new published
+    (open_file,) = (tmp_path / 'rec.partial').glob('*.mcap')
+    assert _on_disk(open_file) == 40_000
+    recorder.send_signal(signum)
     out, err = recorder.communicate(timeout=60)
-    assert recorder.returncode == 130 and 'Traceback' not in err, err
-    assert 'interrupted by SIGINT' in err
+    assert recorder.returncode == 128 + signum and 'Traceback' not in err, err
+    assert f'interrupted by {signal.Signals(signum).name}' in err
     counts = _counts(bag)
     assert counts == {**dict.fromkeys(IMU, 10_000), '/track/irregularity': 10_000}, counts
     with Reader(bag) as reader:

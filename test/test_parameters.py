@@ -20,7 +20,7 @@ import re
 
 import numpy as np
 import pytest
-from ride_comfort_ros.errors import ParameterError
+from ride_comfort_ros.errors import ModelError, ParameterError
 from ride_comfort_ros.parameters import (default_config_path, ESTIMATOR_NODE, load_config,
                                          replace_vehicle, SIMULATOR_NODE, SPECS,
                                          VEHICLE_PARAMETERS)
@@ -129,6 +129,17 @@ def test_every_vehicle_within_the_bounds_is_finite(vehicle):
         assert np.max(np.abs(discrete.poles)) < 1.0, case
         built += 1
     assert built >= 200          # the sweep must actually reach the model
+
+
+@pytest.mark.parametrize('mass', [1e300, 1e-30])
+def test_a_vehicle_beyond_the_bounds_is_a_model_error_not_a_number(vehicle, mass):
+    """Past the contract (a library caller): one ModelError naming the cause, never NaN."""
+    params = vehicle.replace(carbody_mass=mass)      # the dataclass checks nothing
+    with pytest.raises(ModelError, match='overflow the model'):
+        predict(VehicleModel(params), 70.0, ROUGHNESS_A['low'])
+    with pytest.raises(ModelError):
+        model = VehicleModel(params)
+        DiscreteVehicle(model, 2000.0)
 
 
 @pytest.mark.parametrize('name', [s.name for s in VEHICLE_PARAMETERS if not s.optional]

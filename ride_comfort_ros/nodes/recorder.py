@@ -110,6 +110,9 @@ class Recorder:
             self.writer.write_serialized(topic, times, [data for data, _ in taken])
             self.counts[topic] += len(taken)
             total += len(taken)
+        # a stream that paused must still reach the file within the flush interval (a kill
+        # -9 loses at most that): the writer flushes on a write, so ask it here too
+        self.writer.flush_if_due()
         return total
 
     def drain_for(self, seconds: float, period: float = 0.005) -> int:
