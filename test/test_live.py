@@ -165,22 +165,27 @@ def test_play_into_record_gives_back_every_byte(tmp_path, busy_cores):
     # a 10-s simulated bag played at 4x (with /clock) into `record`: the same messages,
     # byte for byte and in order, on every IMU and the track topic; /clock at 40 Hz. On
     # busy cores: before play waited for acknowledgements, 13 to 72 of the 401 /clock
-    # messages arrived (the rest was behind a dropped sample when play quit)
+    # messages arrived (the rest was behind a dropped sample when play quit). play's
+    # --topics leaves the bag's comfort topics out: the recorder, subscribed to them, gets none
     source, copy = tmp_path / 'source', tmp_path / 'copy'
     subprocess.run(CLI + ['simulate', '--speed', '250', '--duration', '10', '--out',
                           str(source)], check=True, capture_output=True, timeout=120)
-    topics = IMU + ['/track/irregularity', '/clock']
+    played_topics = IMU + ['/track/irregularity']
+    topics = played_topics + ['/clock', '/comfort/n_mv', '/comfort/predicted_n_mv']
     recorder = subprocess.Popen(CLI + ['record', '--out', str(copy), '--duration', '12',
                                        '--topics', ','.join(topics)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     played = subprocess.run(CLI + ['play', str(source), '--rate', '4', '--clock', '--delay',
-                                   '3'], capture_output=True, text=True, timeout=120)
+                                   '3', '--topics', ','.join(played_topics)],
+                            capture_output=True, text=True, timeout=120)
     assert played.returncode == 0, played.stderr
     assert '/carbody/centre/imu 5000' in played.stdout
     _, err = recorder.communicate(timeout=60)
     assert recorder.returncode == 0, err
     ours, theirs = _payloads(copy), _payloads(source)
-    for topic in IMU + ['/track/irregularity']:
+    assert len(theirs['/comfort/n_mv']) == 2 and len(theirs['/comfort/predicted_n_mv']) == 1
+    assert sorted(ours) == sorted(played_topics + ['/clock'])
+    for topic in played_topics:
         assert ours[topic] == theirs[topic], topic
     assert 395 <= len(ours['/clock']) <= 405       # 10 s of bag time / 25 ms
 
