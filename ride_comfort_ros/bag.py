@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from importlib import metadata as _metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -131,12 +131,17 @@ class BagWriter:
         return self._mcap.message_count + self._mcap.pending_messages
 
     def add_topic(self, topic: str, msgtype: str, reliable: bool = True,
-                  transient_local: bool = False) -> None:
-        """Declare a topic with the QoS its publisher offers (replayed by ``ros2 bag play``)."""
+                  transient_local: bool = False, offered: Sequence[Any] = ()) -> None:
+        """
+        Declare a topic with the QoS its publishers offer (replayed by ``ros2 bag play``).
+
+        ``offered``: rosbags ``Qos`` of each publisher as discovered (a recorder); else the
+        one profile of ``reliable`` and ``transient_local`` (a writer that is the publisher).
+        """
         if topic in self._topics:
             return
         from rosbags.rosbag2.metadata import dump_qos_v9
-        qos = [_qos(reliable, transient_local)]
+        qos = list(offered) or [_qos(reliable, transient_local)]
         with interrupts.uninterrupted():
             if msgtype not in self._schemas:
                 msgdef, _ = typestore().generate_msgdef(msgtype, ros_version=2)

@@ -149,6 +149,12 @@ def test_record_a_running_simulator_until_a_signal(tmp_path, signum):
     assert counts == {**dict.fromkeys(IMU, 10_000), '/track/irregularity': 10_000}, counts
     with Reader(bag) as reader:
         times = [t for _, t, _ in reader.messages()]
+        # the QoS the simulator offers, as discovery tells it (history and depth are not
+        # sent: unknown, 0, as rosbag2 records them), not a profile of the recorder's own
+        for connection in reader.connections:
+            (qos,) = connection.ext.offered_qos_profiles
+            assert (qos.history.name, qos.depth, qos.reliability.name, qos.durability.name) \
+                == ('UNKNOWN', 0, 'RELIABLE', 'VOLATILE'), connection.topic
     assert times == sorted(times)
 
 

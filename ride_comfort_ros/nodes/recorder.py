@@ -77,6 +77,7 @@ class Recorder:
                  sim_time: bool = False):
         self.node, self.writer, self.sim_time = node, writer, sim_time
         self.counts = dict.fromkeys(topics, 0)
+        self._topics = dict(topics)
         self._subscriptions = {}
         for topic, (msgtype, kind) in topics.items():
             # the package offers every topic reliable (the 500 Hz streams too, so that the
@@ -84,7 +85,6 @@ class Recorder:
             # transient local to be handed what was published before
             self._subscriptions[topic] = node.create_subscription(
                 message_class(msgtype), topic, never_called, QOS[kind], raw=True)
-            writer.add_topic(topic, msgtype, transient_local=kind == LATCHED)
         self._clock = None
         if sim_time and CLOCK_TOPIC not in topics:
             self._clock = node.create_subscription(message_class(CLOCK_TYPE), CLOCK_TOPIC,
@@ -101,6 +101,12 @@ class Recorder:
             taken = take_all(subscription)
             if not taken:
                 continue
+            if not self.counts[topic]:
+                # declared at its first message, as rosbag2 does, with what its publishers
+                # offer (known by then): ros2 bag play offers the same
+                msgtype, kind = self._topics[topic]
+                self.writer.add_topic(topic, msgtype, transient_local=kind == LATCHED,
+                                      offered=offered_qos(self.node, topic))
             if topic == CLOCK_TOPIC and self.sim_time:
                 self.now_ns = max(self.now_ns, max(stamp_ns(d) for d, _ in taken))
             if self.sim_time:
@@ -138,6 +144,21 @@ def unacknowledged(publishers: Iterable[Publisher], timeout: float) -> list[str]
         if not publisher.wait_for_all_acked(left):
             short.append(publisher.topic_name)
     return short
+
+
+def offered_qos(node: Node, topic: str) -> list:
+    """Return the QoS each publisher of ``topic`` offers, as rosbags ``Qos`` (discovered)."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                    QosReliability, QosTime)
+
+    def span(duration) -> QosTime:
+        return QosTime(*divmod(duration.nanoseconds, NS))
+    # rclpy's policy enums carry rmw's values, which rosbags' enums share
+    return [Qos(QosHistory(int(q.history)), q.depth, QosReliability(int(q.reliability)),
+                QosDurability(int(q.durability)), span(q.deadline), span(q.lifespan),
+                QosLiveliness(int(q.liveliness)), span(q.liveliness_lease_duration),
+                q.avoid_ros_namespace_conventions)
+            for q in (info.qos_profile for info in node.get_publishers_info_by_topic(topic))]
 
 
 def take_all(subscription) -> list[tuple[bytes, dict]]:
