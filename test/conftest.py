@@ -29,6 +29,27 @@ from ride_comfort_ros.vehicle import VehicleModel
 use_loopback_dds()
 
 
+@pytest.fixture
+def cli(capsys):
+    """
+    Run ``ride-comfort ARGV`` in this process; return (exit status, stdout, stderr).
+
+    In-process saves an interpreter start per case (~1.6 s). Anything that escapes main()
+    other than argparse's exit would be a traceback in a shell, and fails the test here.
+    """
+    from ride_comfort_ros.cli import main
+
+    def run(argv):
+        capsys.readouterr()
+        try:
+            code = main([str(a) for a in argv])
+        except SystemExit as exc:           # argparse: --help, usage errors
+            code = exc.code
+        out, err = capsys.readouterr()
+        return code, out, err
+    return run
+
+
 @pytest.fixture(scope='session')
 def config():
     return load_config()

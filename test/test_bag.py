@@ -228,14 +228,22 @@ def test_truncated_bag_gives_warned_partial_result(simulated, tmp_path, capsys):
     (['simulate', '--speed', '250', '--duration', '1', '--set', 'carbody_mass=1e300',
       '--out', '{tmp}/y'], "'carbody_mass' = 1e+300: outside"),
 ])
-def test_bad_input_exits_2_without_traceback(simulated, tmp_path, argv, message):
+def test_bad_input_exits_2_without_traceback(cli, simulated, tmp_path, argv, message):
     argv = [a.format(bag=simulated, tmp=tmp_path) for a in argv]
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', *argv],
-                          capture_output=True, text=True)
-    assert done.returncode == 2, done.stderr
-    assert message.format(tmp=tmp_path) in done.stderr and 'Traceback' not in done.stderr
-    assert len(done.stderr.strip().splitlines()) == 1
+    code, _, err = cli(argv)
+    assert code == 2, err
+    assert message.format(tmp=tmp_path) in err and 'Traceback' not in err
+    assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / 'y').exists()
+
+
+def test_a_bad_input_in_a_shell_is_one_line(tmp_path):
+    """The cases above run in-process; one runs as a user's shell does (the console entry)."""
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay',
+                           str(tmp_path / 'nothing')], capture_output=True, text=True)
+    assert done.returncode == 2 and done.stdout == ''
+    (line,) = done.stderr.splitlines()
+    assert line.startswith('ride-comfort: error: ') and 'nothing' in line
 
 
 def test_json_has_null_not_nan_when_no_block_is_valid(tmp_path, capsys):

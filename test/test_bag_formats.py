@@ -268,15 +268,12 @@ def low_rate_bag(path, fs):
     (['--mounting', '1,2'], "mounting '1,2': expected 'auto'"),
     (['--mounting', 'auto;auto'], "'mounting' has 2 entries for 1 points"),
 ])
-def test_refused_rate_and_bad_mounting_are_one_line_errors(argv, message, tmp_path):
-    import subprocess
-    import sys
+def test_refused_rate_and_bad_mounting_are_one_line_errors(cli, argv, message, tmp_path):
     bag = low_rate_bag(tmp_path / 'slow', 50.0)
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay', str(bag),
-                           '--topics', TOPICS[0], *argv], capture_output=True, text=True)
-    assert done.returncode == 2, done.stderr
-    assert message in done.stderr and 'Traceback' not in done.stderr
-    assert len(done.stderr.strip().splitlines()) == 1
+    code, _, err = cli(['replay', bag, '--topics', TOPICS[0], *argv])
+    assert code == 2, err
+    assert message in err and 'Traceback' not in err
+    assert len(err.strip().splitlines()) == 1
 
 
 def test_rate_near_the_limit_is_replayed_with_a_warning(tmp_path, capsys):

@@ -15,8 +15,6 @@
 """`ride-comfort predict` and `figures`: the command-line contract."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -88,12 +86,11 @@ def test_readable_table(capsys):
     (['--speed', '250', '--set', 'seed=3'], 'not a parameter this command varies'),
     (['--speed', '250', '--config', '/nonexistent.yaml'], 'not found'),
 ])
-def test_bad_input_one_line_exit_2(argv, message):
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'predict', *argv],
-                          capture_output=True, text=True)
-    assert done.returncode == 2
-    assert message in done.stderr and 'Traceback' not in done.stderr
-    assert len(done.stderr.strip().splitlines()) == 1 and done.stdout == ''
+def test_bad_input_one_line_exit_2(cli, argv, message):
+    code, out, err = cli(['predict', *argv])
+    assert code == 2
+    assert message in err and 'Traceback' not in err
+    assert len(err.strip().splitlines()) == 1 and out == ''
 
 
 def test_figures_written(tmp_path, capsys):
