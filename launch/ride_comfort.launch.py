@@ -43,7 +43,8 @@ PACKAGE = 'ride_comfort_ros'
 POINTS = ('centre', 'front', 'rear')
 TOPICS = [f'/carbody/{p}/imu' for p in POINTS] + [
     '/track/irregularity', '/comfort/n_mv', '/comfort/cc', '/comfort/predicted_n_mv',
-    '/diagnostics', '/clock'] + [f'/comfort/{p}/n_mv' for p in POINTS]
+    '/diagnostics', '/clock', '/vehicle/speed', '/vehicle/condition'] + [
+    f'/comfort/{p}/n_mv' for p in POINTS]
 OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,
              'publish_clock': lambda v: v.lower() in ('true', '1'), 'rate_factor': float}
 

@@ -34,7 +34,7 @@ import yaml
 
 from . import interrupts, outputs, provenance
 from .bag import DEFAULT_COMPRESSION
-from .errors import ParameterError, RateError, RideComfortError
+from .errors import IdentificationError, ParameterError, RateError, RideComfortError
 from .mcap_writer import COMPRESSIONS
 from .outputs import StagedOutput
 from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
@@ -602,6 +602,99 @@ def cmd_report(args: argparse.Namespace) -> int:
                         'covers what was read')
 
 
+def _run_speed(args: argparse.Namespace, path: Path, made: dict[str, Any]
+               ) -> tuple[float, list[str]]:
+    """Return the run's speed (km/h) and warnings: --speed, /vehicle/speed, or provenance."""
+    from .bag_reader import iter_batches, open_bag
+    from .messages import decode_speeds
+    from .topics import SPEED_TOPIC
+    if args.speed is not None:
+        speed = _speeds(args.speed)
+        if len(speed) != 1:
+            raise ParameterError(f'--speed: {args.command} takes one speed')
+        return speed[0], []
+    bag = open_bag(path)
+    if SPEED_TOPIC in bag.topics:
+        payloads = [p for _, batch, _, _ in iter_batches(bag, [SPEED_TOPIC]) for p in batch]
+        _, speeds = decode_speeds(payloads)
+        if len(speeds):
+            kmh = speeds / KMH
+            mean = float(np.mean(kmh))
+            warnings = [] if np.ptp(kmh) <= 0.05 * mean else [
+                f'{SPEED_TOPIC}: the speed varies from {kmh.min():.0f} to {kmh.max():.0f} km/h; '
+                f'the fit assumes one speed, the mean {mean:.0f} km/h']
+            return SPECS['speed_kmh'].check(mean, SPEED_TOPIC), warnings
+    if 'speed_kmh' in made:
+        return SPECS['speed_kmh'].check(float(made['speed_kmh']),
+                                        "bag's custom_data speed_kmh"), []
+    raise ParameterError(f'{path}: no {SPEED_TOPIC} and no speed in its metadata: give the '
+                         'speed with --speed KMH')
+
+
+def cmd_identify(args: argparse.Namespace) -> int:
+    """Bending frequency and damping, suspension damping and track roughness from a ride."""
+    from .identification import contract, fit_spectra, NAMES, nominal_values, SEGMENT
+    from .pipeline import replay
+    config = load_config(args.config)
+    baseline = load_config(args.baseline)
+    topics, points = _topics_and_points(args, config)
+    estimator = dataclasses.replace(
+        _estimator_settings(config, args.weighting, args.sample_rate, args.mounting, points),
+        spectrum_segment=SEGMENT)
+    stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
+    from .bag_reader import custom_data, open_bag
+    speed, warnings = _run_speed(args, Path(args.bag),
+                                 provenance.parse(custom_data(open_bag(Path(args.bag)))))
+    record = replay(Path(args.bag), topics, points, estimator)
+    start_roughness = roughness_for(config['track_quality'])
+    try:
+        result = fit_spectra(record.spectra, config.vehicle, speed * KMH, start_roughness)
+    except IdentificationError as exc:
+        raise IdentificationError(f'{args.bag}: {exc}') from None
+    nominal = dict(zip(NAMES, nominal_values(baseline.vehicle,
+                                             roughness_for(baseline['track_quality']))))
+    answer = contract(result.estimates, nominal, speed, record.duration,
+                      record.warnings + warnings + result.warnings, result.segments,
+                      list(record.spectra))
+    if stage is not None:
+        from .figures import write_identification
+        try:
+            stage.partial.mkdir()
+            written = write_identification(stage.partial, result, answer)
+            out = stage.commit()
+        except BaseException:
+            stage.discard()
+            raise
+        for path in written:
+            print(out / path.relative_to(stage.partial),
+                  file=sys.stderr if args.json else sys.stdout)
+    if args.json:
+        print(_json(answer))
+    else:
+        _print_identification(args.bag, answer)
+    return _interrupted(record, f'after {record.duration:g} s of {args.bag}; the fit covers '
+                        'what was read')
+
+
+def _print_identification(bag: str, answer: dict[str, Any]) -> None:
+    from .identification import NAMES, UNITS
+    print(f"{bag}: {answer['duration_s']:.0f} s at {answer['speed_kmh']:g} km/h, "
+          f"{answer['segments']} Welch segments, points {', '.join(answer['points'])}")
+    print(f"  {'parameter':<24}{'value':>11}  {'95 % interval':<23}{'baseline':>11}"
+          f"{'change':>9}  verdict")
+    for n in NAMES:
+        item, base = answer[n], answer['baseline'][n]
+        if item['value'] is None:
+            print(f"  {n:<24}{'–':>11}  {'':<23}{base:>11.4g}{'':>9}  "
+                  f"{answer['verdicts'][n]}: {item['reason']}")
+            continue
+        lo, hi = item['ci95']
+        print(f"  {n:<24}{item['value']:>11.4g}  {f'{lo:.4g} to {hi:.4g}':<23}{base:>11.4g}"
+              f"{answer['change'][n]:>+9.1%}  {answer['verdicts'][n]}   [{UNITS[n]}]")
+    for w in answer['warnings']:
+        print(f'warning: {w}')
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog=PROG, description='Railway ride comfort (EN 12299 N_MV) of a flexible-carbody '
@@ -731,6 +824,21 @@ def build_parser() -> argparse.ArgumentParser:
     force(p)
     common(p)
     p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser('identify', help='identify the vehicle from its own ride: bending '
+                       'frequency and damping, suspension damping, track roughness')
+    p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file')
+    p.add_argument('--speed', metavar='KMH', help="the run's speed in km/h (default: the "
+                   "bag's /vehicle/speed, else its metadata)")
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.add_argument('--out', metavar='DIR', help='directory to create (its parent must exist) '
+                   'with measured against fitted spectra per point (PNG) and the fit (CSV)')
+    p.add_argument('--baseline', metavar='CONFIG', help='ros__parameters YAML of the nominal '
+                   "vehicle and track for the verdicts (default: the package's config)")
+    estimator_inputs(p)
+    force(p)
+    common(p)
+    p.set_defaults(func=cmd_identify)
 
     p = sub.add_parser('fleet', help='evaluate many bags into a Parquet table (resumable)')
     p.add_argument('paths', nargs='+', metavar='PATH', help='bags, bag directories, or '

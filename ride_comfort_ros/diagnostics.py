@@ -95,3 +95,45 @@ def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
               ('valid_blocks', str(update.valid_blocks)),
               ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}')) + tuple(extra)
     return PointStatus(level, name, message + suffix, hardware_id, values)
+
+
+CONDITION_NAME = 'ride_comfort: condition'
+
+
+def condition_status(answer: dict | None, waiting: str = '') -> PointStatus:
+    """
+    Return the vehicle's condition from the latest identification (``contract``).
+
+    WARN when any parameter is ``degraded`` (the message names them), OK otherwise; before
+    the first identification OK with ``waiting`` (how much data is still to come); STALE
+    when the last one could not be made (no speed, no data: the first reason).
+    """
+    values: list[tuple[str, str]] = []
+    if answer is None:
+        return PointStatus(OK, CONDITION_NAME, waiting or 'waiting for data',
+                           HARDWARE_ID_PREFIX + 'condition', ())
+    from .identification import NAMES
+    degraded = [n for n in NAMES if answer['verdicts'][n] == 'degraded']
+    for n in NAMES:
+        item = answer[n]
+        if item['value'] is None:
+            values.append((n, f"none: {item['reason']}"))
+        else:
+            lo, hi = item['ci95']
+            values.append((n, f"{item['value']:.4g} [{lo:.4g}, {hi:.4g}] "
+                              f"{answer['verdicts'][n]}"))
+    values += [('speed_kmh', f"{answer['speed_kmh']:.1f}"),
+               ('duration_s', f"{answer['duration_s']:.0f}")]
+    if all(answer[n]['value'] is None for n in NAMES):
+        return PointStatus(STALE, CONDITION_NAME,
+                           f"not identified: {answer[NAMES[0]]['reason']}",
+                           HARDWARE_ID_PREFIX + 'condition', tuple(values))
+    if degraded:
+        message = 'degraded: ' + ', '.join(
+            f"{n} {answer[n]['value']:.3g} ({answer['change'][n]:+.0%})" for n in degraded)
+        return PointStatus(WARN, CONDITION_NAME, message, HARDWARE_ID_PREFIX + 'condition',
+                           tuple(values))
+    inconclusive = [n for n in NAMES if answer['verdicts'][n] == 'inconclusive']
+    message = 'ok' + (f" ({', '.join(inconclusive)} inconclusive)" if inconclusive else '')
+    return PointStatus(OK, CONDITION_NAME, message, HARDWARE_ID_PREFIX + 'condition',
+                       tuple(values))

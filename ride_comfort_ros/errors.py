@@ -41,3 +41,7 @@ class OutputError(RideComfortError):
 
 class StampError(RideComfortError, ValueError):
     """A time stamp that a ROS message cannot carry (beyond int32 seconds)."""
+
+
+class IdentificationError(RideComfortError, ValueError):
+    """A record that the vehicle cannot be identified from (too short, unknown points)."""

@@ -772,6 +772,10 @@ class PointEstimator:
                     close(b, out)
         return out
 
+    def take_spectrum(self) -> WelchSpectrum | None:
+        """Return the spectrum measured since the last take, at the rate in use."""
+        return self._spectrum.take() if self._spectrum is not None else None
+
     def record_summary(self) -> dict:
         """Whole-record values over every valid block (what ``replay --json`` reports)."""
         rows = self.history.rows

@@ -352,3 +352,46 @@ def rolling_figure(record):
                      title='5-s rms, every 1 s', title_fontsize=8)
     axes[-1, 0].set_xlabel('time since the first sample evaluated [s]')
     return fig
+
+
+def write_identification(out: Path, result, answer: dict) -> list[Path]:
+    """
+    Write ``identify --out``: the fit table (CSV) and, per point, measured against fitted.
+
+    ``identify_fit.csv``: parameter, unit, value, 95 % interval, baseline, change, verdict,
+    reason. ``identify_<point>.png``: the measured vertical PSD (Welch), the fit's expected
+    Welch PSD, and the given vehicle's (the start), over the fitted band.
+    """
+    from .identification import NAMES, UNITS
+    out = Path(out)
+    table = out / 'identify_fit.csv'
+    with table.open('w', newline='') as handle:
+        writer = csv.writer(handle)
+        writer.writerow(['parameter', 'unit', 'value', 'ci95_low', 'ci95_high', 'baseline',
+                         'change', 'verdict', 'reason'])
+        for n in NAMES:
+            item = answer[n]
+            lo, hi = item.get('ci95') or ('', '')
+            change = answer['change'][n]
+            writer.writerow([n, UNITS[n], '' if item['value'] is None else f"{item['value']:.6g}",
+                             lo if lo == '' else f'{lo:.6g}', hi if hi == '' else f'{hi:.6g}',
+                             f"{answer['baseline'][n]:.6g}",
+                             '' if change is None else f'{change:.4f}', answer['verdicts'][n],
+                             item.get('reason', '')])
+    written = [table]
+    plt = pyplot()
+    for k, point in enumerate(answer['points']):
+        fig, ax = plt.subplots(figsize=(8, 4.6), constrained_layout=True)
+        f = result.frequency
+        ax.semilogy(f, result.measured[:, k], lw=0.9, color='C0', label='measured (Welch)')
+        ax.semilogy(f, result.fitted[:, k], lw=1.6, color='C3', label='fitted model')
+        ax.semilogy(f, result.start[:, k], lw=1.0, ls='--', color='grey',
+                    label='given vehicle (the start)')
+        ax.set_xlabel('frequency [Hz]')
+        ax.set_ylabel('vertical acceleration PSD [(m/s²)²/Hz]')
+        ax.set_title(f"{POINT_TITLES.get(point, point)}: {answer['duration_s']:.0f} s at "
+                     f"{answer['speed_kmh']:g} km/h, {result.segments} segments")
+        ax.grid(True, which='both', alpha=0.3)
+        ax.legend(fontsize=8)
+        written.append(save(fig, out / f'identify_{point}.png'))
+    return written

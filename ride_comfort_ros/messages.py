@@ -35,7 +35,7 @@ from .errors import StampError
 from .estimator import ComfortUpdate, ContinuousComfort
 from .imu import ImuSamples, NOT_PROVIDED, UNKNOWN
 from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE,
-                     JOINT_STATE_TYPE)
+                     JOINT_STATE_TYPE, SPEED_FRAME, SPEED_STEP, SPEED_TYPE, STRING_TYPE)
 
 NS = 1_000_000_000
 IMU_FIELDS = {'header.stamp.sec': ('i4', 1), 'header.stamp.nanosec': ('u4', 1),
@@ -176,6 +176,38 @@ def clock_message(stamp_ns: int) -> Any:
     """/clock: rosgraph_msgs/Clock at ``stamp_ns``."""
     t = typestore().types
     return t['rosgraph_msgs/msg/Clock'](clock=header(stamp_ns).stamp)
+
+
+def speed_message(stamp_ns: int, speed: float) -> Any:
+    """/vehicle/speed: geometry_msgs/TwistStamped, ``speed`` (m/s) forward in the carbody."""
+    t = typestore().types
+    vector = t['geometry_msgs/msg/Vector3']
+    twist = t['geometry_msgs/msg/Twist'](linear=vector(x=float(speed), y=0.0, z=0.0),
+                                         angular=vector(x=0.0, y=0.0, z=0.0))
+    return t[SPEED_TYPE](header=header(stamp_ns, SPEED_FRAME), twist=twist)
+
+
+def speed_stamps(stamps_ns: np.ndarray, start_ns: int) -> list[int]:
+    """Return the stamps among ``stamps_ns`` on the /vehicle/speed grid (every 0.1 s)."""
+    step = int(round(SPEED_STEP * NS))
+    stamps = np.asarray(stamps_ns, np.int64)
+    return [int(s) for s in stamps[(stamps - start_ns) % step == 0]]
+
+
+def string_message(text: str) -> Any:
+    """std_msgs/String (the condition's JSON)."""
+    return typestore().types[STRING_TYPE](data=str(text))
+
+
+def decode_speeds(payloads: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray]:
+    """/vehicle/speed messages -> (stamps ns, twist.linear.x m/s)."""
+    store = typestore()
+    stamps, speeds = [], []
+    for raw in payloads:
+        m = store.deserialize_cdr(bytes(raw), SPEED_TYPE)
+        stamps.append(m.header.stamp.sec * NS + m.header.stamp.nanosec)
+        speeds.append(m.twist.linear.x)
+    return np.array(stamps, np.int64), np.array(speeds, float)
 
 
 def cdr(message: Any) -> bytes:

@@ -228,6 +228,11 @@ ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('block_duration', 's', 'EN 12299 rms block length'),
     S('evaluation_blocks', '', 'blocks in one EN 12299 evaluation period', kind='int'),
     S('stale_timeout', 's', 'silence on a topic before its diagnostics go STALE'),
+    S('identify_period', 's', 'seconds of data between identifications of the vehicle '
+      '(0: none)', rule='non_negative'),
+    S('identify_baseline', '', 'ros__parameters YAML of the nominal vehicle and track, the '
+      "identification's start and its verdicts' reference ('': the package config)",
+      kind='str'),
     S('mounting', 'deg', 'sensor-to-carbody rotation per point, in the order of imu_topics: '
       "'auto' (roll and pitch from the median specific force, yaw 0), 'auto yaw=DEG', or "
       "'ROLL,PITCH,YAW' (intrinsic Z-Y-X)", kind='str_list', rule='any'),

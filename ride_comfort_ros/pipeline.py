@@ -37,7 +37,8 @@ from .estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
                         SETTLE_TIME, StepResult)
 from .imu import imu_samples
 from .messages import (cc_message, comfort_message, diagnostics_message, float64_message,
-                       ImuDecoder, ImuEncoder, predicted_message, TrackEncoder)
+                       ImuDecoder, ImuEncoder, predicted_message, speed_message, speed_stamps,
+                       TrackEncoder)
 from .mounting import MountingSpec
 from .series import ContinuousSeries, UpdateSeries
 from .simulation import TrackVehicleSimulation
@@ -45,7 +46,7 @@ from .spectra import WelchSpectrum
 from .spectral import predict
 from .topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
                      imu_topic, IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC,
-                     TRACK_TOPIC)
+                     SPEED_TOPIC, SPEED_TYPE, TRACK_TOPIC)
 from .vehicle import POINT_NAMES
 from .vehicle_parameters import VehicleParameters
 
@@ -178,6 +179,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
             writer.add_topic(imu_topic(p), IMU_TYPE)      # offered as the simulator node does
         writer.add_topic(TRACK_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(PREDICTED_TOPIC, JOINT_STATE_TYPE, transient_local=True)
+        writer.add_topic(SPEED_TOPIC, SPEED_TYPE)
         outputs = ComfortOutputs(writer, points, estimator.block_duration)
         writer.write(PREDICTED_TOPIC, START_NS, predicted_message(START_NS, points, predicted))
         done = 0
@@ -195,6 +197,8 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                     outputs.add(result.updates, result.continuous)
                 writer.write_rows(TRACK_TOPIC, c.stamps_ns,
                                   track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
+                for stamp in speed_stamps(c.stamps_ns, START_NS):
+                    writer.write(SPEED_TOPIC, stamp, speed_message(stamp, sim.speed))
                 done += n
                 progress(done / sample_rate, duration)
         except KeyboardInterrupt as exc:     # evaluate and close what was simulated
@@ -377,3 +381,37 @@ def _choose_topics(bag: BagMessages, topics: Sequence[str], points: Sequence[str
         if t not in chosen:
             problems.append(f'{t}: not in the bag; point skipped')
     return chosen
+
+
+def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, seed: int,
+                 durations: Sequence[float], sample_rate: float = 500.0,
+                 segment: float | None = None) -> dict[float, dict]:
+    """
+    Return the estimator's spectra of a simulated ride, without a bag: duration -> spectra.
+
+    Track -> vehicle -> IMU -> the estimator's intake (rate from the stamps, mounting from
+    the first 120 s, resampler) with spectra on, as ``replay`` runs it on the bag that
+    ``simulate`` would write (``test_identify.py`` checks the two agree); one ride, its
+    first ``d`` seconds for every ``d`` in ``durations``. ``speed`` in m/s.
+    """
+    from .identification import SEGMENT
+    sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS)
+    points = list(POINT_NAMES)
+    monitors = {d: ComfortMonitor(points, spectrum_segment=segment or SEGMENT)
+                for d in durations}
+    out: dict[float, dict] = {}
+    done, chunk = 0, int(10 * sample_rate)
+    while monitors:
+        c = sim.step(chunk)
+        done += chunk
+        forces = [imu_samples(c.carbody, i).linear_acceleration for i in range(len(points))]
+        for d, monitor in list(monitors.items()):
+            keep = min(chunk, int(round(d * sample_rate)) - (done - chunk))
+            for p, force in zip(points, forces):
+                monitor.step(p, c.stamps_ns[:keep], force[:keep])
+            if keep < chunk or done >= d * sample_rate:
+                monitor.finish()
+                out[d] = {p: max(e.spectra.values(), key=lambda s: s.segments)
+                          for p, e in monitor.estimators.items() if e.spectra}
+                del monitors[d]
+    return out

@@ -62,6 +62,18 @@ class WelchSpectrum:
             buffer = buffer[whole * self.step:]
         self._buffer = buffer
 
+    def take(self) -> 'WelchSpectrum':
+        """
+        Return the average so far, and start a new one here (the next period's).
+
+        The unfinished segment stays: the stream goes on, only the average restarts.
+        """
+        done = WelchSpectrum.__new__(WelchSpectrum)
+        done.__dict__.update(self.__dict__, _sum=self._sum.copy(), _buffer=self._buffer[:0])
+        self._sum = np.zeros_like(self._sum)
+        self.segments = 0
+        return done
+
     @property
     def frequency(self) -> np.ndarray:
         """Hz, 0 to the Nyquist frequency in steps of 1/segment."""

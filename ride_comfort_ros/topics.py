@@ -34,7 +34,13 @@ The offline command line writes bags with exactly these, and the nodes publish t
 * ``/comfort/<point>/n_mv`` (std_msgs/msg/Float64): the EN 12299 value alone, for plotting.
 * ``/comfort/predicted_n_mv`` (sensor_msgs/msg/JointState, transient local): the spectral
   model's eq. (47) value, names ``<point>/n_mv_gaussian``.
-* ``/diagnostics`` (diagnostic_msgs/msg/DiagnosticArray): one status per point.
+* ``/diagnostics`` (diagnostic_msgs/msg/DiagnosticArray): one status per point, and
+  ``ride_comfort: condition`` when the estimator identifies the vehicle.
+* ``/vehicle/speed`` (geometry_msgs/msg/TwistStamped), frame ``carbody``, 10 Hz of data:
+  the running speed in ``twist.linear.x`` (m/s, forward positive), the rest zero.
+  ``identify`` and the estimator read it (any publisher of this type and meaning will do).
+* ``/vehicle/condition`` (std_msgs/msg/String, transient local): the estimator's latest
+  identification as one JSON object, the ``identify --json`` contract.
 """
 
 from __future__ import annotations
@@ -46,6 +52,8 @@ JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 FLOAT64_TYPE = 'std_msgs/msg/Float64'
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
+SPEED_TYPE = 'geometry_msgs/msg/TwistStamped'
+STRING_TYPE = 'std_msgs/msg/String'
 
 TRACK_TOPIC = '/track/irregularity'
 COMFORT_TOPIC = '/comfort/n_mv'
@@ -53,6 +61,10 @@ CC_TOPIC = '/comfort/cc'
 PREDICTED_TOPIC = '/comfort/predicted_n_mv'
 DIAGNOSTICS_TOPIC = '/diagnostics'
 CLOCK_TOPIC = '/clock'
+SPEED_TOPIC = '/vehicle/speed'
+CONDITION_TOPIC = '/vehicle/condition'
+SPEED_FRAME = 'carbody'
+SPEED_STEP = 0.1             # s of data between /vehicle/speed messages
 AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
 COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
                   'n_mv_vertical_en12299')
@@ -94,6 +106,8 @@ def package_topics(points) -> dict[str, tuple[str, str]]:
                    CC_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
                    PREDICTED_TOPIC: (JOINT_STATE_TYPE, LATCHED),
                    DIAGNOSTICS_TOPIC: (DIAGNOSTICS_TYPE, RELIABLE),
-                   CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE)})
+                   CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE),
+                   SPEED_TOPIC: (SPEED_TYPE, RELIABLE),
+                   CONDITION_TOPIC: (STRING_TYPE, LATCHED)})
     topics.update({point_comfort_topic(p): (FLOAT64_TYPE, RELIABLE) for p in points})
     return topics

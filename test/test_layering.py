@@ -20,7 +20,8 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / 'ride_comfort_ros'
-SCIENCE = ('columns', 'comfort', 'estimator', 'imu', 'mode_shape', 'mounting', 'sampling',
+SCIENCE = ('columns', 'comfort', 'condition', 'estimator', 'identification', 'imu',
+           'mode_shape', 'mounting', 'sampling',
            'series', 'simulation', 'spectra', 'spectral', 'state_space', 'track', 'vehicle',
            'vehicle_parameters', 'weighting')
 ABOVE = {'parameters', 'cli', 'pipeline', 'figures', 'nodes', 'bag', 'bag_reader',

@@ -153,3 +153,19 @@ def test_diagnostics_are_rclpy_bytes():
             values=[KeyValue(key=k, value=v) for k, v in s.values]))
     same_bytes(messages.cdr(messages.diagnostics_message(1010 * NS, statuses)),
                serialize_message(msg), DiagnosticArray)
+
+
+def test_speed_and_condition_are_rclpy_bytes():
+    from geometry_msgs.msg import TwistStamped
+    from std_msgs.msg import String
+    msg = TwistStamped()
+    msg.header.stamp = _time(1000 * NS + 100_000_000)
+    msg.header.frame_id = 'carbody'
+    msg.twist.linear.x = 69.44
+    ours = messages.cdr(messages.speed_message(1000 * NS + 100_000_000, 69.44))
+    same_bytes(ours, serialize_message(msg), TwistStamped)
+    stamps, speeds = messages.decode_speeds([serialize_message(msg)])
+    assert stamps.tolist() == [1000 * NS + 100_000_000] and speeds.tolist() == [69.44]
+    text = '{"bending_frequency": {"value": 8.0, "ci95": [7.9, 8.1]}}'
+    same_bytes(messages.cdr(messages.string_message(text)), serialize_message(String(data=text)),
+               String)

@@ -25,36 +25,53 @@ the rate is measured from the first 10 s of stamps, with ``mounting: auto`` the 
 from the first 120 s; both are then frozen and logged. Data problems are logged once per
 incident with topic and stamp, and never stop the node; a measured rate the weightings
 cannot serve is a diagnostic ERROR for that point.
+
+Condition monitoring (``identify_period`` > 0): every that many seconds of data the node
+identifies the vehicle from the spectra its intake measured (``identification.py``) at the
+mean speed heard on ``/vehicle/speed``, publishes the ``identify --json`` object on
+``/vehicle/condition`` (std_msgs/String, transient local) and the status
+``ride_comfort: condition`` (WARN when a parameter is degraded against
+``identify_baseline``). In this node, not a third one, because the intake (rate, mounting,
+resampling, gaps) is the estimator's and the spectra fall out of it: a third node would
+decode every IMU message a second time. The fit (~1 s of CPU) runs in a worker thread, so
+the drain timer keeps emptying the subscriptions meanwhile (numpy releases the GIL in the
+FFTs and the eigen-solver).
 """
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 import copy
 import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import TwistStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data, QoSProfile
+from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
 from . import ros_parameters
 from .recorder import never_called, take_all
 from .runner import run
 from .. import messages
-from ..diagnostics import point_status
+from ..condition import ConditionMonitor
+from ..diagnostics import condition_status, point_status
 from ..errors import RateError
 from ..estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
+from ..identification import NAMES, nominal_values, SEGMENT
 from ..messages import ImuDecoder
+from ..outputs import strict_json
 from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
                           ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
-from ..topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, point_comfort_topic,
-                      STREAM_DEPTH)
+from ..topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
+                      point_comfort_topic, SPEED_TOPIC, STREAM_DEPTH)
+from ..track import roughness_for
 
 NS = 1_000_000_000
 # s between estimator updates: <= 5 % of a core at real time (0.1 s cost 6 %) and a block's
@@ -65,6 +82,11 @@ DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
 # (a drain comes every 0.15 s)
 SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=qos_profile_sensor_data.reliability,
                         durability=qos_profile_sensor_data.durability)
+# best effort, so a speed from any driver matches (a reliable publisher matches it too)
+SPEED_QOS = QoSProfile(depth=100, reliability=qos_profile_sensor_data.reliability,
+                       durability=qos_profile_sensor_data.durability)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class ComfortEstimator(Node):
@@ -84,9 +106,22 @@ class ComfortEstimator(Node):
         mountings = check_mountings(p['mounting'], points, where)
         self.points = list(points)
         self.stale_timeout = p['stale_timeout']
+        identifying = p['identify_period'] > 0
         self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
                                       p['block_duration'], p['evaluation_blocks'],
-                                      dict(zip(self.points, mountings)))
+                                      dict(zip(self.points, mountings)),
+                                      SEGMENT if identifying else None)
+        self.condition: ConditionMonitor | None = None
+        if identifying:
+            baseline = load_config(p['identify_baseline'] or None)
+            roughness = roughness_for(baseline['track_quality'])
+            nominal = dict(zip(NAMES, nominal_values(baseline.vehicle, roughness)))
+            self.condition = ConditionMonitor(baseline.vehicle, roughness, nominal,
+                                              p['identify_period'])
+        self._identifying = None              # the fit running in the worker thread
+        self._worker = ThreadPoolExecutor(1, thread_name_prefix='identify')
+        self._condition: dict | None = None
+        self._newest: int | None = None
         self.collator = BlockCollator(self.points, p['block_duration'])
         self.cc_collator = BlockCollator(self.points, CC_STEP)
         self._failure: dict[str, str] = dict.fromkeys(self.points, '')
@@ -118,6 +153,10 @@ class ComfortEstimator(Node):
         self._per_point = {pt: self.create_publisher(Float64, point_comfort_topic(pt), 10)
                            for pt in self.points}
         self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        if self.condition is not None:
+            self._condition_publisher = self.create_publisher(String, CONDITION_TOPIC,
+                                                              LATCHED_QOS)
+            self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SPEED_QOS)
         # wall-clock timers: they keep running when a played bag (sim time) stops
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(DRAIN_PERIOD, self._drain, clock=steady)
@@ -145,14 +184,41 @@ class ComfortEstimator(Node):
             self.get_logger().warning(problem)
         return t, x
 
+    def _on_speed(self, message: TwistStamped) -> None:
+        self.condition.add_speeds([message.twist.linear.x])
+
+    def _identify(self) -> None:
+        """Start a due identification in the worker; publish a finished one."""
+        if self._identifying is not None and self._identifying.done():
+            answer = self._identifying.result()
+            self._identifying = None
+            self._condition = answer
+            self._condition_publisher.publish(messages.cdr(messages.string_message(
+                strict_json(answer))))
+            status = condition_status(answer)
+            log = self.get_logger().warning if status.level else self.get_logger().info
+            log(f'condition: {status.message}')
+        if self._newest is None or self._identifying is not None:
+            return
+        period = self.condition.step(self.monitor, self._newest)
+        if period is not None:
+            self._identifying = self._worker.submit(self.condition.identify, period)
+
+    def destroy_node(self):
+        self._worker.shutdown(wait=False, cancel_futures=True)
+        return super().destroy_node()
+
     def _drain(self) -> None:
         updates: list[ComfortUpdate] = []
         continuous = []
+        if self.condition is not None:
+            self._identify()
         for point in self.points:
             taken = self._take(point)
             if taken is None or self._failure[point] or not len(taken[0]):
                 continue
             t, x = taken
+            self._newest = max(self._newest or 0, int(t[-1]))
             try:
                 result = self.monitor.step(point, t, x)
             except RateError as exc:           # measured, and beyond what W_b/W_d can do
@@ -217,6 +283,9 @@ class ComfortEstimator(Node):
                 point, self._latest.get(point), stale, self._problem[point],
                 self._failure[point], self._extra(point), received=arrival is not None,
                 warm_up=self.monitor.estimators[point].warm_up()))
+        if self.condition is not None:
+            statuses.append(condition_status(self._condition,
+                                             self.condition.waiting(self._newest)))
         self._diagnostics.publish(messages.cdr(messages.diagnostics_message(
             self.get_clock().now().nanoseconds, statuses)))
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 import sys
 import time
 
+from geometry_msgs.msg import TwistStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -43,7 +44,7 @@ from ..parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULA
                           SPECS, vehicle_from_mapping, VEHICLE_NAMES)
 from ..simulation import TrackVehicleSimulation
 from ..spectral import predict
-from ..topics import imu_topic, PREDICTED_TOPIC, STREAM_DEPTH, TRACK_TOPIC
+from ..topics import imu_topic, PREDICTED_TOPIC, SPEED_TOPIC, STREAM_DEPTH, TRACK_TOPIC
 from ..track import KMH, roughness_for
 from ..vehicle import POINT_NAMES
 
@@ -58,6 +59,10 @@ SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=ReliabilityPolicy.RELIAB
                         durability=DurabilityPolicy.VOLATILE)
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# 10 Hz of data: at rate factor 16 the 60 000-sample history of the streams is 7.5 s; the
+# same 7.5 s of /vehicle/speed is 1 200 messages
+SPEED_QOS = QoSProfile(depth=1200, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
 
 
 class TrackVehicleSim(Node):
@@ -97,6 +102,7 @@ class TrackVehicleSim(Node):
         self._track_encoder = messages.TrackEncoder()
         self._track = self.create_publisher(JointState, TRACK_TOPIC, SENSOR_QOS)
         self._predicted = self.create_publisher(JointState, PREDICTED_TOPIC, LATCHED_QOS)
+        self._speed = self.create_publisher(TwistStamped, SPEED_TOPIC, SPEED_QOS)
         self._clock_publisher = self.create_publisher(Clock, '/clock', 10) \
             if run['publish_clock'] else None
         self._wall_start = time.monotonic()
@@ -186,6 +192,8 @@ class TrackVehicleSim(Node):
         for row in self._track_encoder.encode(stamps, chunk.irregularity,
                                               chunk.irregularity_rate):
             self._track.publish(row.tobytes())
+        for stamp in messages.speed_stamps(stamps, self.sim.start_ns):
+            self._speed.publish(messages.cdr(messages.speed_message(stamp, self.sim.speed)))
         if self._clock_publisher:
             self._clock_publisher.publish(messages.cdr(messages.clock_message(
                 int(stamps[-1]))))
