@@ -29,8 +29,10 @@ on its low track, not the truth.
   damping (zeta_zc x 0.7), 250 km/h, low track: how often each is called 'degraded'.
 * **length**: N runs at 250 km/h, low track, of 5, 10, 20 and 40 min (the first minutes of
   one 40-min ride): median |error| and median 95 % half-width per parameter.
-* **speed**: N 10-min runs at 80, 160, 250 and 300 km/h: how often each parameter is
-  identified, and the median half-width.
+* **speed**: N/2 10-min runs at 40, 80, 160, 250 and 300 km/h: how often each parameter
+  is identified, and the median half-width.
+* **sensor noise**: N/2 10-min runs at 80 and 250 km/h with white noise of 0.05 and
+  0.2 m/s^2 rms on every IMU axis (a phone's accelerometer is ~0.05).
 
 Run: python bench/study_identify.py [--seeds N] [--workers W] [--plot PNG]
 (default 24 seeds, 2 workers; about 10 min on this machine).
@@ -55,13 +57,15 @@ SHORT = {'bending_frequency': 'f_b', 'bending_damping_ratio': 'zeta_mc',
          'track_roughness_A': 'A'}
 LENGTHS = (5, 10, 20, 40)
 SPEEDS = (40, 80, 160, 250, 300)
+NOISY_SPEEDS = (80, 250)
+NOISE = (0.05, 0.2)          # m/s^2 rms at 500 Hz: ~300 and ~1 300 ug/sqrt(Hz) (phones)
 
 
-def ride(truth_values, speed_kmh, roughness, seed, minutes_list):
+def ride(truth_values, speed_kmh, roughness, seed, minutes_list, noise=0.0):
     """Identify from the first m minutes of one simulated ride, for each m in the list."""
     base = load_config().vehicle
     spectra = ride_spectra(vehicle_with(base, truth_values), speed_kmh * KMH, roughness, seed,
-                           [60.0 * m for m in minutes_list], RATE)
+                           [60.0 * m for m in minutes_list], RATE, noise=noise)
     out = {}
     for m in minutes_list:
         result = fit_spectra(spectra[60.0 * m], base, speed_kmh * KMH, ROUGHNESS_A['low'])
@@ -103,6 +107,12 @@ def length_case(seed):
 def speed_case(args):
     seed, speed = args
     return speed, ride(nominal_truth(), speed, ROUGHNESS_A['low'], 3000 + seed, [10])[10]
+
+
+def noise_case(args):
+    seed, speed, noise = args
+    result = ride(nominal_truth(), speed, ROUGHNESS_A['low'], 4000 + seed, [10], noise)[10]
+    return speed, noise, result
 
 
 def _errors(results, truths):
@@ -168,6 +178,8 @@ def main() -> None:
 
     speeds = list(pool.map(speed_case, [(s, v) for s in range(args.seeds // 2)
                                         for v in SPEEDS]))
+    noisy = list(pool.map(noise_case, [(s, v, n) for s in range(args.seeds // 2)
+                                       for v in NOISY_SPEEDS for n in NOISE]))
     pool.shutdown()
     print('\nSpeed: 10-min rides, low track, nominal vehicle: identified / median ±95 %\n')
     print(f"| km/h | {' | '.join(SHORT[n] for n in NAMES)} |")
@@ -178,6 +190,20 @@ def main() -> None:
         cells = ' | '.join(f'{sum(np.isfinite(half[n]))}/{len(rs)}, {np.nanmedian(half[n]):.1%}'
                            if np.isfinite(half[n]).any() else f'0/{len(rs)}' for n in NAMES)
         print(f'| {v} | {cells} |')
+
+    print('\nSensor noise: 10-min rides, low track, nominal vehicle, white noise on every '
+          'IMU axis: identified / median |error| / median ±95 %\n')
+    print(f"| km/h | noise m/s² rms | {' | '.join(SHORT[n] for n in NAMES)} |")
+    print('|---' * (len(NAMES) + 2) + '|')
+    for v in NOISY_SPEEDS:
+        for level in NOISE:
+            rs = [r for s, n, r in noisy if s == v and n == level]
+            err, half = _errors(rs, [base] * len(rs))
+            cells = ' | '.join(
+                f'{sum(np.isfinite(half[n]))}/{len(rs)}, {np.nanmedian(err[n]):.1%}, '
+                f'{np.nanmedian(half[n]):.1%}' if np.isfinite(half[n]).any() else f'0/{len(rs)}'
+                for n in NAMES)
+            print(f'| {v} | {level:g} | {cells} |')
 
     from ride_comfort_ros.figures import pyplot, save
     plt = pyplot()

@@ -73,9 +73,11 @@ Z95 = 1.959963984540054   # two-sided 95 % normal quantile
 MODEL_REACH = 3.0         # the model is evaluated to 3x the band's top (above: ~0 power)
 SCAN = np.exp(np.linspace(math.log(0.6), math.log(1.6), 49))   # f_b scan, x nominal
 # search limits on the log scale; an estimate that ends there is not an estimate
-LIMITS = {'bending_damping_ratio': (1e-3, 0.5), 'secondary_damping_ratio': (1e-3, 2.0),
+LIMITS = {'bending_damping_ratio': (1e-3, 0.2), 'secondary_damping_ratio': (1e-3, 2.0),
           'primary_damping_ratio': (1e-3, 2.0), 'track_roughness_A': (1e-9, 1e-3)}
 STEP = 1e-4               # forward-difference step on the log scale
+STARTS = 3                # local minima of the f_b scan that Gauss-Newton starts from
+PROFILE_STEPS = 30        # scoring steps for A and the noise floors at a scanned f_b
 
 
 def nominal_values(vehicle: VehicleParameters, roughness: float) -> np.ndarray:
@@ -148,8 +150,10 @@ class Identification:
     measured: np.ndarray             # (bins, points) Welch PSD, (m/s^2)^2/Hz
     fitted: np.ndarray               # (bins, points) expected Welch PSD of the fit
     start: np.ndarray                # (bins, points) expected Welch PSD of the given vehicle
+    noise: np.ndarray                # (points,) fitted white noise floor, (m/s^2)^2/Hz
     segments: int
     iterations: int
+    evaluations: int                 # of the likelihood (each one model spectrum)
     warnings: list[str] = field(default_factory=list)
 
 
@@ -168,9 +172,9 @@ class _Likelihood:
         self._reach = self.expected.fine <= top
         self.evaluations = 0
 
-    def expect(self, theta: np.ndarray) -> np.ndarray:
-        """Return the expected Welch PSD at the bins used, (bins, points), for theta (log)."""
-        values = np.exp(theta)
+    def vehicle(self, theta: np.ndarray) -> np.ndarray:
+        """Return the model's expected Welch PSD, (bins, points), for theta (log scale)."""
+        values = np.exp(theta[:len(NAMES)])
         model = VehicleModel(vehicle_with(self.base, values))
         fine = np.zeros((len(self.expected.fine), len(self.points)))
         spectra = predict(model, self.speed, float(values[4]),
@@ -179,30 +183,66 @@ class _Likelihood:
         self.evaluations += 1
         return self.expected(fine)[self.index]
 
+    def expect(self, theta: np.ndarray, vehicle: np.ndarray | None = None) -> np.ndarray:
+        """Return the expected Welch PSD: the vehicle's plus each point's noise floor."""
+        vehicle = self.vehicle(theta) if vehicle is None else vehicle
+        return vehicle + np.exp(theta[len(NAMES):])[None, :]
+
     def cost(self, expected: np.ndarray) -> float:
         """Negative log-likelihood per segment (up to a constant)."""
         if not np.all(expected > 0):
             return math.inf
         return float(np.sum(np.log(expected) + self.measured / expected))
 
-    def jacobian(self, theta: np.ndarray, expected: np.ndarray) -> np.ndarray:
-        """Return d log E / d theta, (bins, points, 5): forward differences; A exactly."""
-        out = np.empty(expected.shape + (len(theta),))
-        for j in range(len(theta) - 1):
+    def jacobian(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """
+        Return E and d log E / d theta, (bins, points, parameters).
+
+        The vehicle's four by forward differences; A and the noise floors exactly (E is
+        linear in each: d log E / d log A = vehicle / E, d log E / d log N_p = N_p / E).
+        """
+        vehicle = self.vehicle(theta)
+        expected = self.expect(theta, vehicle)
+        out = np.zeros(expected.shape + (len(theta),))
+        floors = np.exp(theta[len(NAMES):])
+        for j in range(4):
             moved = theta.copy()
             moved[j] += STEP
             out[..., j] = (np.log(self.expect(moved)) - np.log(expected)) / STEP
-        out[..., -1] = 1.0
-        return out
+        out[..., 4] = vehicle / expected
+        for k in range(len(self.points)):
+            out[:, k, len(NAMES) + k] = floors[k] / expected[:, k]
+        return expected, out
 
 
 def _best_roughness(likelihood: _Likelihood, theta: np.ndarray) -> tuple[np.ndarray, float]:
-    """Theta with A at its closed-form optimum (E is proportional to A), and the cost."""
+    """
+    Theta with A and the noise floors at their optimum for its vehicle shape, and the cost.
+
+    E = A U + N_p is linear in both, so they are fitted with U fixed (one model
+    evaluation): Fisher scoring on (log A, log N_p), which needs no further model.
+    """
     theta = theta.copy()
-    unit = likelihood.expect(theta) / math.exp(theta[4])
-    scale = float(np.mean(likelihood.measured / unit))
-    theta[4] = math.log(scale)
-    return theta, likelihood.cost(unit * scale)
+    unit = likelihood.vehicle(theta) / math.exp(theta[4])
+    p = likelihood.measured
+    points = p.shape[1]
+    phi = np.concatenate([[theta[4]], theta[len(NAMES):]])
+    for _ in range(PROFILE_STEPS):
+        signal_part = math.exp(phi[0]) * unit
+        floors = np.exp(phi[1:])[None, :]
+        expected = signal_part + floors
+        grad = np.zeros(p.shape + (1 + points,))
+        grad[..., 0] = signal_part / expected
+        for k in range(points):
+            grad[:, k, 1 + k] = floors[0, k] / expected[:, k]
+        score = np.einsum('fp,fpj->j', p / expected - 1.0, grad)
+        info = np.einsum('fpi,fpj->ij', grad, grad)
+        step = np.clip(np.linalg.lstsq(info, score, rcond=None)[0], -1.0, 1.0)
+        phi = phi + step
+        if np.max(np.abs(step)) < 1e-4:
+            break
+    theta[4], theta[len(NAMES):] = phi[0], phi[1:]
+    return theta, likelihood.cost(math.exp(phi[0]) * unit + np.exp(phi[1:])[None, :])
 
 
 def fit(base: VehicleParameters, speed: float, roughness: float, psd: np.ndarray,
@@ -218,8 +258,13 @@ def fit(base: VehicleParameters, speed: float, roughness: float, psd: np.ndarray
     """
     likelihood = _Likelihood(base, speed, psd, rate, nperseg, band, points)
     start_values = nominal_values(base, roughness)
-    theta0 = np.log(start_values)
-    start = likelihood.expect(theta0)
+    # each point's noise floor (sensor noise, unmodelled inputs): white, (m/s^2)^2/Hz, from
+    # 1e-10 to 10 x that point's median measured PSD; it starts at half the measured PSD's
+    # 5th percentile (a floor cannot lie far above the spectrum's low parts)
+    median = np.median(likelihood.measured, axis=0)
+    floor0 = np.maximum(0.5 * np.percentile(likelihood.measured, 5, axis=0), 2e-10 * median)
+    theta0 = np.log(np.concatenate([start_values, floor0]))
+    start = likelihood.vehicle(theta0)
     warnings: list[str] = []
     if len(likelihood.index) < 20:
         raise IdentificationError(f'{len(likelihood.index)} frequency bins in '
@@ -228,15 +273,37 @@ def fit(base: VehicleParameters, speed: float, roughness: float, psd: np.ndarray
     f_lo, f_hi = band[0] * 1.05, band[1] / 1.05
     scan = [f for f in start_values[0] * SCAN if f_lo <= f <= f_hi] or \
         [min(max(start_values[0], f_lo), f_hi)]          # the given peak is outside the band
-    best = min((_best_roughness(likelihood, np.concatenate([[math.log(f)], theta0[1:]]))
-                for f in scan), key=lambda pair: pair[1])
-    theta, cost = best
-    lower = np.log([f_lo] + [LIMITS[n][0] for n in NAMES[1:]])
-    upper = np.log([f_hi] + [LIMITS[n][1] for n in NAMES[1:]])
+    scanned = [_best_roughness(likelihood, np.concatenate([[math.log(f)], theta0[1:]]))
+               for f in scan]
+    lower = np.log(np.concatenate([[f_lo], [LIMITS[n][0] for n in NAMES[1:]], 1e-10 * median]))
+    upper = np.log(np.concatenate([[f_hi], [LIMITS[n][1] for n in NAMES[1:]], 10.0 * median]))
+    # Gauss-Newton from the scan's best STARTS local minima (a noise floor can make a wrong
+    # peak look right at first); the lowest final cost wins
+    costs = [cost for _, cost in scanned]
+    minima = [j for j in range(len(costs)) if (j == 0 or costs[j] < costs[j - 1])
+              and (j + 1 == len(costs) or costs[j] <= costs[j + 1])]
+    starts = [scanned[j][0] for j in sorted(minima, key=costs.__getitem__)[:STARTS]]
+    runs = [_gauss_newton(likelihood, t, lower, upper, max_iterations) for t in starts]
+    theta, iterations, converged = min(runs, key=lambda run: likelihood.cost(
+        likelihood.expect(run[0])))
+    if not converged:
+        warnings.append(f'identify: no convergence in {max_iterations} iterations; the '
+                        'values are the last iterate')
+    expected, grad = likelihood.jacobian(theta)
+    scores = np.einsum('fp,fpj->fj', likelihood.measured / expected - 1.0, grad)
+    info = np.einsum('fpi,fpj->ij', grad, grad)
+    estimates = _estimates(theta, info, scores.T @ scores, lower, upper)
+    return Identification(estimates, likelihood.frequency, likelihood.measured, expected,
+                          start, np.exp(theta[len(NAMES):]), int(segments), iterations,
+                          likelihood.evaluations, warnings)
+
+
+def _gauss_newton(likelihood: _Likelihood, theta: np.ndarray, lower: np.ndarray,
+                  upper: np.ndarray, max_iterations: int) -> tuple[np.ndarray, int, bool]:
+    """Fisher scoring with a halving line search, inside the limits: (theta, steps, done)."""
     iterations = 0
     for iterations in range(1, max_iterations + 1):
-        expected = likelihood.expect(theta)
-        grad = likelihood.jacobian(theta, expected)
+        expected, grad = likelihood.jacobian(theta)
         residual = likelihood.measured / expected - 1.0
         score = np.einsum('fp,fpj->j', residual, grad)
         info = np.einsum('fpi,fpj->ij', grad, grad)
@@ -253,27 +320,24 @@ def fit(base: VehicleParameters, speed: float, roughness: float, psd: np.ndarray
         if trial_cost <= cost:
             theta = trial
         if np.max(np.abs(moved)) < 1e-6 or trial_cost > cost:
-            break
-    else:
-        warnings.append(f'identify: no convergence in {max_iterations} iterations; the '
-                        'values are the last iterate')
-    expected = likelihood.expect(theta)
-    grad = likelihood.jacobian(theta, expected)
-    scores = np.einsum('fp,fpj->fj', likelihood.measured / expected - 1.0, grad)
-    info = np.einsum('fpi,fpj->ij', grad, grad)
-    estimates = _estimates(theta, info, scores.T @ scores, lower, upper)
-    return Identification(estimates, likelihood.frequency, likelihood.measured, expected,
-                          start, int(segments), iterations, warnings)
+            return theta, iterations, True
+    return theta, iterations, False
 
 
 def _estimates(theta: np.ndarray, info: np.ndarray, outer: np.ndarray, lower: np.ndarray,
                upper: np.ndarray) -> dict[str, Estimate]:
     """Values, sandwich intervals and identifiability, per unknown."""
+    # a parameter at its limit is held there: the interval is that of the others with it
+    # fixed (a noise floor at its lower limit is a record without noise, the usual case
+    # for simulated rides)
+    at_limit = np.minimum(theta - lower, upper - theta) < 1e-3
+    free = np.flatnonzero(~at_limit)
+    se = np.full(len(theta), np.inf)
     try:
-        inverse = np.linalg.inv(info)
-        cov = inverse @ outer @ inverse
-        se = np.sqrt(np.maximum(np.diag(cov), 0.0))
-        if not np.all(np.isfinite(se)):
+        inverse = np.linalg.inv(info[np.ix_(free, free)])
+        cov = inverse @ outer[np.ix_(free, free)] @ inverse
+        se[free] = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        if not np.all(np.isfinite(se[free])):
             raise np.linalg.LinAlgError
     except np.linalg.LinAlgError:
         return {n: Estimate(n, None, None, 'no information: the spectra do not determine '
@@ -281,13 +345,13 @@ def _estimates(theta: np.ndarray, info: np.ndarray, outer: np.ndarray, lower: np
                 for n in NAMES}
     out = {}
     for j, name in enumerate(NAMES):
-        lo, hi = math.exp(theta[j] - Z95 * se[j]), math.exp(theta[j] + Z95 * se[j])
-        at_limit = min(theta[j] - lower[j], upper[j] - theta[j]) < 1e-3
-        if at_limit:
+        if at_limit[j]:
             reason = (f'the fit ends at its search limit ({math.exp(lower[j]):.3g} to '
                       f'{math.exp(upper[j]):.3g} {UNITS[name]}): no estimate inside it')
             out[name] = Estimate(name, None, None, reason)
-        elif hi / lo > MAX_SPAN:
+            continue
+        lo, hi = math.exp(theta[j] - Z95 * se[j]), math.exp(theta[j] + Z95 * se[j])
+        if hi / lo > MAX_SPAN:
             reason = (f'not identifiable from this record: its 95 % interval '
                       f'{lo:.3g} to {hi:.3g} {UNITS[name]} spans a factor {hi / lo:.2f} '
                       f'(more than {MAX_SPAN:g}); a longer record or another speed may '

@@ -27,6 +27,8 @@ from pathlib import Path
 import sys
 from typing import Callable, Sequence
 
+import numpy as np
+
 from . import interrupts, provenance
 from .bag import BagWriter, DEFAULT_COMPRESSION
 from .bag_reader import BagMessages, custom_data as custom_data_of, iter_batches, open_bag
@@ -385,14 +387,15 @@ def _choose_topics(bag: BagMessages, topics: Sequence[str], points: Sequence[str
 
 def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, seed: int,
                  durations: Sequence[float], sample_rate: float = 500.0,
-                 segment: float | None = None) -> dict[float, dict]:
+                 segment: float | None = None, noise: float = 0.0) -> dict[float, dict]:
     """
     Return the estimator's spectra of a simulated ride, without a bag: duration -> spectra.
 
     Track -> vehicle -> IMU -> the estimator's intake (rate from the stamps, mounting from
     the first 120 s, resampler) with spectra on, as ``replay`` runs it on the bag that
     ``simulate`` would write (``test_identify.py`` checks the two agree); one ride, its
-    first ``d`` seconds for every ``d`` in ``durations``. ``speed`` in m/s.
+    first ``d`` seconds for every ``d`` in ``durations``. ``speed`` in m/s. ``noise``: rms
+    (m/s^2) of white sensor noise added to each axis of each IMU (seeded by ``seed``).
     """
     from .identification import SEGMENT
     sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS)
@@ -400,11 +403,14 @@ def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, see
     monitors = {d: ComfortMonitor(points, spectrum_segment=segment or SEGMENT)
                 for d in durations}
     out: dict[float, dict] = {}
+    rng = np.random.default_rng([seed, 12299])
     done, chunk = 0, int(10 * sample_rate)
     while monitors:
         c = sim.step(chunk)
         done += chunk
-        forces = [imu_samples(c.carbody, i).linear_acceleration for i in range(len(points))]
+        forces = [imu_samples(c.carbody, i).linear_acceleration
+                  + (rng.normal(0.0, noise, (chunk, 3)) if noise else 0.0)
+                  for i in range(len(points))]
         for d, monitor in list(monitors.items()):
             keep = min(chunk, int(round(d * sample_rate)) - (done - chunk))
             for p, force in zip(points, forces):

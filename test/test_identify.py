@@ -243,3 +243,14 @@ def test_condition_monitor_identifies_each_period(changed):
     empty = condition.identify(periods[2].__class__({}, np.full(3, 69.0), 0, 10 ** 9))
     assert empty[NAMES[0]] == {'value': None, 'reason': 'no point has a whole segment of '
                                'clean data to identify from'}
+
+
+def test_a_short_phone_recording_is_refused_in_one_line(tmp_path, cli):
+    """A real recording (PyRidy's 19.7-s sample4, 431.7 Hz, phone tilted 53 deg)."""
+    from test_real_recordings import phone_bag, TOPIC
+    bag, _, _ = phone_bag('sample4', tmp_path / 'phone')
+    code, out, err = cli(['identify', bag, '--topics', TOPIC, '--points', 'centre',
+                          '--speed', '120'])
+    assert code == 2 and out == ''
+    (line,) = err.splitlines()
+    assert line.startswith(f'ride-comfort: error: {bag}: ') and 'too short' in line, line

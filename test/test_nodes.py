@@ -19,6 +19,7 @@ Skipped where rclpy is not importable (no ROS 2 install, as on the CI machine). 
 on loopback and on a domain of its own.
 """
 
+import json
 import math
 import random
 import time
@@ -290,3 +291,41 @@ def test_simulator_rejects_bad_parameters(context):
     node = sim_node(context, EI=3.16e9)             # EI alone replaces bending_frequency
     assert node.vehicle.EI == 3.16e9 and node.vehicle.bending_frequency is None
     node.destroy_node()
+
+
+def test_estimator_identifies_a_weak_secondary_damper_and_warns(context):
+    """Simulator (secondary damping halved) -> estimator with a 60-s identify_period."""
+    from geometry_msgs.msg import TwistStamped
+    from std_msgs.msg import String
+    from ride_comfort_ros.parameters import load_config
+    damping = load_config().vehicle.secondary_vertical_damping
+    sim = sim_node(context, duration=75.0, rate_factor=16.0,
+                   secondary_vertical_damping=damping / 2, wait_for_subscribers=1)
+    estimator = estimator_node(context, identify_period=60.0, block_duration=5.0,
+                               evaluation_blocks=60)
+    probe = Probe(context)
+    conditions, speeds = [], []
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    probe.node.create_subscription(String, '/vehicle/condition', conditions.append, latched)
+    probe.node.create_subscription(TwistStamped, '/vehicle/speed', speeds.append, 100)
+    executor = SingleThreadedExecutor(context=context)
+    for node in (probe.node, estimator, sim):
+        executor.add_node(node)
+    assert spin_until(executor, lambda: bool(conditions), timeout=120.0)
+    answer = json.loads(conditions[0].data)
+    assert speeds and speeds[0].twist.linear.x == pytest.approx(250 / 3.6)
+    assert answer['speed_kmh'] == pytest.approx(250.0)
+    # 60 s of data: enough for the bending frequency (a sharp peak: within 1 %) and for a
+    # damper at half its nominal value (50 % off, the rule's band is 15 %)
+    assert answer['bending_frequency']['value'] == pytest.approx(8.0, rel=0.01)
+    assert answer['verdicts']['secondary_damping_ratio'] == 'degraded'
+    assert answer['change']['secondary_damping_ratio'] == pytest.approx(-0.5, abs=0.1)
+    assert spin_until(executor, lambda: any(
+        s.name == 'ride_comfort: condition' and s.level == bytes([1])  # WARN
+        for m in probe.diagnostics[-2:] for s in m.status), timeout=5.0)
+    (status,) = [s for s in probe.diagnostics[-1].status if s.name == 'ride_comfort: condition']
+    assert status.message.startswith('degraded: secondary_damping_ratio')
+    executor.shutdown()
+    for node in (sim, estimator, probe.node):
+        node.destroy_node()
