@@ -537,21 +537,49 @@ def cmd_replay(args: argparse.Namespace) -> int:
                         'cover what was read')
 
 
+def _run_speed(args: argparse.Namespace, path: Path, made: dict[str, Any]
+               ) -> tuple[float | None, str, list[str]]:
+    """
+    Return the run's speed (km/h, None: unknown), where it came from, and warnings.
+
+    ``--speed``, else the mean of the bag's /vehicle/speed (said when it varies by more
+    than 5 %), else the bag's provenance (``speed_kmh``).
+    """
+    from .bag_reader import iter_batches, open_bag
+    from .messages import decode_speeds
+    from .topics import SPEED_TOPIC
+    if args.speed is not None:
+        speed = _speeds(args.speed)
+        if len(speed) != 1:
+            raise ParameterError(f'--speed: {args.command} takes one speed')
+        return speed[0], '--speed', []
+    bag = open_bag(path)
+    if SPEED_TOPIC in bag.topics:
+        payloads = [p for _, batch, _, _ in iter_batches(bag, [SPEED_TOPIC]) for p in batch]
+        _, speeds = decode_speeds(payloads)
+        if len(speeds):
+            kmh = speeds / KMH
+            mean = float(np.mean(kmh))
+            warnings = [] if np.ptp(kmh) <= 0.05 * mean else [
+                f'{SPEED_TOPIC}: the speed varies from {kmh.min():.0f} to {kmh.max():.0f} km/h; '
+                f'the model takes one speed, the mean {mean:.0f} km/h']
+            return SPECS['speed_kmh'].check(mean, SPEED_TOPIC), SPEED_TOPIC, warnings
+    if 'speed_kmh' in made:
+        return SPECS['speed_kmh'].check(float(made['speed_kmh']),
+                                        "bag's custom_data speed_kmh"), \
+            "the bag's custom_data", []
+    return None, '', []
+
+
 def _prediction(args: argparse.Namespace, config: Config, made: dict[str, Any],
                 weighting: str):
-    """Return the report's model spectrum, or None and why (speed: --speed, then the bag)."""
+    """Return the report's model spectrum, or None and why; and warnings on the speed."""
     from .report import Prediction, prediction_psd
-    if args.speed is not None:
-        speed, source = _speeds(args.speed), '--speed'
-        if len(speed) != 1:
-            raise ParameterError('--speed: a report takes one speed')
-        speed = speed[0]
-    elif 'speed_kmh' in made:
-        speed = SPECS['speed_kmh'].check(float(made['speed_kmh']),
-                                         "bag's custom_data speed_kmh")
-        source = "the bag's custom_data"
-    else:
-        return None, 'the bag does not say its speed; give it with --speed KMH'
+    from .topics import SPEED_TOPIC
+    speed, source, warnings = _run_speed(args, Path(args.bag), made)
+    if speed is None:
+        return None, (f'the bag has no {SPEED_TOPIC} and does not say its speed; give it '
+                      'with --speed KMH'), []
     vehicle, what = config.vehicle, f'config {config.path}'
     if isinstance(made.get('vehicle'), dict) and args.config is None:
         vehicle = replace_vehicle(config.vehicle, "bag's custom_data vehicle", **made['vehicle'])
@@ -562,7 +590,7 @@ def _prediction(args: argparse.Namespace, config: Config, made: dict[str, Any],
     else:
         roughness, track = roughness_for(config['track_quality']), config['track_quality']
     frequency, psd = prediction_psd(vehicle, speed, roughness, weighting)
-    return Prediction(speed, source, roughness, track, what, frequency, psd), ''
+    return Prediction(speed, source, roughness, track, what, frequency, psd), '', warnings
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -579,7 +607,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     stage = StagedOutput(args.out, args.force, '--out')
     record = replay(Path(args.bag), topics, points, estimator)
     made = provenance.parse(record.provenance)
-    prediction, why = _prediction(args, config, made, estimator.weighting)
+    prediction, why, speed_warnings = _prediction(args, config, made, estimator.weighting)
+    record.warnings += speed_warnings
     metadata: dict[str, Any] = {
         'bag': args.bag, 'storage': ', '.join(record.formats),
         'messages': record.counts, 'seconds read': f'{record.duration:.1f}',
@@ -602,35 +631,6 @@ def cmd_report(args: argparse.Namespace) -> int:
                         'covers what was read')
 
 
-def _run_speed(args: argparse.Namespace, path: Path, made: dict[str, Any]
-               ) -> tuple[float, list[str]]:
-    """Return the run's speed (km/h) and warnings: --speed, /vehicle/speed, or provenance."""
-    from .bag_reader import iter_batches, open_bag
-    from .messages import decode_speeds
-    from .topics import SPEED_TOPIC
-    if args.speed is not None:
-        speed = _speeds(args.speed)
-        if len(speed) != 1:
-            raise ParameterError(f'--speed: {args.command} takes one speed')
-        return speed[0], []
-    bag = open_bag(path)
-    if SPEED_TOPIC in bag.topics:
-        payloads = [p for _, batch, _, _ in iter_batches(bag, [SPEED_TOPIC]) for p in batch]
-        _, speeds = decode_speeds(payloads)
-        if len(speeds):
-            kmh = speeds / KMH
-            mean = float(np.mean(kmh))
-            warnings = [] if np.ptp(kmh) <= 0.05 * mean else [
-                f'{SPEED_TOPIC}: the speed varies from {kmh.min():.0f} to {kmh.max():.0f} km/h; '
-                f'the fit assumes one speed, the mean {mean:.0f} km/h']
-            return SPECS['speed_kmh'].check(mean, SPEED_TOPIC), warnings
-    if 'speed_kmh' in made:
-        return SPECS['speed_kmh'].check(float(made['speed_kmh']),
-                                        "bag's custom_data speed_kmh"), []
-    raise ParameterError(f'{path}: no {SPEED_TOPIC} and no speed in its metadata: give the '
-                         'speed with --speed KMH')
-
-
 def cmd_identify(args: argparse.Namespace) -> int:
     """Bending frequency and damping, suspension damping and track roughness from a ride."""
     from .identification import contract, fit_spectra, NAMES, nominal_values, SEGMENT
@@ -643,8 +643,12 @@ def cmd_identify(args: argparse.Namespace) -> int:
         spectrum_segment=SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
     from .bag_reader import custom_data, open_bag
-    speed, warnings = _run_speed(args, Path(args.bag),
-                                 provenance.parse(custom_data(open_bag(Path(args.bag)))))
+    from .topics import SPEED_TOPIC
+    speed, _, warnings = _run_speed(args, Path(args.bag),
+                                    provenance.parse(custom_data(open_bag(Path(args.bag)))))
+    if speed is None:
+        raise ParameterError(f'{args.bag}: no {SPEED_TOPIC} and no speed in its metadata: give '
+                             'the speed with --speed KMH')
     record = replay(Path(args.bag), topics, points, estimator)
     start_roughness = roughness_for(config['track_quality'])
     try:
@@ -718,6 +722,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help='sensor-to-carbody rotation, one for all points or one per '
                        "point: auto (roll, pitch from the median specific force), 'auto "
                        "yaw=DEG', or ROLL,PITCH,YAW in degrees (default from config: auto)")
+
+    def bag_input(p: argparse.ArgumentParser) -> None:
+        p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag '
+                       'file (optionally .zstd)')
 
     def common(p: argparse.ArgumentParser) -> None:
         p.add_argument('--config', metavar='FILE', help='ros__parameters YAML (default: the '
@@ -803,8 +811,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_play)
 
     p = sub.add_parser('replay', help='evaluate a recorded bag (rosbag2 MCAP or sqlite3, ROS 1)')
-    p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file '
-                   '(optionally .zstd)')
+    bag_input(p)
     p.add_argument('--json', action='store_true', help='print one JSON object')
     p.add_argument('--out', metavar='DIR', help='directory to create (its parent must '
                    'exist) with CSV, PNG and an MCAP of the comfort topics')
@@ -815,11 +822,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser('report', help='one self-contained HTML page of a bag: comfort per '
                        'point, over time, spectra against the model, warnings, metadata')
-    p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file')
+    bag_input(p)
     p.add_argument('--out', required=True, metavar='DIR', help='directory to create (its '
                    'parent must exist) with report.html')
     p.add_argument('--speed', metavar='KMH', help="the run's speed in km/h for the model "
-                   "spectrum (default: the bag's own, if it says)")
+                   "spectrum (default: the bag's /vehicle/speed, else its metadata)")
     estimator_inputs(p)
     force(p)
     common(p)
@@ -827,7 +834,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser('identify', help='identify the vehicle from its own ride: bending '
                        'frequency and damping, suspension damping, track roughness')
-    p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag file')
+    bag_input(p)
     p.add_argument('--speed', metavar='KMH', help="the run's speed in km/h (default: the "
                    "bag's /vehicle/speed, else its metadata)")
     p.add_argument('--json', action='store_true', help='print one JSON object')

@@ -148,7 +148,7 @@ def test_the_run_and_its_making_are_shown(simulated):
     assert values['bag: speed_kmh'] == '250' and values['bag: seed'] == '4'
     assert values['bag: kind'] == 'simulation'
     assert values['messages'] == json.dumps(dict.fromkeys(IMU, 155_000))
-    assert 'at 250 km/h (speed from the bag' in text
+    assert 'at 250 km/h (speed from /vehicle/speed)' in text
     assert 'Warnings (0)' in text
 
 
@@ -172,7 +172,8 @@ def test_a_bag_without_its_speed_gets_the_model_from_speed(simulated):
     plain = _copy_without_provenance(bag, tmp / 'plain', 30.0)
     assert _run(['report', str(plain), '--out', str(tmp / 'p1')])[0] == 0
     text = (tmp / 'p1' / 'report.html').read_text()
-    assert 'No model spectrum: the bag does not say its speed; give it with --speed KMH' in text
+    assert ('No model spectrum: the bag has no /vehicle/speed and does not say its speed; '
+            'give it with --speed KMH') in text
     assert all(row[9] == '–' for row in _points_table(_Page(text)).values())
     assert _run(['report', str(plain), '--speed', '250', '--out', str(tmp / 'p2')])[0] == 0
     text = (tmp / 'p2' / 'report.html').read_text()
