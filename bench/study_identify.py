@@ -213,6 +213,7 @@ def main() -> None:
         axes[1].loglog(LENGTHS, [table[m][n][1] for m in LENGTHS], 'o-', label=SHORT[n])
     for ax, title in zip(axes, ('median |error|', 'median 95 % half-width')):
         ax.set_xticks(LENGTHS, [str(m) for m in LENGTHS])
+        ax.xaxis.set_minor_formatter(plt.NullFormatter())
         ax.set_xlabel('record length [min]')
         ax.set_title(f'{title}, 250 km/h, {args.seeds} seeds')
         ax.grid(True, which='both', alpha=0.3)

@@ -537,26 +537,38 @@ def cmd_replay(args: argparse.Namespace) -> int:
                         'cover what was read')
 
 
-def _run_speed(args: argparse.Namespace, path: Path, made: dict[str, Any]
+def _given_speed(args: argparse.Namespace) -> float | None:
+    """Return --speed (km/h), checked, or None."""
+    if args.speed is None:
+        return None
+    speed = _speeds(args.speed)
+    if len(speed) != 1:
+        raise ParameterError(f'--speed: {args.command} takes one speed')
+    return speed[0]
+
+
+def _has_speed(path: Path) -> bool:
+    """Say whether a bag can tell its speed (a /vehicle/speed topic or provenance), cheaply."""
+    from .bag_reader import custom_data, open_bag
+    from .topics import SPEED_TOPIC
+    bag = open_bag(path)
+    return SPEED_TOPIC in bag.topics or 'speed_kmh' in custom_data(bag)
+
+
+def _run_speed(args: argparse.Namespace, record: Any, made: dict[str, Any]
                ) -> tuple[float | None, str, list[str]]:
     """
     Return the run's speed (km/h, None: unknown), where it came from, and warnings.
 
-    ``--speed``, else the mean of the bag's /vehicle/speed (said when it varies by more
-    than 5 %), else the bag's provenance (``speed_kmh``).
+    ``--speed``, else the mean of the bag's /vehicle/speed (read along by ``replay``; said
+    when it varies by more than 5 %), else the bag's provenance (``speed_kmh``).
     """
-    from .bag_reader import iter_batches, open_bag
     from .messages import decode_speeds
     from .topics import SPEED_TOPIC
-    if args.speed is not None:
-        speed = _speeds(args.speed)
-        if len(speed) != 1:
-            raise ParameterError(f'--speed: {args.command} takes one speed')
-        return speed[0], '--speed', []
-    bag = open_bag(path)
-    if SPEED_TOPIC in bag.topics:
-        payloads = [p for _, batch, _, _ in iter_batches(bag, [SPEED_TOPIC]) for p in batch]
-        _, speeds = decode_speeds(payloads)
+    if (given := _given_speed(args)) is not None:
+        return given, '--speed', []
+    if record.kept.get(SPEED_TOPIC):
+        _, speeds = decode_speeds(record.kept[SPEED_TOPIC])
         if len(speeds):
             kmh = speeds / KMH
             mean = float(np.mean(kmh))
@@ -571,12 +583,12 @@ def _run_speed(args: argparse.Namespace, path: Path, made: dict[str, Any]
     return None, '', []
 
 
-def _prediction(args: argparse.Namespace, config: Config, made: dict[str, Any],
+def _prediction(args: argparse.Namespace, config: Config, record: Any, made: dict[str, Any],
                 weighting: str):
     """Return the report's model spectrum, or None and why; and warnings on the speed."""
     from .report import Prediction, prediction_psd
     from .topics import SPEED_TOPIC
-    speed, source, warnings = _run_speed(args, Path(args.bag), made)
+    speed, source, warnings = _run_speed(args, record, made)
     if speed is None:
         return None, (f'the bag has no {SPEED_TOPIC} and does not say its speed; give it '
                       'with --speed KMH'), []
@@ -605,9 +617,11 @@ def cmd_report(args: argparse.Namespace) -> int:
         _estimator_settings(config, args.weighting, args.sample_rate, args.mounting, points),
         spectrum_segment=SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out')
-    record = replay(Path(args.bag), topics, points, estimator)
+    from .topics import SPEED_TOPIC
+    record = replay(Path(args.bag), topics, points, estimator, keep=[SPEED_TOPIC])
     made = provenance.parse(record.provenance)
-    prediction, why, speed_warnings = _prediction(args, config, made, estimator.weighting)
+    prediction, why, speed_warnings = _prediction(args, config, record, made,
+                                                  estimator.weighting)
     record.warnings += speed_warnings
     metadata: dict[str, Any] = {
         'bag': args.bag, 'storage': ', '.join(record.formats),
@@ -642,14 +656,12 @@ def cmd_identify(args: argparse.Namespace) -> int:
         _estimator_settings(config, args.weighting, args.sample_rate, args.mounting, points),
         spectrum_segment=SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
-    from .bag_reader import custom_data, open_bag
     from .topics import SPEED_TOPIC
-    speed, _, warnings = _run_speed(args, Path(args.bag),
-                                    provenance.parse(custom_data(open_bag(Path(args.bag)))))
-    if speed is None:
+    if _given_speed(args) is None and not _has_speed(Path(args.bag)):    # before reading it
         raise ParameterError(f'{args.bag}: no {SPEED_TOPIC} and no speed in its metadata: give '
                              'the speed with --speed KMH')
-    record = replay(Path(args.bag), topics, points, estimator)
+    record = replay(Path(args.bag), topics, points, estimator, keep=[SPEED_TOPIC])
+    speed, _, warnings = _run_speed(args, record, provenance.parse(record.provenance))
     start_roughness = roughness_for(config['track_quality'])
     try:
         result = fit_spectra(record.spectra, config.vehicle, speed * KMH, start_roughness)

@@ -81,6 +81,7 @@ class ComfortRecord:
     # point -> Welch PSD of its carbody-frame specific force at the rate used longest
     # (only with EstimatorSettings.spectrum_segment)
     spectra: dict[str, WelchSpectrum] = field(default_factory=dict)
+    kept: dict[str, list[bytes]] = field(default_factory=dict)  # replay(keep=...): payloads
 
     def add(self, result: StepResult) -> None:
         self.updates.extend(result.updates)
@@ -278,17 +279,21 @@ def _explain(point: str, valid: int, est, estimator: EstimatorSettings) -> list[
 
 def replay(path: Path, topics: Sequence[str], points: Sequence[str],
            estimator: EstimatorSettings = EstimatorSettings(), out_bag: Path | None = None,
-           batch: int = 20000, custom_data: dict[str, str] | None = None) -> ComfortRecord:
+           batch: int = 20000, custom_data: dict[str, str] | None = None,
+           keep: Sequence[str] = ()) -> ComfortRecord:
     """
     Evaluate the Imu topics of a recorded bag; ``topics[i]`` is carbody point ``points[i]``.
 
     ``custom_data``: the provenance of the comfort bag ``out_bag`` (see ``provenance``).
+    ``keep``: other topics whose messages to keep as read (``record.kept``), in the same
+    pass over the bag (chunks hold every topic, so a second pass would read it all again).
     """
     bag = open_bag(path)
     record = ComfortRecord(list(points))
     record.provenance = custom_data_of(bag)
     problems: list[str] = []
     chosen = _choose_topics(bag, topics, points, problems)
+    extra = [t for t in keep if t in bag.topics and t not in chosen]
     record.points = list(chosen.values())
     monitor = estimator.monitor(list(chosen.values()))
     decoders = {t: ImuDecoder(t) for t in chosen}
@@ -309,8 +314,11 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
         pending[topic] = []
     try:
         try:
-            for topic, payloads, _, encoding in iter_batches(bag, list(chosen)):
+            for topic, payloads, _, encoding in iter_batches(bag, list(chosen) + extra):
                 interrupts.check()
+                if topic not in chosen:          # read along, kept as they are
+                    record.kept.setdefault(topic, []).extend(payloads)
+                    continue
                 queue = pending[topic]
                 queue.append((encoding, payloads))
                 counts[topic] += len(payloads)
