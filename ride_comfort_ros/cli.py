@@ -571,7 +571,7 @@ def _run_speed(args: argparse.Namespace, record: Any, made: dict[str, Any]
         _, speeds = decode_speeds(record.kept[SPEED_TOPIC])
         if len(speeds):
             kmh = speeds / KMH
-            mean = float(np.mean(kmh))
+            mean = round(float(np.mean(kmh)), 6)     # not 249.99999999999997 from m/s
             warnings = [] if np.ptp(kmh) <= 0.05 * mean else [
                 f'{SPEED_TOPIC}: the speed varies from {kmh.min():.0f} to {kmh.max():.0f} km/h; '
                 f'the model takes one speed, the mean {mean:.0f} km/h']
