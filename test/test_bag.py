@@ -31,6 +31,7 @@ import yaml
 
 NS = 10 ** 9
 TOPICS = {'/carbody/centre/imu': 'sensor_msgs/msg/Imu',
+          '/vehicle/speed': 'geometry_msgs/msg/TwistStamped',
           '/carbody/front/imu': 'sensor_msgs/msg/Imu',
           '/carbody/rear/imu': 'sensor_msgs/msg/Imu',
           '/track/irregularity': 'sensor_msgs/msg/JointState',

@@ -101,6 +101,13 @@ def _check_stamps(streamed: dict[str, list[int]]) -> None:
             assert times == [START_NS + k * STEP_NS for k in range(len(times))], topic
 
 
+def _first_chunk_written(partial: Path) -> bool:
+    # a begun bag holds its header and metadata records (a few kB); a zstd chunk of 1 MiB
+    # of messages adds ~170 kB
+    return any(f.stat().st_size > 20_000 for f in partial.glob('*.mcap')) \
+        if partial.exists() else False
+
+
 def _one_run(tmp: Path, signum: int, phase: str, delay: float) -> dict:
     """Start a 20-s simulation and signal it ``delay`` s after the phase's event."""
     tmp.mkdir()
@@ -108,8 +115,11 @@ def _one_run(tmp: Path, signum: int, phase: str, delay: float) -> dict:
     partial = tmp / 'run.partial'
     proc = _simulate(bag, duration=20)
     deadline = time.monotonic() + 60
-    if phase == 'running':          # the bag is begun: somewhere in the 40 s or the close
-        while not partial.exists() and proc.poll() is None and time.monotonic() < deadline:
+    if phase == 'running':          # the first chunk is on disk: the run is under way
+        # (not the directory's creation: on a loaded machine the set-up after it took
+        # longer than the 0.25 s of delays, and those signals ended runs with no bag)
+        while not _first_chunk_written(partial) and proc.poll() is None and \
+                time.monotonic() < deadline:
             time.sleep(0.001)
     elif phase == 'closing':        # metadata.yaml is written last, just before the rename
         while not (partial / 'metadata.yaml').exists() and proc.poll() is None and \
@@ -124,7 +134,7 @@ def _one_run(tmp: Path, signum: int, phase: str, delay: float) -> dict:
 
 def test_sigint_and_sigterm_at_20_instants_leave_whole_bags(tmp_path):
     # seeded instants, so a failure is reproducible: 5 from the start (interpreter, imports,
-    # set-up), 12 while running (up to 0.25 s after the bag is begun: the run takes ~0.3 s),
+    # set-up), 12 while running (up to 0.25 s after its first chunk: the run takes ~0.3 s),
     # 3 at the close; two runs at a time on two cores
     rng = random.Random(8)
     plan = [('start', rng.uniform(0.0, 1.2)) for _ in range(5)] + \
@@ -157,8 +167,11 @@ def test_sigint_and_sigterm_at_20_instants_leave_whole_bags(tmp_path):
         else:                                       # stopped before the bag was begun
             outcomes['none'] += 1
             assert 'nothing was written' in run['err'], where
-    # the instants must really have hit the phases, or the test proves less
-    assert outcomes['bag'] >= 6 and outcomes['none'] >= 3, outcomes
+    # the instants must really have hit the phases, or the test proves less: the start
+    # (before Python's handlers or before the bag: which, depends on the machine's load)
+    # and the run
+    assert outcomes['bag'] >= 6, outcomes
+    assert outcomes['none'] + outcomes['killed at start'] >= 3, outcomes
 
 
 def test_kill_9_loses_at_most_the_open_chunk_and_replay_recovers_it(tmp_path):
