@@ -31,7 +31,6 @@ import yaml
 
 NS = 10 ** 9
 TOPICS = {'/carbody/centre/imu': 'sensor_msgs/msg/Imu',
-          '/vehicle/speed': 'geometry_msgs/msg/TwistStamped',
           '/carbody/front/imu': 'sensor_msgs/msg/Imu',
           '/carbody/rear/imu': 'sensor_msgs/msg/Imu',
           '/track/irregularity': 'sensor_msgs/msg/JointState',
@@ -41,7 +40,8 @@ TOPICS = {'/carbody/centre/imu': 'sensor_msgs/msg/Imu',
           '/comfort/centre/n_mv': 'std_msgs/msg/Float64',
           '/comfort/front/n_mv': 'std_msgs/msg/Float64',
           '/comfort/rear/n_mv': 'std_msgs/msg/Float64',
-          '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+          '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+          '/vehicle/speed': 'geometry_msgs/msg/TwistStamped'}
 
 
 def test_imu_rows_are_rosbags_bytes():
