@@ -95,10 +95,11 @@ class Probe:
 
 
 def estimator_node(context, **overrides):
-    # a level sensor at a given rate, so that results come after seconds, not minutes
+    # a level sensor at a given rate, so that results come after seconds, not minutes; no
+    # identification (its status would be one more in every diagnostics message) unless asked
     params = [Parameter(k, value=v) for k, v in {
         'block_duration': 1.0, 'evaluation_blocks': 5, 'stale_timeout': 0.5,
-        'sample_rate': 500.0, 'mounting': ['0,0,0'],
+        'sample_rate': 500.0, 'mounting': ['0,0,0'], 'identify_period': 0.0,
         **{f'qos_overrides./carbody/{p}/imu.subscription.reliability': 'reliable'
            for p in POINTS}, **overrides}.items()]
     return ComfortEstimator(context=context, parameter_overrides=params)
