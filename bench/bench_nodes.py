@@ -30,7 +30,9 @@ estimator's losses (gap incidents it reported), its CPU (% of one core, from /pr
 the simulated span) and, at real time, the latency from a block's end stamp to the arrival
 of its /comfort/n_mv (median and max, wall clock).
 
-Run: python bench/bench_nodes.py [--seconds S]   (S: simulated seconds at 16x; default 120)
+Run: python bench/bench_nodes.py [--seconds S] [--factors 1,4,16,0]
+(S: simulated seconds above real time; default 120). At real time the drained intake also
+runs without the identification's spectra (identify_period 0), to show their cost.
 """
 
 import argparse
@@ -100,7 +102,7 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
-def case(intake: str, factor: float, seconds: float) -> dict:
+def case(intake: str, factor: float, seconds: float, extra: tuple[str, ...] = ()) -> dict:
     import rclpy
     from rclpy.signals import SignalHandlerOptions
     from ride_comfort_ros.nodes.recorder import QOS, stamp_ns, take_all
@@ -118,7 +120,8 @@ def case(intake: str, factor: float, seconds: float) -> dict:
     reliable = [a for p in ('centre', 'front', 'rear') for a in (
         '-p', f'qos_overrides./carbody/{p}/imu.subscription.reliability:=reliable')]
     est = subprocess.Popen([sys.executable, __file__, '--node', intake, '--ros-args', '-p',
-                            "mounting:=['0,0,0']", '-p', 'sample_rate:=500.0', *reliable],
+                            "mounting:=['0,0,0']", '-p', 'sample_rate:=500.0', *reliable,
+                            *extra],
                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     while node.count_subscribers('/carbody/centre/imu') < 2:
         time.sleep(0.05)
@@ -174,6 +177,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--seconds', type=float, default=120.0)
     parser.add_argument('--node', choices=('drained', 'callback'))
+    parser.add_argument('--factors', default=','.join(f'{f:g}' for f in FACTORS),
+                        help='rate factors to run (0: as fast as it goes)')
     args, ros_args = parser.parse_known_args()
     if args.node:                          # a child: run one estimator node
         from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator
@@ -183,15 +188,20 @@ def main() -> None:
     use_loopback_dds()
     print('intake    factor  sim s/wall s  IMU msg/s  gap incidents  estimator CPU  '
           'latency median / max')
-    for factor in FACTORS:
+    for factor in (float(f) for f in args.factors.split(',')):
         # simulated seconds: 30 s at real time, else the given span (a few wall seconds)
         seconds = 30.0 if factor == 1.0 else args.seconds
-        for intake in ('drained', 'callback'):
-            r = case(intake, factor, seconds)
+        # at real time also the drained intake without identification's spectra (the
+        # estimator's default keeps them: identify_period 600 s)
+        variants = [('drained', ()), ('callback', ())] + (
+            [('drained', ('-p', 'identify_period:=0.0'))] if factor == 1.0 else [])
+        for intake, extra in variants:
+            r = case(intake, factor, seconds, extra)
             lat = (f"{1000 * np.median(r['latency']):.0f} / {1000 * max(r['latency']):.0f} ms"
                    if r['latency'] and factor == 1.0 else '-')
             name = 'max' if factor == 0 else f'{factor:g}'
-            print(f"{intake:9s} {name:>6s}  {r['sim_per_wall']:12.1f}  {r['imu_per_s']:9.0f}  "
+            label = intake + (', no identify' if extra else '')
+            print(f"{label:9s} {name:>6s}  {r['sim_per_wall']:12.1f}  {r['imu_per_s']:9.0f}  "
                   f"{r['gaps']:13d}  {r['cpu']:12.1f} %  {lat}", flush=True)
 
 

@@ -138,11 +138,15 @@ def test_record_a_running_simulator_until_a_signal(tmp_path, signum):
         time.sleep(1.0)                  # the last burst reaches the recorder
     finally:
         sim.kill()
-    time.sleep(1.5)                      # > the 1-s flush interval, nothing new published
-    (open_file,) = (tmp_path / 'rec.partial').glob('*.mcap')
-    assert _on_disk(open_file) == 40_000
-    recorder.send_signal(signum)
-    out, err = recorder.communicate(timeout=60)
+    try:
+        time.sleep(1.5)                  # > the 1-s flush interval, nothing new published
+        (open_file,) = (tmp_path / 'rec.partial').glob('*.mcap')
+        assert _on_disk(open_file) == 40_000
+        recorder.send_signal(signum)
+        out, err = recorder.communicate(timeout=60)
+    finally:
+        if recorder.poll() is None:      # a failed check above: no recorder left running
+            recorder.kill()
     assert recorder.returncode == 128 + signum and 'Traceback' not in err, err
     assert f'interrupted by {signal.Signals(signum).name}' in err
     counts = _counts(bag)
