@@ -41,26 +41,35 @@ class WelchSpectrum:
         self.step = self.nperseg // 2
         self.segments = 0
         self._sum = np.zeros((self.nperseg // 2 + 1, channels))
-        self._buffer = np.zeros((0, channels))
+        # the samples not yet in a whole segment, as the pieces they came in: joined only
+        # once a segment is complete (a live node adds ~75 samples every 0.15 s, and joining
+        # at every call copied up to a whole segment each time)
+        self._pieces: list[np.ndarray] = []
+        self._held = 0
 
     def restart(self) -> None:
         """Drop the unfinished segment: the next sample does not follow the last one."""
-        self._buffer = self._buffer[:0]
+        self._pieces, self._held = [], 0
 
     def add(self, values: np.ndarray) -> None:
         """Append samples (n, channels) that follow the previous ones without a gap."""
-        buffer = np.concatenate([self._buffer, np.asarray(values, dtype=float)])
-        whole = (len(buffer) - self.nperseg) // self.step + 1 if len(buffer) >= self.nperseg \
-            else 0
-        if whole:
-            used = self.nperseg + (whole - 1) * self.step
-            _, psd = signal.welch(buffer[:used], fs=self.rate, window='hann',
-                                  nperseg=self.nperseg, noverlap=self.nperseg - self.step,
-                                  detrend='constant', scaling='density', axis=0)
-            self._sum += psd * whole
-            self.segments += whole
-            buffer = buffer[whole * self.step:]
-        self._buffer = buffer
+        values = np.array(values, dtype=float)          # a copy: the caller may reuse its array
+        if not len(values):
+            return
+        self._pieces.append(values)
+        self._held += len(values)
+        if self._held < self.nperseg:
+            return
+        buffer = np.concatenate(self._pieces)
+        whole = (len(buffer) - self.nperseg) // self.step + 1
+        used = self.nperseg + (whole - 1) * self.step
+        _, psd = signal.welch(buffer[:used], fs=self.rate, window='hann',
+                              nperseg=self.nperseg, noverlap=self.nperseg - self.step,
+                              detrend='constant', scaling='density', axis=0)
+        self._sum += psd * whole
+        self.segments += whole
+        rest = buffer[whole * self.step:]
+        self._pieces, self._held = [rest], len(rest)
 
     def take(self) -> 'WelchSpectrum':
         """
@@ -69,7 +78,7 @@ class WelchSpectrum:
         The unfinished segment stays: the stream goes on, only the average restarts.
         """
         done = WelchSpectrum.__new__(WelchSpectrum)
-        done.__dict__.update(self.__dict__, _sum=self._sum.copy(), _buffer=self._buffer[:0])
+        done.__dict__.update(self.__dict__, _sum=self._sum.copy(), _pieces=[], _held=0)
         self._sum = np.zeros_like(self._sum)
         self.segments = 0
         return done
