@@ -232,8 +232,7 @@ def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
               estimator: EstimatorSettings) -> None:
     """Whole-record summary per point, and a warning for every null and short record."""
     record.summary = _summary(monitor)
-    record.spectra = {p: max(est.spectra.values(), key=lambda s: s.segments)
-                      for p, est in monitor.estimators.items() if est.spectra}
+    record.spectra = measured_spectra(monitor)
     # every point's periods from the record's first valid block: one grid for all points
     firsts = [f for est in monitor.estimators.values()
               if (f := est.first_valid_block_start()) is not None]
@@ -244,6 +243,12 @@ def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
         notes += est.notes
         notes += _explain(p, record.summary['valid_blocks'][p], est, estimator)
     record.warnings += notes + [str(i) for i in record.incidents]
+
+
+def measured_spectra(monitor: ComfortMonitor) -> dict[str, WelchSpectrum]:
+    """Point -> its measured spectrum at the rate it was sampled at longest (with spectra on)."""
+    return {p: max(est.spectra.values(), key=lambda s: s.segments)
+            for p, est in monitor.estimators.items() if est.spectra}
 
 
 def _summary(monitor: ComfortMonitor) -> dict[str, dict]:
@@ -425,7 +430,6 @@ def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, see
                 monitor.step(p, c.stamps_ns[:keep], force[:keep])
             if keep < chunk or done >= d * sample_rate:
                 monitor.finish()
-                out[d] = {p: max(e.spectra.values(), key=lambda s: s.segments)
-                          for p, e in monitor.estimators.items() if e.spectra}
+                out[d] = measured_spectra(monitor)
                 del monitors[d]
     return out
