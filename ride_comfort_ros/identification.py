@@ -257,6 +257,9 @@ def fit(base: VehicleParameters, speed: float, roughness: float, psd: np.ndarray
     point (``POINT_NAMES`` index) of each column of ``psd``.
     """
     likelihood = _Likelihood(base, speed, psd, rate, nperseg, band, points)
+    if len(likelihood.index) < 20:
+        raise IdentificationError(f'{len(likelihood.index)} frequency bins in '
+                                  f'{band[0]:g}-{band[1]:g} Hz: too few to fit')
     start_values = nominal_values(base, roughness)
     # each point's noise floor (sensor noise, unmodelled inputs): white, (m/s^2)^2/Hz, from
     # 1e-10 to 10 x that point's median measured PSD; it starts at half the measured PSD's
@@ -266,9 +269,6 @@ def fit(base: VehicleParameters, speed: float, roughness: float, psd: np.ndarray
     theta0 = np.log(np.concatenate([start_values, floor0]))
     start = likelihood.vehicle(theta0)
     warnings: list[str] = []
-    if len(likelihood.index) < 20:
-        raise IdentificationError(f'{len(likelihood.index)} frequency bins in '
-                                  f'{band[0]:g}-{band[1]:g} Hz: too few to fit')
     # scan the bending frequency with the dampers at their given values, A profiled
     f_lo, f_hi = band[0] * 1.05, band[1] / 1.05
     scan = [f for f in start_values[0] * SCAN if f_lo <= f <= f_hi] or \
