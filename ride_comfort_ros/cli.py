@@ -41,7 +41,7 @@ from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_
                          load_config, parse_assignments, replace_vehicle, SIMULATOR_NODE,
                          SPECS, VEHICLE_NAMES, VehicleParameters)
 from .spectral import predict
-from .topics import imu_topic
+from .topics import imu_topic, SPEED_TOPIC
 from .track import KMH, roughness_for, TRACK_QUALITIES
 from .vehicle import POINT_NAMES, VehicleModel
 from .weighting import rate_assessment
@@ -364,8 +364,13 @@ def _point_of(topic: str) -> str:
 
 
 def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any = None,
-                        mounting: str | None = None, points: Sequence[str] = ()):
-    """Return the estimator's settings: its config section, then the command line's."""
+                        mounting: str | None = None, points: Sequence[str] = (),
+                        spectrum_segment: float | None = None):
+    """
+    Return the estimator's settings: its config section, then the command line's.
+
+    ``spectrum_segment`` (s): keep the measured spectra with Welch segments this long.
+    """
     from .pipeline import EstimatorSettings
     node = config.node(ESTIMATOR_NODE)
     rate = node['sample_rate'] if sample_rate is None else \
@@ -382,7 +387,7 @@ def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any 
     where = '--mounting' if mounting is not None else f'config file {config.path}'
     specs = check_mountings(texts, list(points) or node['point_names'], where)
     return EstimatorSettings(rate, weighting, node['block_duration'],
-                             node['evaluation_blocks'], tuple(specs))
+                             node['evaluation_blocks'], tuple(specs), spectrum_segment)
 
 
 def _topics_and_points(args: argparse.Namespace, config: Config) -> tuple[list, list]:
@@ -537,6 +542,22 @@ def cmd_replay(args: argparse.Namespace) -> int:
                         'cover what was read')
 
 
+def _write_directory(stage: StagedOutput, write) -> list[Path]:
+    """
+    Create ``stage`` as a directory by ``write(partial) -> files``; return them as committed.
+
+    Anything raised on the way discards the partial output (nothing in it is a record).
+    """
+    try:
+        stage.partial.mkdir()
+        written = write(stage.partial)
+        out = stage.commit()
+    except BaseException:
+        stage.discard()
+        raise
+    return [out / path.relative_to(stage.partial) for path in written]
+
+
 def _given_speed(args: argparse.Namespace) -> float | None:
     """Return --speed (km/h), checked, or None."""
     if args.speed is None:
@@ -550,7 +571,6 @@ def _given_speed(args: argparse.Namespace) -> float | None:
 def _has_speed(path: Path) -> bool:
     """Say whether a bag can tell its speed (a /vehicle/speed topic or provenance), cheaply."""
     from .bag_reader import custom_data, open_bag
-    from .topics import SPEED_TOPIC
     bag = open_bag(path)
     return SPEED_TOPIC in bag.topics or 'speed_kmh' in custom_data(bag)
 
@@ -564,7 +584,6 @@ def _run_speed(args: argparse.Namespace, record: Any, made: dict[str, Any]
     when it varies by more than 5 %), else the bag's provenance (``speed_kmh``).
     """
     from .messages import decode_speeds
-    from .topics import SPEED_TOPIC
     if (given := _given_speed(args)) is not None:
         return given, '--speed', []
     if record.kept.get(SPEED_TOPIC):
@@ -587,7 +606,6 @@ def _prediction(args: argparse.Namespace, config: Config, record: Any, made: dic
                 weighting: str):
     """Return the report's model spectrum, or None and why; and warnings on the speed."""
     from .report import Prediction, prediction_psd
-    from .topics import SPEED_TOPIC
     speed, source, warnings = _run_speed(args, record, made)
     if speed is None:
         return None, (f'the bag has no {SPEED_TOPIC} and does not say its speed; give it '
@@ -613,11 +631,9 @@ def cmd_report(args: argparse.Namespace) -> int:
     from .spectra import SEGMENT
     config = load_config(args.config)
     topics, points = _topics_and_points(args, config)
-    estimator = dataclasses.replace(
-        _estimator_settings(config, args.weighting, args.sample_rate, args.mounting, points),
-        spectrum_segment=SEGMENT)
+    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
+                                    points, SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out')
-    from .topics import SPEED_TOPIC
     record = replay(Path(args.bag), topics, points, estimator, keep=[SPEED_TOPIC])
     made = provenance.parse(record.provenance)
     prediction, why, speed_warnings = _prediction(args, config, record, made,
@@ -631,14 +647,12 @@ def cmd_report(args: argparse.Namespace) -> int:
         'weighting': estimator.weighting}
     metadata.update({f'bag: {k}': v for k, v in made.items() if k != 'summary'})
     page = render(record, args.bag, prediction, metadata, why)
-    try:
-        stage.partial.mkdir()
-        (stage.partial / 'report.html').write_text(page, encoding='utf-8')
-        out = stage.commit()
-    except BaseException:
-        stage.discard()
-        raise
-    print(out / 'report.html')
+
+    def write(directory: Path) -> list[Path]:
+        (directory / 'report.html').write_text(page, encoding='utf-8')
+        return [directory / 'report.html']
+    (path,) = _write_directory(stage, write)
+    print(path)
     for w in record.warnings:
         print(f'warning: {w}', file=sys.stderr)
     return _interrupted(record, f'after {record.duration:g} s of {args.bag}; the report '
@@ -652,11 +666,9 @@ def cmd_identify(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     baseline = load_config(args.baseline)
     topics, points = _topics_and_points(args, config)
-    estimator = dataclasses.replace(
-        _estimator_settings(config, args.weighting, args.sample_rate, args.mounting, points),
-        spectrum_segment=SEGMENT)
+    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
+                                    points, SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
-    from .topics import SPEED_TOPIC
     if _given_speed(args) is None and not _has_speed(Path(args.bag)):    # before reading it
         raise ParameterError(f'{args.bag}: no {SPEED_TOPIC} and no speed in its metadata: give '
                              'the speed with --speed KMH')
@@ -674,16 +686,8 @@ def cmd_identify(args: argparse.Namespace) -> int:
                       list(record.spectra))
     if stage is not None:
         from .figures import write_identification
-        try:
-            stage.partial.mkdir()
-            written = write_identification(stage.partial, result, answer)
-            out = stage.commit()
-        except BaseException:
-            stage.discard()
-            raise
-        for path in written:
-            print(out / path.relative_to(stage.partial),
-                  file=sys.stderr if args.json else sys.stdout)
+        for path in _write_directory(stage, lambda d: write_identification(d, result, answer)):
+            print(path, file=sys.stderr if args.json else sys.stdout)
     if args.json:
         print(_json(answer))
     else:
