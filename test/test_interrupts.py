@@ -108,6 +108,28 @@ def _first_chunk_written(partial: Path) -> bool:
         if partial.exists() else False
 
 
+def _pythons_own_interrupt(run: dict) -> bool:
+    """
+    Tell whether the signal came before the package's handlers were in place.
+
+    Until ``interrupts.install()`` (the interpreter's start, site and its .pth files, and
+    ~10 ms of the package's imports: ~50 ms here, over 100 ms on a loaded CI machine) the
+    signal meets Python's defaults, and no code of the package can run earlier: SIGTERM
+    kills silently; SIGINT kills silently before Python sets its handler, then is a fatal
+    error while site is imported (exit 1), then a plain ``KeyboardInterrupt`` traceback
+    and death by SIGINT. The package's own handler raises ``Interrupted``, whose last line
+    differs, so this cannot pass an interrupt that escaped after the install.
+    """
+    err, rc = run['err'].strip(), run['rc']
+    if rc == -run['signum'] and err == '':
+        return True
+    if run['signum'] != signal.SIGINT or not err or err.splitlines()[-1] != 'KeyboardInterrupt' \
+            or 'ride_comfort_ros/cli.py' in err:
+        return False
+    return (rc == 1 and err.startswith('Fatal Python error: init_import_site')) or \
+        (rc == -signal.SIGINT and err.startswith('Traceback (most recent call last):'))
+
+
 def _one_run(tmp: Path, signum: int, phase: str, delay: float) -> dict:
     """Start a 20-s simulation and signal it ``delay`` s after the phase's event."""
     tmp.mkdir()
@@ -148,15 +170,15 @@ def test_sigint_and_sigterm_at_20_instants_leave_whole_bags(tmp_path):
     for run in runs:
         where = (f"{signal.Signals(run['signum']).name} {run['delay']:.3f} s into "
                  f"{run['phase']}: {run['err']}")
-        assert 'Traceback' not in run['err'], where
         assert not run['bag'].with_name('run.partial').exists(), where
+        if _pythons_own_interrupt(run):
+            outcomes['killed at start'] += 1
+            assert not run['bag'].exists(), where
+            continue
+        assert 'Traceback' not in run['err'], where
         if run['rc'] == 0:                          # the signal came after the work
             outcomes['finished'] += 1
             assert _check_complete_bag(run['bag'])[IMU] == 10000, where
-            continue
-        if run['rc'] == -run['signum']:             # before Python had its handlers
-            outcomes['killed at start'] += 1
-            assert not run['bag'].exists() and run['err'] == '', where
             continue
         assert run['rc'] == 128 + run['signum'], where
         assert 'interrupted by' in run['err'].strip().splitlines()[-1], where
@@ -172,6 +194,58 @@ def test_sigint_and_sigterm_at_20_instants_leave_whole_bags(tmp_path):
     # and the run
     assert outcomes['bag'] >= 6, outcomes
     assert outcomes['none'] + outcomes['killed at start'] >= 3, outcomes
+
+
+def test_sigint_in_the_first_300_ms_is_pythons_or_the_packages_never_a_stray_traceback(
+        tmp_path):
+    # 12 instants 25 ms apart from the Popen: the window before the package's handlers
+    # (~50 ms here) in all three of Python's forms, then the package's "while starting"
+    runs = []
+    with ThreadPoolExecutor(2) as pool:
+        for run in pool.map(lambda k: _signal_at(tmp_path / f'r{k}', 0.025 * k), range(12)):
+            runs.append(run)
+    outcomes = collections.Counter()
+    for run in runs:
+        where = f"SIGINT {run['delay']:.3f} s after the start: rc {run['rc']}: {run['err']}"
+        assert not run['bag'].exists() and not run['bag'].with_name('run.partial').exists()
+        if _pythons_own_interrupt(run):
+            outcomes['python'] += 1
+            continue
+        assert run['rc'] == 130, where
+        assert run['err'].strip() == ('ride-comfort: interrupted by SIGINT while starting; '
+                                      'nothing was written'), where
+        outcomes['package'] += 1
+    # 0 ms is always before the handlers; by 275 ms they are in place even under load
+    # (the CI failure that prompted this test was at 102 ms)
+    assert outcomes['python'] >= 1 and outcomes['package'] >= 1, outcomes
+
+
+def test_the_early_window_check_refuses_the_packages_own_interrupt():
+    escaped = ('Traceback (most recent call last):\n  File "x", line 1, in <module>\n'
+               'ride_comfort_ros.interrupts.Interrupted: SIGINT\n')
+    python = ('Traceback (most recent call last):\n  File "<frozen os>", line 61, in '
+              '<module>\nKeyboardInterrupt\n')
+    assert _pythons_own_interrupt({'rc': -2, 'signum': signal.SIGINT, 'err': python})
+    assert _pythons_own_interrupt({'rc': 1, 'signum': signal.SIGINT,
+                                   'err': 'Fatal Python error: init_import_site: ...\n'
+                                   + python})
+    assert not _pythons_own_interrupt({'rc': -2, 'signum': signal.SIGINT, 'err': escaped})
+    assert not _pythons_own_interrupt({'rc': 130, 'signum': signal.SIGINT, 'err': python})
+    assert not _pythons_own_interrupt({'rc': 1, 'signum': signal.SIGTERM, 'err': python})
+    assert not _pythons_own_interrupt(
+        {'rc': -2, 'signum': signal.SIGINT,
+         'err': python.replace('<frozen os>', '/x/ride_comfort_ros/cli.py')})
+
+
+def _signal_at(tmp: Path, delay: float) -> dict:
+    tmp.mkdir()
+    bag = tmp / 'run'
+    proc = _simulate(bag, duration=20)
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    return {'rc': proc.returncode, 'err': err, 'bag': bag, 'signum': signal.SIGINT,
+            'delay': delay}
 
 
 def test_kill_9_loses_at_most_the_open_chunk_and_replay_recovers_it(tmp_path):
