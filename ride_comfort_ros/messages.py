@@ -210,6 +210,18 @@ def decode_speeds(payloads: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray]:
     return np.array(stamps, np.int64), np.array(speeds, float)
 
 
+def prepare_codecs(typenames: Sequence[str]) -> None:
+    """
+    Build the type store and the codecs of ``typenames`` now, not at their first message.
+
+    A node calls it at start-up: the first use takes ~0.3 s (the store, then code generated
+    per type), a stall in its first drain otherwise.
+    """
+    store = typestore()
+    for name in typenames:
+        store.get_msgdef(name)
+
+
 def cdr(message: Any) -> bytes:
     """
     Serialise a message as the wire and the bags carry it (CDR with its 4-byte header).

@@ -49,7 +49,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
@@ -57,6 +57,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64, String
 
 from . import ros_parameters
+from .drain_schedule import DrainSchedule, FIRST, PAST_END
 from .recorder import never_called, take_all
 from .runner import run
 from .. import messages
@@ -70,16 +71,14 @@ from ..outputs import strict_json
 from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
                           ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
 from ..topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
-                      point_comfort_topic, SPEED_TOPIC, STREAM_DEPTH)
+                      DIAGNOSTICS_TYPE, FLOAT64_TYPE, JOINT_STATE_TYPE, point_comfort_topic,
+                      SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH, STRING_TYPE)
 from ..track import roughness_for
 
 NS = 1_000_000_000
-# s between estimator updates: <= 5 % of a core at real time (0.1 s cost 6 %) and a block's
-# value within 0.2 s of its last sample (bench/bench_nodes.py)
-DRAIN_PERIOD = 0.15
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
 # best effort like qos_profile_sensor_data, but deep enough for bursts of samples
-# (a drain comes every 0.15 s)
+# (a drain comes at least every 0.5 s)
 SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=qos_profile_sensor_data.reliability,
                         durability=qos_profile_sensor_data.durability)
 # best effort, so a speed from any driver matches (a reliable publisher matches it too)
@@ -148,27 +147,46 @@ class ComfortEstimator(Node):
             qos_overriding_options=QoSOverridingOptions.with_default_policies(),
             event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
             for topic, pt in zip(topics, self.points)}
-        self._comfort = self.create_publisher(JointState, COMFORT_TOPIC, 10)
-        self._cc = self.create_publisher(JointState, CC_TOPIC, 10)
-        self._per_point = {pt: self.create_publisher(Float64, point_comfort_topic(pt), 10)
+        self._comfort = self._publisher(JointState, COMFORT_TOPIC, 10)
+        self._cc = self._publisher(JointState, CC_TOPIC, 10)
+        self._per_point = {pt: self._publisher(Float64, point_comfort_topic(pt), 10)
                            for pt in self.points}
-        self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self._diagnostics = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         if self.condition is not None:
-            self._condition_publisher = self.create_publisher(String, CONDITION_TOPIC,
-                                                              LATCHED_QOS)
-            self.create_subscription(TwistStamped, SPEED_TOPIC, self._on_speed, SPEED_QOS)
+            self._condition_publisher = self._publisher(String, CONDITION_TOPIC, LATCHED_QOS)
+            # drained like the IMU intake: an executor callback for each of its 10 messages
+            # a second cost a wake-up of the executor each (~1.5 % of a core)
+            self._speed = self.create_subscription(
+                TwistStamped, SPEED_TOPIC, never_called, SPEED_QOS, raw=True,
+                event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         # wall-clock timers: they keep running when a played bag (sim time) stops
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(DRAIN_PERIOD, self._drain, clock=steady)
+        # the drain timer's period is set after each drain (drain_schedule.py)
+        self._schedule = DrainSchedule(self.monitor.estimators[self.points[0]].block_ns)
+        self._drain_timer = self.create_timer(FIRST, self._drain, clock=steady)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=steady)
+        messages.prepare_codecs((JOINT_STATE_TYPE, FLOAT64_TYPE, DIAGNOSTICS_TYPE,
+                                 STRING_TYPE, SPEED_TYPE))
+        self._publish_diagnostics()     # STALE "no data yet" at once, not after a period
         rate = 'auto' if p['sample_rate'] is None else f"{p['sample_rate']:g} Hz"
         self.get_logger().info(f"N_MV of {', '.join(topics)}, sample rate {rate}, "
                                f"{p['weighting']} weighting, mounting {', '.join(p['mounting'])}")
 
+    def _publisher(self, message_type, topic: str, qos):
+        # Without rclpy's default event handlers (a log line when a subscriber asks for an
+        # incompatible QoS or type): the subscriber's own handlers say the same, and each
+        # handler is a waitable that every spin of the executor enters, counts, adds to the
+        # wait set and checks: 2 per publisher, 14 for the 7, ~0.4 % of a core at real time
+        # (bench/bench_nodes.py).
+        return self.create_publisher(
+            message_type, topic, qos,
+            event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+
     @property
     def subscriptions(self):
-        """Subscriptions an executor serves: all but the drained IMU intake (rclpy API)."""
+        """Subscriptions an executor serves: all but the drained IMU and speed (rclpy API)."""
         drained = set(map(id, getattr(self, '_intake', {}).values()))
+        drained.add(id(getattr(self, '_speed', None)))
         return (s for s in super().subscriptions if id(s) not in drained)
 
     def _take(self, point: str) -> tuple[np.ndarray, np.ndarray] | None:
@@ -184,8 +202,10 @@ class ComfortEstimator(Node):
             self.get_logger().warning(problem)
         return t, x
 
-    def _on_speed(self, message: TwistStamped) -> None:
-        self.condition.add_speeds([message.twist.linear.x])
+    def _take_speeds(self) -> None:
+        payloads = [data for data, _ in take_all(self._speed)]
+        if payloads:
+            self.condition.add_speeds(messages.decode_speeds(payloads)[1])
 
     def _identify(self) -> None:
         """Start a due identification in the worker; publish a finished one."""
@@ -212,13 +232,16 @@ class ComfortEstimator(Node):
         updates: list[ComfortUpdate] = []
         continuous = []
         if self.condition is not None:
+            self._take_speeds()
             self._identify()
+        reached = []                # per point that delivered: its newest stamp
         for point in self.points:
             taken = self._take(point)
             if taken is None or self._failure[point] or not len(taken[0]):
                 continue
             t, x = taken
             self._newest = max(self._newest or 0, int(t[-1]))
+            reached.append(int(t[-1]))
             try:
                 result = self.monitor.step(point, t, x)
             except RateError as exc:           # measured, and beyond what W_b/W_d can do
@@ -241,6 +264,16 @@ class ComfortEstimator(Node):
             self._comfort.publish(messages.cdr(messages.comfort_message(stamp_ns, latest)))
         for stamp_ns, latest in self.cc_collator.add(continuous):
             self._cc.publish(messages.cdr(messages.cc_message(stamp_ns, latest)))
+        self._schedule_drain(min(reached) if reached else None)
+
+    def _schedule_drain(self, reached_ns: int | None) -> None:
+        rates = [e.rate for e in self.monitor.estimators.values() if e.rate]
+        # a block closes at the first sample at or past its end: 1.5 sample periods past
+        # it at the slowest rate, at least PAST_END
+        past_end = max(PAST_END * NS, 1.5 * NS / min(rates)) if rates else PAST_END * NS
+        delay = self._schedule.next_delay(time.monotonic(), reached_ns, int(past_end))
+        self._drain_timer.timer_period_ns = int(delay * NS)
+        self._drain_timer.reset()           # from now (a new period counts from the reset)
 
     def _report(self, point: str) -> None:
         """Log the rate and mounting once each time they are settled."""

@@ -19,7 +19,7 @@ from __future__ import annotations
 from typing import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from .recorder import ACK_TIMEOUT, unacknowledged
@@ -37,10 +37,20 @@ def run(name: str, factory: Callable[[], Node], args=None) -> int:
     rclpy.init(args=args)
     node = None
     code = EXIT_OK
+    # One executor holding the node for the whole run, not rclpy.spin_once(node) in the
+    # loop: that adds the node to the global executor and removes it again on every call,
+    # and each change triggers the executor's guard condition, so every call built and
+    # waited on the whole wait set twice more for nothing (rclpy/__init__.py spin_once,
+    # Executor.add_node/remove_node).
+    executor = SingleThreadedExecutor()
     try:
         node = factory()
+        executor.add_node(node)
         while rclpy.ok() and not getattr(node, 'finished', False):
-            rclpy.spin_once(node, timeout_sec=0.1)
+            # a long timeout: each return rebuilds the wait set; the nodes' timers, a
+            # signal (rclpy's handler wakes the wait) and `finished` (set in a callback)
+            # return sooner
+            executor.spin_once(timeout_sec=1.0)
         if getattr(node, 'finished', False):     # the whole run is published: hand it over
             short = unacknowledged(node.publishers, ACK_TIMEOUT)
             if short:
@@ -55,6 +65,7 @@ def run(name: str, factory: Callable[[], Node], args=None) -> int:
         code = EXIT_SHUTDOWN
     finally:
         try:   # a second Ctrl-C while closing must not turn into a traceback
+            executor.shutdown()
             if node is not None:
                 node.destroy_node()
             rclpy.try_shutdown()
