@@ -42,7 +42,7 @@ class WelchSpectrum:
         self.segments = 0
         self._sum = np.zeros((self.nperseg // 2 + 1, channels))
         # the samples not yet in a whole segment, as the pieces they came in: joined only
-        # once a segment is complete (a live node adds ~75 samples every 0.15 s, and joining
+        # once a segment is complete (a live node adds 75-250 samples per drain, and joining
         # at every call copied up to a whole segment each time)
         self._pieces: list[np.ndarray] = []
         self._held = 0

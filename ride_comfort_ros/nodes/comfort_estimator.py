@@ -26,6 +26,10 @@ from the first 120 s; both are then frozen and logged. Data problems are logged 
 incident with topic and stamp, and never stop the node; a measured rate the weightings
 cannot serve is a diagnostic ERROR for that point.
 
+The intake is emptied by a timer, not per message, just after the samples past the next
+block end are due and at least every 0.5 s (``drain_schedule.py``): at real time a value
+~30 ms after its block's last sample, for ~2 drains a second.
+
 Condition monitoring (``identify_period`` > 0): every that many seconds of data the node
 identifies the vehicle from the spectra its intake measured (``identification.py``) at the
 mean speed heard on ``/vehicle/speed``, publishes the ``identify --json`` object on

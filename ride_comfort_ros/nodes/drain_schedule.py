@@ -36,6 +36,9 @@ SHORTEST = 0.02     # s, the shortest (a block end just missed: a retry, not a b
 MARGIN = 0.01       # s after the samples past the block end are due (delivery jitter)
 PAST_END = 0.02     # s of stamps past a block end before it surely closed (>= 1 sample at
 #                     50 Hz; the chain closes it at the first sample at or past the end)
+PACE_SPAN = 1.0     # s of wall time the pace is measured over: samples come in bursts (the
+#                     simulator sends 10 every 20 ms), so the stamps reached between two
+#                     drains 20 ms apart say little; over 1 s the burst is 2 % of it
 
 
 class DrainSchedule:
@@ -49,8 +52,8 @@ class DrainSchedule:
     def __init__(self, block_ns: int, longest: float = LONGEST):
         self.block_ns = int(block_ns)
         self.longest = float(longest)
-        self.pace: float | None = None      # stamp s per wall s (smoothed)
-        self._last: tuple[float, int] | None = None
+        self.pace: float | None = None      # stamp s per wall s, over the last PACE_SPAN
+        self._anchor: tuple[float, int] | None = None   # (wall s, stamp ns) it counts from
 
     def next_delay(self, wall: float, newest_ns: int | None,
                    past_end_ns: int = int(PAST_END * NS)) -> float:
@@ -63,12 +66,12 @@ class DrainSchedule:
         """
         if newest_ns is None:
             return self.longest if self.pace is not None else FIRST
-        if self._last is not None:
-            d_wall, d_stamp = wall - self._last[0], newest_ns - self._last[1]
-            if d_wall > 0 and d_stamp > 0:      # stamps back (a bag looped): keep the pace
-                pace = d_stamp / NS / d_wall
-                self.pace = pace if self.pace is None else 0.5 * (self.pace + pace)
-        self._last = (wall, int(newest_ns))
+        if self._anchor is None or newest_ns < self._anchor[1]:
+            self._anchor = (wall, int(newest_ns))   # the start, or a bag looped: keep the pace
+        elif wall - self._anchor[0] >= (PACE_SPAN if self.pace else 2 * FIRST):
+            # (the first estimate after two drains, 0.3 s: at 16x a block ends every 0.31 s)
+            self.pace = (newest_ns - self._anchor[1]) / NS / (wall - self._anchor[0]) or None
+            self._anchor = (wall, int(newest_ns))
         if self.pace is None:
             return FIRST
         # the next block end whose closing samples are not in yet
