@@ -23,7 +23,9 @@ writes the rows a part at a time, and on an interrupt writes what is finished fi
 
 from __future__ import annotations
 
+import collections
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 import multiprocessing
 import os
@@ -60,38 +62,111 @@ def _ignore_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
+def _pool(workers: int) -> ProcessPoolExecutor:
+    # spawn, not fork: the parent may hold threads (rclpy, a progress bar) and a fork
+    # copies their locks held
+    return ProcessPoolExecutor(workers, multiprocessing.get_context('spawn'),
+                               initializer=_ignore_signals)
+
+
+def _deaths(processes) -> str:
+    """How the pool's dead workers ended, e.g. 'killed by SIGKILL' (the OOM killer's)."""
+    codes = {p.exitcode for p in processes if p.exitcode not in (None, 0)}
+    # the pool terminates its other workers (SIGTERM) once one died: that is not the cause
+    codes = sorted(codes - {-signal.SIGTERM} or codes)
+    said = [f'killed by {interrupts.name(-c)}' if c < 0 else f'exit code {c}' for c in codes]
+    return ', '.join(said) or 'ended'
+
+
 class LocalEngine:
-    """A process pool on this machine (no extra dependency)."""
+    """
+    A process pool on this machine (no extra dependency).
+
+    A worker that dies (the OOM killer, a crash in a library) breaks the whole pool: every
+    bag not finished fails with BrokenProcessPool, and which of them killed it is not said.
+    So the pool is rebuilt, and the bags that had been handed out (at most 2 workers + 1:
+    those in the workers and those in the pool's call queue, workers + 1 deep) are
+    evaluated again one at a time, each in a pool of its own, where a death is that bag's:
+    its error row says so. The bags not yet handed out go back into the new pool.
+    """
 
     name = LOCAL
 
     def __init__(self, workers: int):
         self.workers = workers
-        # spawn, not fork: the parent may hold threads (rclpy, a progress bar) and a fork
-        # copies their locks held
-        self._pool = ProcessPoolExecutor(workers, multiprocessing.get_context('spawn'),
-                                         initializer=_ignore_signals)
+        self._pool = _pool(workers)
 
     def run(self, items: Sequence[tuple[str, str]],
             settings: FleetSettings) -> Iterator[list[dict[str, Any]]]:
-        pending = {self._pool.submit(_evaluate, item, settings) for item in items}
-        while pending:
-            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-            interrupts.check()
-            for future in done:
-                yield future.result()
+        todo, breaks = list(items), collections.Counter()
+        while todo:
+            futures = {self._pool.submit(_evaluate, item, settings): item for item in todo}
+            pending, handed_out, broken = set(futures), set(), False
+            processes = list((getattr(self._pool, '_processes', None) or {}).values())
+            while pending and not broken:
+                done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                interrupts.check()
+                # running: in a worker or in the pool's one-deep call queue
+                handed_out |= {f for f in pending if f.running()}
+                for future in done:
+                    if isinstance(future.exception(), BrokenProcessPool):
+                        broken = True
+                    else:
+                        yield future.result()
+            if not broken:
+                return
+            lost = [f for f in futures if not f.done() or
+                    isinstance(f.exception(), BrokenProcessPool)]
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = _pool(self.workers)
+            breaks.update(futures[f] for f in lost)
+            # handed out, as last seen (every 0.2 s); a bag that kills its worker sooner
+            # than that is caught the second time it is lost
+            suspects = [futures[f] for f in lost if f in handed_out or breaks[futures[f]] > 1]
+            print(f'fleet: a worker process died ({_deaths(processes)}); the {len(suspects)} '
+                  'bag(s) it may have held are evaluated again one at a time',
+                  file=sys.stderr, flush=True)
+            for item in suspects:
+                yield self._alone(item, settings)
+            todo = [futures[f] for f in lost if futures[f] not in suspects]
+
+    def _alone(self, item: tuple[str, str], settings: FleetSettings) -> list[dict[str, Any]]:
+        """Evaluate one bag in a pool of its own; a death there is the bag's error row."""
+        pool = _pool(1)
+        try:
+            future = pool.submit(_evaluate, item, settings)
+            while True:
+                done, _ = wait([future], timeout=0.2)
+                interrupts.check()
+                if done:
+                    break
+            if isinstance(future.exception(), BrokenProcessPool):
+                how = _deaths((getattr(pool, '_processes', None) or {}).values())
+                return [error_row(item[0], item[1], settings,
+                                  f'bag {item[0]}: the worker process evaluating it died '
+                                  f'({how}; out of memory?)')]
+            return future.result()
+        finally:
+            _stop(pool)
 
     def close(self, interrupted: bool = False) -> None:
         if interrupted:
-            # shutdown() would wait for every running bag to end (minutes for a long one);
-            # what they would give is not written anyway, so they are stopped
-            terminate = getattr(self._pool, 'terminate_workers', None)   # Python >= 3.14
-            if terminate is not None:
-                terminate()
-            else:
-                for process in list((getattr(self._pool, '_processes', None) or {}).values()):
-                    process.terminate()
-        self._pool.shutdown(wait=True, cancel_futures=True)
+            _stop(self._pool)
+        else:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Stop the pool's workers now, then shut it down."""
+    # shutdown() alone would wait for every running bag to end (minutes for a long one);
+    # what they would give is not written anyway (an interrupt), so they are stopped
+    terminate = getattr(pool, 'terminate_workers', None)   # Python >= 3.14
+    if terminate is not None:
+        terminate()
+    else:
+        for process in list((getattr(pool, '_processes', None) or {}).values()):
+            process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskEngine:
@@ -144,12 +219,21 @@ class DaskEngine:
     def run(self, items: Sequence[tuple[str, str]],
             settings: FleetSettings) -> Iterator[list[dict[str, Any]]]:
         import distributed
+        items = list(items)
         # pure=False: a bag evaluated twice (a rerun) is evaluated again, not looked up
-        self._futures = self.client.map(_evaluate, list(items), settings=settings,
-                                        pure=False)
+        self._futures = self.client.map(_evaluate, items, settings=settings, pure=False)
+        item_of = dict(zip(self._futures, items))
         for future in distributed.as_completed(self._futures):
             interrupts.check()
-            yield future.result()
+            try:
+                rows = future.result()
+            except distributed.KilledWorker as exc:
+                # the scheduler gave the bag to other workers after each death, and gave up
+                # after distributed.scheduler.allowed-failures of them: the bag's error
+                bag, key = item_of[future]
+                rows = [error_row(bag, key, settings, f'bag {bag}: every worker evaluating '
+                                  f'it died (out of memory?): {exc}'.splitlines()[0])]
+            yield rows
 
     def close(self, interrupted: bool = False) -> None:
         if self._futures:

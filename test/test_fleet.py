@@ -26,9 +26,11 @@ import csv
 import json
 import os
 from pathlib import Path
+import re
 import signal
 import subprocess
 import sys
+import time
 
 from mcap.reader import make_reader
 from mcap.writer import Writer as McapWriter
@@ -269,6 +271,87 @@ def test_an_interrupted_run_resumes_to_the_same_rows(fleet, reference, engine, s
     done = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert read_results(out).to_pylist() == reference[0].to_pylist()
+
+
+def _workers(psutil, pid: int, seen: set) -> list:
+    """Return the pool's workers under ``pid`` not in ``seen`` (not the resource tracker)."""
+    return [c for c in psutil.Process(pid).children(recursive=True)
+            if c.pid not in seen and 'spawn_main' in ' '.join(c.cmdline())]
+
+
+def _read_until(process, lines: list, text: str) -> None:
+    while not any(text in line for line in lines):
+        lines.append(process.stderr.readline())
+        assert lines[-1], ''.join(lines)
+
+
+def _kill_a_new_worker(psutil, process, seen: set) -> None:
+    deadline = time.monotonic() + 60
+    while not (new := _workers(psutil, process.pid, seen)):
+        assert time.monotonic() < deadline and process.poll() is None
+        time.sleep(0.02)
+    seen.update(w.pid for w in new)
+    new[0].kill()                       # SIGKILL, as the OOM killer sends it
+
+
+def test_a_killed_worker_costs_only_the_bag_it_was_evaluating(fleet, reference):
+    # the OOM killer's SIGKILL to a worker mid-bag (one worker: ~1 s per bag), then to the
+    # worker that evaluates one of the bags again on its own: that bag is the one that
+    # "killed" its worker and gets an error row; every other bag its rows, no traceback
+    psutil = pytest.importorskip('psutil')
+    out = fleet / 'killed_worker'
+    process = subprocess.Popen(
+        CLI + ['fleet', str(fleet / 'archive'), '--out', str(out), '--workers', '1',
+               '--config', str(fleet / 'fleet.yaml'), '--vehicles',
+               str(fleet / 'vehicles.yaml')], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True)
+    lines, seen = [], set()
+    _read_until(process, lines, 'fleet: 1/7 bags')
+    _kill_a_new_worker(psutil, process, seen)
+    _read_until(process, lines, 'a worker process died (killed by SIGKILL)')
+    _kill_a_new_worker(psutil, process, seen)     # the first bag evaluated alone
+    out_text, err = process.communicate(timeout=300)
+    err = ''.join(lines) + err
+    assert process.returncode == 0, err
+    assert 'Traceback' not in err
+    # the bags handed out: in the worker, and in the pool's call queue (workers + 1 deep)
+    held = re.search(r'the (\d) bag\(s\) it may have held', err)
+    assert held and 1 <= int(held.group(1)) <= 3, err
+    rows = read_results(out).to_pylist()
+    died = [r for r in rows if r['error'] and 'the worker process evaluating it died' in
+            r['error']]
+    assert len(died) == 1, died
+    assert 'killed by SIGKILL' in died[0]['error']
+    assert f"{died[0]['bag']}: " in out_text         # listed among the failed bags
+    others = [r for r in reference[0].to_pylist() if r['bag'] != died[0]['bag']]
+    assert [r for r in rows if r['bag'] != died[0]['bag']] == others
+
+
+def test_a_dask_worker_that_dies_costs_only_the_bags_it_held(fleet, reference):
+    # Dask gives a bag whose worker died to another worker, up to allowed-failures times,
+    # then fails it with KilledWorker; at 0 the first death is final: those bags (the ones
+    # the worker held: up to 2 with its saturation of 1.1) get error rows, no traceback
+    psutil = pytest.importorskip('psutil')
+    pytest.importorskip('distributed')
+    out = fleet / 'killed_dask_worker'
+    process = subprocess.Popen(
+        CLI + ['fleet', str(fleet / 'archive'), '--out', str(out), '--workers', '1',
+               '--engine', 'dask', '--config', str(fleet / 'fleet.yaml'), '--vehicles',
+               str(fleet / 'vehicles.yaml')], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, env={**os.environ, 'DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES': '0'})
+    lines = []
+    _read_until(process, lines, 'fleet: 1/7 bags')
+    _kill_a_new_worker(psutil, process, set())
+    out_text, err = process.communicate(timeout=300)
+    err = ''.join(lines) + err
+    assert process.returncode == 0, err
+    assert 'Traceback' not in err
+    rows = read_results(out).to_pylist()
+    died = {r['bag'] for r in rows if r['error'] and 'every worker evaluating it died' in
+            r['error']}
+    assert 1 <= len(died) <= 2, died
+    others = [r for r in reference[0].to_pylist() if r['bag'] not in died]
+    assert [r for r in rows if r['bag'] not in died] == others
 
 
 def test_dask_listens_on_loopback_only():

@@ -114,20 +114,28 @@ def _pythons_own_interrupt(run: dict) -> bool:
 
     Until ``interrupts.install()`` (the interpreter's start, site and its .pth files, and
     ~10 ms of the package's imports: ~50 ms here, over 100 ms on a loaded CI machine) the
-    signal meets Python's defaults, and no code of the package can run earlier: SIGTERM
-    kills silently; SIGINT kills silently before Python sets its handler, then is a fatal
-    error while site is imported (exit 1), then a plain ``KeyboardInterrupt`` traceback
-    and death by SIGINT. The package's own handler raises ``Interrupted``, whose last line
-    differs, so this cannot pass an interrupt that escaped after the install.
+    signal meets Python's defaults, and no code of the package can run earlier. Seen here
+    and in CI: SIGTERM kills silently; SIGINT kills silently before Python sets its
+    handler, then is a fatal error while site is imported (exit 1), then a plain
+    ``KeyboardInterrupt`` traceback and death by SIGINT, or is lost: raised inside an
+    import lock's weakref callback, Python prints "Exception ignored" and carries on (the
+    run then ends normally). The package's own handler raises ``Interrupted`` and holds a
+    signal during imports, so none of these can pass an interrupt after the install.
     """
     err, rc = run['err'].strip(), run['rc']
     if rc == -run['signum'] and err == '':
         return True
-    if run['signum'] != signal.SIGINT or not err or err.splitlines()[-1] != 'KeyboardInterrupt' \
-            or 'ride_comfort_ros/cli.py' in err:
+    if run['signum'] != signal.SIGINT or 'KeyboardInterrupt' not in err or \
+            'ride_comfort_ros.interrupts.Interrupted' in err or 'ride_comfort_ros/cli.py' in err:
         return False
     return (rc == 1 and err.startswith('Fatal Python error: init_import_site')) or \
-        (rc == -signal.SIGINT and err.startswith('Traceback (most recent call last):'))
+        (rc == -signal.SIGINT and err.startswith('Traceback (most recent call last):')) or \
+        (rc == 0 and err.startswith('Exception ignored'))
+
+
+def _lost_by_python(run: dict) -> bool:
+    """Python lost the signal (see above): the run ended normally and its bag is whole."""
+    return run['rc'] == 0 and _check_complete_bag(run['bag'])[IMU] == 10000
 
 
 def _one_run(tmp: Path, signum: int, phase: str, delay: float) -> dict:
@@ -173,7 +181,7 @@ def test_sigint_and_sigterm_at_20_instants_leave_whole_bags(tmp_path):
         assert not run['bag'].with_name('run.partial').exists(), where
         if _pythons_own_interrupt(run):
             outcomes['killed at start'] += 1
-            assert not run['bag'].exists(), where
+            assert _lost_by_python(run) if run['rc'] == 0 else not run['bag'].exists(), where
             continue
         assert 'Traceback' not in run['err'], where
         if run['rc'] == 0:                          # the signal came after the work
@@ -207,10 +215,12 @@ def test_sigint_in_the_first_300_ms_is_pythons_or_the_packages_never_a_stray_tra
     outcomes = collections.Counter()
     for run in runs:
         where = f"SIGINT {run['delay']:.3f} s after the start: rc {run['rc']}: {run['err']}"
-        assert not run['bag'].exists() and not run['bag'].with_name('run.partial').exists()
+        assert not run['bag'].with_name('run.partial').exists(), where
         if _pythons_own_interrupt(run):
             outcomes['python'] += 1
+            assert _lost_by_python(run) if run['rc'] == 0 else not run['bag'].exists(), where
             continue
+        assert not run['bag'].exists(), where
         assert run['rc'] == 130, where
         assert run['err'].strip() == ('ride-comfort: interrupted by SIGINT while starting; '
                                       'nothing was written'), where
@@ -225,12 +235,20 @@ def test_the_early_window_check_refuses_the_packages_own_interrupt():
                'ride_comfort_ros.interrupts.Interrupted: SIGINT\n')
     python = ('Traceback (most recent call last):\n  File "<frozen os>", line 61, in '
               '<module>\nKeyboardInterrupt\n')
+    ignored = 'Exception ignored in: <function _ModuleLock.__init__.<locals>.cb>\n' + python
     assert _pythons_own_interrupt({'rc': -2, 'signum': signal.SIGINT, 'err': python})
     assert _pythons_own_interrupt({'rc': 1, 'signum': signal.SIGINT,
                                    'err': 'Fatal Python error: init_import_site: ...\n'
                                    + python})
     assert not _pythons_own_interrupt({'rc': -2, 'signum': signal.SIGINT, 'err': escaped})
     assert not _pythons_own_interrupt({'rc': 130, 'signum': signal.SIGINT, 'err': python})
+    assert _pythons_own_interrupt({'rc': 0, 'signum': signal.SIGINT, 'err': ignored})
+    assert _pythons_own_interrupt(      # seen in CI: a note after the exception
+        {'rc': 1, 'signum': signal.SIGINT, 'err': 'Fatal Python error: init_import_site\n'
+         + python + "Error calling __set_name__ on 'cached_property' instance\n"})
+    assert not _pythons_own_interrupt({'rc': 0, 'signum': signal.SIGINT, 'err': ''})
+    assert not _pythons_own_interrupt({'rc': 1, 'signum': signal.SIGINT,
+                                       'err': 'Fatal Python error: init_import_site\n'})
     assert not _pythons_own_interrupt({'rc': 1, 'signum': signal.SIGTERM, 'err': python})
     assert not _pythons_own_interrupt(
         {'rc': -2, 'signum': signal.SIGINT,
