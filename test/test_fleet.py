@@ -295,18 +295,19 @@ def _kill_a_new_worker(psutil, process, seen: set) -> None:
 
 
 def test_a_killed_worker_costs_only_the_bag_it_was_evaluating(fleet, reference):
-    # the OOM killer's SIGKILL to a worker mid-bag (one worker: ~1 s per bag), then to the
-    # worker that evaluates one of the bags again on its own: that bag is the one that
-    # "killed" its worker and gets an error row; every other bag its rows, no traceback
+    # vehicle A's two bags on one worker (~1 s per bag): the OOM killer's SIGKILL to the
+    # worker during the second, then to the worker that evaluates it again on its own: that
+    # bag is the one that "killed" its worker and gets an error row; the other its rows
     psutil = pytest.importorskip('psutil')
     out = fleet / 'killed_worker'
     process = subprocess.Popen(
-        CLI + ['fleet', str(fleet / 'archive'), '--out', str(out), '--workers', '1',
+        CLI + ['fleet', str(fleet / 'archive' / 'vehicle_A'), '--out', str(out),
+               '--workers', '1',
                '--config', str(fleet / 'fleet.yaml'), '--vehicles',
                str(fleet / 'vehicles.yaml')], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
         text=True)
     lines, seen = [], set()
-    _read_until(process, lines, 'fleet: 1/7 bags')
+    _read_until(process, lines, 'fleet: 1/2 bags')
     _kill_a_new_worker(psutil, process, seen)
     _read_until(process, lines, 'a worker process died (killed by SIGKILL)')
     _kill_a_new_worker(psutil, process, seen)     # the first bag evaluated alone
@@ -323,24 +324,26 @@ def test_a_killed_worker_costs_only_the_bag_it_was_evaluating(fleet, reference):
     assert len(died) == 1, died
     assert 'killed by SIGKILL' in died[0]['error']
     assert f"{died[0]['bag']}: " in out_text         # listed among the failed bags
-    others = [r for r in reference[0].to_pylist() if r['bag'] != died[0]['bag']]
-    assert [r for r in rows if r['bag'] != died[0]['bag']] == others
+    others = [r for r in reference[0].to_pylist() if r['bag'] != died[0]['bag']
+              and '/vehicle_A/' in r['bag']]
+    assert [r for r in rows if r['bag'] != died[0]['bag']] == others != []
 
 
 def test_a_dask_worker_that_dies_costs_only_the_bags_it_held(fleet, reference):
     # Dask gives a bag whose worker died to another worker, up to allowed-failures times,
-    # then fails it with KilledWorker; at 0 the first death is final: those bags (the ones
-    # the worker held: up to 2 with its saturation of 1.1) get error rows, no traceback
+    # then fails it with KilledWorker; at 0 the first death is final: the bag the worker
+    # held (vehicle A's second; two bags, one worker) gets an error row, no traceback
     psutil = pytest.importorskip('psutil')
     pytest.importorskip('distributed')
     out = fleet / 'killed_dask_worker'
     process = subprocess.Popen(
-        CLI + ['fleet', str(fleet / 'archive'), '--out', str(out), '--workers', '1',
+        CLI + ['fleet', str(fleet / 'archive' / 'vehicle_A'), '--out', str(out),
+               '--workers', '1',
                '--engine', 'dask', '--config', str(fleet / 'fleet.yaml'), '--vehicles',
                str(fleet / 'vehicles.yaml')], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
         text=True, env={**os.environ, 'DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES': '0'})
     lines = []
-    _read_until(process, lines, 'fleet: 1/7 bags')
+    _read_until(process, lines, 'fleet: 1/2 bags')
     _kill_a_new_worker(psutil, process, set())
     out_text, err = process.communicate(timeout=300)
     err = ''.join(lines) + err
@@ -349,9 +352,10 @@ def test_a_dask_worker_that_dies_costs_only_the_bags_it_held(fleet, reference):
     rows = read_results(out).to_pylist()
     died = {r['bag'] for r in rows if r['error'] and 'every worker evaluating it died' in
             r['error']}
-    assert 1 <= len(died) <= 2, died
-    others = [r for r in reference[0].to_pylist() if r['bag'] not in died]
-    assert [r for r in rows if r['bag'] not in died] == others
+    assert len(died) == 1, died
+    others = [r for r in reference[0].to_pylist() if r['bag'] not in died
+              and '/vehicle_A/' in r['bag']]
+    assert [r for r in rows if r['bag'] not in died] == others != []
 
 
 def test_dask_listens_on_loopback_only():
