@@ -102,6 +102,7 @@ class LocalEngine:
         while todo:
             futures = {self._pool.submit(_evaluate, item, settings): item for item in todo}
             pending, handed_out, broken = set(futures), set(), False
+            # now: spawned by submit; the pool forgets them once it is broken
             processes = list((getattr(self._pool, '_processes', None) or {}).values())
             while pending and not broken:
                 done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
@@ -135,13 +136,15 @@ class LocalEngine:
         pool = _pool(1)
         try:
             future = pool.submit(_evaluate, item, settings)
+            # now: the pool forgets its processes once it is broken (seen under load)
+            processes = list((getattr(pool, '_processes', None) or {}).values())
             while True:
                 done, _ = wait([future], timeout=0.2)
                 interrupts.check()
                 if done:
                     break
             if isinstance(future.exception(), BrokenProcessPool):
-                how = _deaths((getattr(pool, '_processes', None) or {}).values())
+                how = _deaths(processes)
                 return [error_row(item[0], item[1], settings,
                                   f'bag {item[0]}: the worker process evaluating it died '
                                   f'({how}; out of memory?)')]
