@@ -71,6 +71,10 @@ def _pool(workers: int) -> ProcessPoolExecutor:
 
 def _deaths(processes) -> str:
     """How the pool's dead workers ended, e.g. 'killed by SIGKILL' (the OOM killer's)."""
+    for process in processes:
+        # a broken pool fails its futures before it has reaped the dead worker: until
+        # then its exit code reads None
+        process.join(timeout=1.0)
     codes = {p.exitcode for p in processes if p.exitcode not in (None, 0)}
     # the pool terminates its other workers (SIGTERM) once one died: that is not the cause
     codes = sorted(codes - {-signal.SIGTERM} or codes)
@@ -102,7 +106,7 @@ class LocalEngine:
         while todo:
             futures = {self._pool.submit(_evaluate, item, settings): item for item in todo}
             pending, handed_out, broken = set(futures), set(), False
-            # now: spawned by submit; the pool forgets them once it is broken
+            # now: spawned by submit; the pool may forget them once it is broken
             processes = list((getattr(self._pool, '_processes', None) or {}).values())
             while pending and not broken:
                 done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
@@ -136,7 +140,7 @@ class LocalEngine:
         pool = _pool(1)
         try:
             future = pool.submit(_evaluate, item, settings)
-            # now: the pool forgets its processes once it is broken (seen under load)
+            # now: spawned by submit; the pool may forget them once it is broken
             processes = list((getattr(pool, '_processes', None) or {}).values())
             while True:
                 done, _ = wait([future], timeout=0.2)

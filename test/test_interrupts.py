@@ -116,7 +116,7 @@ def _pythons_own_interrupt(run: dict) -> bool:
     ~10 ms of the package's imports: ~50 ms here, over 100 ms on a loaded CI machine) the
     signal meets Python's defaults, and no code of the package can run earlier. Seen here
     and in CI: SIGTERM kills silently; SIGINT kills silently before Python sets its
-    handler, then is a fatal error while site is imported (exit 1), then a plain
+    handler, then is a fatal error while it sets it or imports site (exit 1), then a plain
     ``KeyboardInterrupt`` traceback and death by SIGINT, or is lost: raised inside an
     import lock's weakref callback, Python prints "Exception ignored" and carries on (the
     run then ends normally). The package's own handler raises ``Interrupted`` and holds a
@@ -128,7 +128,7 @@ def _pythons_own_interrupt(run: dict) -> bool:
     if run['signum'] != signal.SIGINT or 'KeyboardInterrupt' not in err or \
             'ride_comfort_ros.interrupts.Interrupted' in err or 'ride_comfort_ros/cli.py' in err:
         return False
-    return (rc == 1 and err.startswith('Fatal Python error: init_import_site')) or \
+    return (rc == 1 and err.startswith('Fatal Python error: init_')) or \
         (rc == -signal.SIGINT and err.startswith('Traceback (most recent call last):')) or \
         (rc == 0 and err.startswith('Exception ignored'))
 
@@ -243,6 +243,9 @@ def test_the_early_window_check_refuses_the_packages_own_interrupt():
     assert not _pythons_own_interrupt({'rc': -2, 'signum': signal.SIGINT, 'err': escaped})
     assert not _pythons_own_interrupt({'rc': 130, 'signum': signal.SIGINT, 'err': python})
     assert _pythons_own_interrupt({'rc': 0, 'signum': signal.SIGINT, 'err': ignored})
+    assert _pythons_own_interrupt(      # seen in CI
+        {'rc': 1, 'signum': signal.SIGINT, 'err': 'Fatal Python error: init_interp_main: '
+         "can't initialize signals\n" + python})
     assert _pythons_own_interrupt(      # seen in CI: a note after the exception
         {'rc': 1, 'signum': signal.SIGINT, 'err': 'Fatal Python error: init_import_site\n'
          + python + "Error calling __set_name__ on 'cached_property' instance\n"})
