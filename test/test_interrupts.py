@@ -28,6 +28,7 @@ import json
 import os
 from pathlib import Path
 import random
+import re
 import resource
 import signal
 import subprocess
@@ -125,12 +126,15 @@ def _pythons_own_interrupt(run: dict) -> bool:
     err, rc = run['err'].strip(), run['rc']
     if rc == -run['signum'] and err == '':
         return True
-    if run['signum'] != signal.SIGINT or 'KeyboardInterrupt' not in err or \
-            'ride_comfort_ros.interrupts.Interrupted' in err or 'ride_comfort_ros/cli.py' in err:
+    # frames of the package's own code past the modules loaded before the install
+    ran = set(re.findall(r'ride_comfort_ros/(\w+)\.py', err)) - {'__init__', 'command',
+                                                                  'interrupts'}
+    if run['signum'] != signal.SIGINT or 'KeyboardInterrupt' not in err or ran or \
+            'ride_comfort_ros.interrupts.Interrupted' in err:
         return False
-    return (rc == 1 and err.startswith('Fatal Python error: init_')) or \
-        (rc == -signal.SIGINT and err.startswith('Traceback (most recent call last):')) or \
-        (rc == 0 and err.startswith('Exception ignored'))
+    return (rc == 1 and 'Fatal Python error: init_' in err) or \
+        (rc == -signal.SIGINT and 'Traceback (most recent call last):' in err) or \
+        (rc == 0 and 'Exception ignored' in err)
 
 
 def _lost_by_python(run: dict) -> bool:
