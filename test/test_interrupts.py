@@ -127,8 +127,8 @@ def _pythons_own_interrupt(run: dict) -> bool:
     if rc == -run['signum'] and err == '':
         return True
     # frames of the package's own code past the modules loaded before the install
-    ran = set(re.findall(r'ride_comfort_ros/(\w+)\.py', err)) - {'__init__', 'command',
-                                                                  'interrupts'}
+    loaded_first = {'__init__', 'command', 'interrupts'}
+    ran = set(re.findall(r'ride_comfort_ros/(\w+)\.py', err)) - loaded_first
     if run['signum'] != signal.SIGINT or 'KeyboardInterrupt' not in err or ran or \
             'ride_comfort_ros.interrupts.Interrupted' in err:
         return False
