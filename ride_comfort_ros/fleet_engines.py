@@ -69,6 +69,11 @@ def _pool(workers: int) -> ProcessPoolExecutor:
                                initializer=_ignore_signals)
 
 
+def _workers(pool: ProcessPoolExecutor) -> list:
+    """Return the pool's worker processes (private: the executor has no API for them)."""
+    return list((getattr(pool, '_processes', None) or {}).values())
+
+
 def _deaths(processes) -> str:
     """How the pool's dead workers ended, e.g. 'killed by SIGKILL' (the OOM killer's)."""
     for process in processes:
@@ -107,7 +112,7 @@ class LocalEngine:
             futures = {self._pool.submit(_evaluate, item, settings): item for item in todo}
             pending, handed_out, broken = set(futures), set(), False
             # now: spawned by submit; the pool may forget them once it is broken
-            processes = list((getattr(self._pool, '_processes', None) or {}).values())
+            processes = _workers(self._pool)
             while pending and not broken:
                 done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
                 interrupts.check()
@@ -127,13 +132,14 @@ class LocalEngine:
             breaks.update(futures[f] for f in lost)
             # handed out, as last seen (every 0.2 s); a bag that kills its worker sooner
             # than that is caught the second time it is lost
-            suspects = [futures[f] for f in lost if f in handed_out or breaks[futures[f]] > 1]
+            suspects = [f for f in lost if f in handed_out or breaks[futures[f]] > 1]
             print(f'fleet: a worker process died ({_deaths(processes)}); the {len(suspects)} '
                   'bag(s) it may have held are evaluated again one at a time',
                   file=sys.stderr, flush=True)
-            for item in suspects:
-                yield self._alone(item, settings)
-            todo = [futures[f] for f in lost if futures[f] not in suspects]
+            for future in suspects:
+                yield self._alone(futures[future], settings)
+            isolated = set(suspects)
+            todo = [futures[f] for f in lost if f not in isolated]   # still largest first
 
     def _alone(self, item: tuple[str, str], settings: FleetSettings) -> list[dict[str, Any]]:
         """Evaluate one bag in a pool of its own; a death there is the bag's error row."""
@@ -141,7 +147,7 @@ class LocalEngine:
         try:
             future = pool.submit(_evaluate, item, settings)
             # now: spawned by submit; the pool may forget them once it is broken
-            processes = list((getattr(pool, '_processes', None) or {}).values())
+            processes = _workers(pool)
             while True:
                 done, _ = wait([future], timeout=0.2)
                 interrupts.check()
@@ -171,7 +177,7 @@ def _stop(pool: ProcessPoolExecutor) -> None:
     if terminate is not None:
         terminate()
     else:
-        for process in list((getattr(pool, '_processes', None) or {}).values()):
+        for process in _workers(pool):
             process.terminate()
     pool.shutdown(wait=True, cancel_futures=True)
 
