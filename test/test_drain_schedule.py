@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from ride_comfort_ros.nodes.drain_schedule import (DrainSchedule, FIRST, LONGEST, MARGIN,
-                                                   PAST_END, SHORTEST)
+                                                   PAST_END, PAST_END_PERIODS, SHORTEST)
 
 NS = 1_000_000_000
 BLOCK_NS = 5 * NS
@@ -50,6 +50,18 @@ def test_the_drain_is_due_just_after_the_samples_past_the_block_end():
         0.015 + MARGIN, abs=1e-12)
     # past it by more: the next block, 5 s away, so the cap
     assert schedule.next_delay(5.03, START + int(5.03 * NS)) == LONGEST
+
+
+def test_a_slow_stream_waits_for_more_than_one_sample_past_the_end():
+    schedule = DrainSchedule(BLOCK_NS)
+    schedule.next_delay(0.0, START)
+    schedule.next_delay(0.3, START + int(0.3 * NS))         # pace 1
+    # 20 Hz: PAST_END_PERIODS (1.5) periods are 75 ms, more than PAST_END (20 ms)
+    assert schedule.next_delay(4.8, START + int(4.8 * NS), 20.0) == pytest.approx(
+        0.2 + PAST_END_PERIODS / 20.0 + MARGIN, abs=1e-12)
+    # 500 Hz: 3 ms, so PAST_END
+    assert schedule.next_delay(4.8, START + int(4.8 * NS), 500.0) == pytest.approx(
+        0.2 + PAST_END + MARGIN, abs=1e-12)
 
 
 def test_the_pace_follows_a_bag_played_fast_and_ignores_stamps_going_back():
@@ -91,7 +103,7 @@ def _simulate(pace: float, jitter: float, burst: float = 0.02, seconds: float = 
             closed_end += BLOCK_NS
             last = int(np.searchsorted(stamps, closed_end)) - 1  # the block's last sample
             latencies.append(wall - arrival[last])
-        wall += schedule.next_delay(wall, newest, int(PAST_END * NS))
+        wall += schedule.next_delay(wall, newest, 500.0)
     return np.array(latencies), drains / arrival[-1]
 
 

@@ -61,7 +61,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64, String
 
 from . import ros_parameters
-from .drain_schedule import DrainSchedule, FIRST, PAST_END
+from .drain_schedule import DrainSchedule, FIRST
 from .recorder import never_called, take_all
 from .runner import run
 from .. import messages
@@ -272,10 +272,8 @@ class ComfortEstimator(Node):
 
     def _schedule_drain(self, reached_ns: int | None) -> None:
         rates = [e.rate for e in self.monitor.estimators.values() if e.rate]
-        # a block closes at the first sample at or past its end: 1.5 sample periods past
-        # it at the slowest rate, at least PAST_END
-        past_end = max(PAST_END * NS, 1.5 * NS / min(rates)) if rates else PAST_END * NS
-        delay = self._schedule.next_delay(time.monotonic(), reached_ns, int(past_end))
+        delay = self._schedule.next_delay(time.monotonic(), reached_ns,
+                                          min(rates) if rates else None)
         self._drain_timer.timer_period_ns = int(delay * NS)
         self._drain_timer.reset()           # from now (a new period counts from the reset)
 

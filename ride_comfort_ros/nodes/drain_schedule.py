@@ -19,7 +19,7 @@ N_MV changes only when a block closes, and a block closes when the first sample 
 end is weighed. So rather than draining on a fixed short period (0.15 s, for a value within
 0.2 s of its block's last sample), the node drains when the samples just past the next
 block end are due, from the pace of the stamps (stamp seconds per wall second: 1 at real
-time, R for a bag played at rate R), and at least every ``longest`` s in between, for the
+time, R for a bag played at rate R), and at least every LONGEST s in between, for the
 1-Hz continuous comfort and the freshness of the STALE check. At real time that is ~2
 drains a second instead of 6.7: each costs a wake of rclpy's executor and three estimator
 steps whatever its size (bench/bench_nodes.py).
@@ -35,7 +35,8 @@ LONGEST = 0.5       # s, the longest wait
 SHORTEST = 0.02     # s, the shortest (a block end just missed: a retry, not a busy loop)
 MARGIN = 0.01       # s after the samples past the block end are due (delivery jitter)
 PAST_END = 0.02     # s of stamps past a block end before it surely closed (>= 1 sample at
-#                     50 Hz; the chain closes it at the first sample at or past the end)
+#                     50 Hz; the chain closes it at the first sample at or past the end) ...
+PAST_END_PERIODS = 1.5  # ... and at least this many sample periods at the slowest rate
 PACE_SPAN = 1.0     # s of wall time the pace is measured over: samples come in bursts (the
 #                     simulator sends 10 every 20 ms), so the stamps reached between two
 #                     drains 20 ms apart say little; over 1 s the burst is 2 % of it
@@ -49,23 +50,23 @@ class DrainSchedule:
     stamp), so every point's block ends at the same stamps.
     """
 
-    def __init__(self, block_ns: int, longest: float = LONGEST):
+    def __init__(self, block_ns: int):
         self.block_ns = int(block_ns)
-        self.longest = float(longest)
         self.pace: float | None = None      # stamp s per wall s, over the last PACE_SPAN
         self._anchor: tuple[float, int] | None = None   # (wall s, stamp ns) it counts from
 
     def next_delay(self, wall: float, newest_ns: int | None,
-                   past_end_ns: int = int(PAST_END * NS)) -> float:
+                   slowest_rate: float | None = None) -> float:
         """
         Return s from ``wall`` (monotonic s, now) to the next drain.
 
         ``newest_ns``: the newest stamp every point that delivered in this drain has
         reached (the slowest of them: the blocks wait for every point); None when no
-        point delivered. ``past_end_ns``: stamp ns past a block end that close it.
+        point delivered. ``slowest_rate``: Hz, the lowest sample rate of the points (None:
+        none known yet).
         """
         if newest_ns is None:
-            return self.longest if self.pace is not None else FIRST
+            return LONGEST if self.pace is not None else FIRST
         if self._anchor is None or newest_ns < self._anchor[1]:
             self._anchor = (wall, int(newest_ns))   # the start, or a bag looped: keep the pace
         elif wall - self._anchor[0] >= (PACE_SPAN if self.pace else 2 * FIRST):
@@ -74,7 +75,10 @@ class DrainSchedule:
             self._anchor = (wall, int(newest_ns))
         if self.pace is None:
             return FIRST
+        past_end = PAST_END if not slowest_rate else \
+            max(PAST_END, PAST_END_PERIODS / slowest_rate)
+        past_end_ns = int(past_end * NS)
         # the next block end whose closing samples are not in yet
         end = ((newest_ns - past_end_ns) // self.block_ns + 1) * self.block_ns
         due = (end + past_end_ns - newest_ns) / NS / self.pace + MARGIN
-        return min(max(due, SHORTEST), self.longest)
+        return min(max(due, SHORTEST), LONGEST)
