@@ -31,7 +31,6 @@ import io
 import math
 from pathlib import Path
 import tempfile
-import time
 
 import numpy as np
 from ride_comfort_ros.cli import main as cli
@@ -42,14 +41,7 @@ from ride_comfort_ros.topics import imu_topic
 from ride_comfort_ros.track import KMH, ROUGHNESS_A, temporal_psd
 from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel
 
-
-def best_of(fn, repeats=2):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), result
+from bench_spectral import best_of  # noqa: I100 - the script beside this one, in bench/
 
 
 def solve_loop_psd(model: VehicleModel, speed: float, roughness: float,

@@ -36,7 +36,8 @@ RATIOS = np.linspace(0.02, 0.5, 40)
 BASELINE_SAMPLE = 4                                   # loop points timed (it is slow)
 
 
-def best_of(fn, repeats):
+def best_of(fn, repeats=2):
+    """Return the shortest of ``repeats`` wall times of ``fn()`` (s), and its result."""
     times = []
     for _ in range(repeats):
         t = time.perf_counter()
