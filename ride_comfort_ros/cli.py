@@ -506,8 +506,10 @@ def cmd_replay(args: argparse.Namespace) -> int:
         raise
     if stage is not None:
         from .figures import write_rolling
-        written = write_rolling(record, stage.partial)
-        out = stage.commit()
+        with interrupts.held():     # what was evaluated is written whole, then a signal counts
+            written = write_rolling(record, stage.partial)
+            out = stage.commit()
+        record.interrupted = record.interrupted or (interrupts.take() or 0)
         for path in [out / 'comfort_bag'] + [out / p.relative_to(stage.partial)
                                              for p in written]:
             print(path, file=sys.stderr if args.json else sys.stdout)

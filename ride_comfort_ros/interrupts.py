@@ -124,6 +124,29 @@ def uninterrupted():
     check()
 
 
+@contextmanager
+def held():
+    """
+    Hold SIGINT/SIGTERM through the block and leave a signal that came pending.
+
+    For a computation that must not stop half-way (one estimator step: its state would be
+    left between two fields): the next ``check()`` raises the signal, or ``take()`` takes it.
+    """
+    global _depth
+    _depth += 1
+    try:
+        yield
+    finally:
+        _depth -= 1
+
+
+def take() -> int | None:
+    """Return the signal held so far (None if none) without raising it; it is gone."""
+    global _pending
+    signum, _pending = _pending, None
+    return signum
+
+
 def ignore() -> None:
     """Ignore SIGINT/SIGTERM from here on: the work is done, only the exit remains."""
     if threading.current_thread() is threading.main_thread():

@@ -195,7 +195,8 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                     samples = imu_samples(c.carbody, i)
                     rows = encoders[i].encode(c.stamps_ns, samples)
                     writer.write_rows(imu_topic(p), c.stamps_ns, rows)
-                    result = monitor.step(p, c.stamps_ns, samples.linear_acceleration)
+                    with interrupts.held():     # a step is never left half-way
+                        result = monitor.step(p, c.stamps_ns, samples.linear_acceleration)
                     record.add(result)
                     outputs.add(result.updates, result.continuous)
                 writer.write_rows(TRACK_TOPIC, c.stamps_ns,
@@ -207,12 +208,16 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         except KeyboardInterrupt as exc:     # evaluate and close what was simulated
             record.interrupted = interrupts.signum(exc)
         record.duration = done / sample_rate
-        result = monitor.finish()
-        record.add(result)
-        outputs.add(sorted(result.updates, key=lambda u: (u.stamp_ns, u.point)),
-                    sorted(result.continuous, key=lambda c: (c.stamp_ns, c.point)))
-        outputs.flush()
-        _add_summary(writer, monitor, predicted=dict(zip(points, map(float, predicted))))
+        # from here a signal is held: the evaluation and the bag are completed first
+        with interrupts.held():
+            result = monitor.finish()
+            record.add(result)
+            outputs.add(sorted(result.updates, key=lambda u: (u.stamp_ns, u.point)),
+                        sorted(result.continuous, key=lambda c: (c.stamp_ns, c.point)))
+            outputs.flush()
+            _add_summary(writer, monitor, predicted=dict(zip(points, map(float, predicted))))
+            writer.close()
+    record.interrupted = record.interrupted or (interrupts.take() or 0)
     record.messages_written = writer.count
     _conclude(record, monitor, estimator)
     record.warnings += _closing(writer)
@@ -303,9 +308,10 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     monitor = estimator.monitor(list(chosen.values()))
     decoders = {t: ImuDecoder(t) for t in chosen}
     pending: dict[str, list] = {t: [] for t in chosen}
-    writer = BagWriter(out_bag, custom_data=custom_data) if out_bag is not None else None
-    outputs = ComfortOutputs(writer, list(chosen.values()), estimator.block_duration) \
-        if writer else None
+    with interrupts.held():     # raised by the reading's first check, with the outputs open
+        writer = BagWriter(out_bag, custom_data=custom_data) if out_bag is not None else None
+        outputs = ComfortOutputs(writer, list(chosen.values()), estimator.block_duration) \
+            if writer else None
     counts = dict.fromkeys(chosen, 0)
     spans: list[tuple[int, int]] = []       # first and last stamp of each decoded batch
 
@@ -315,7 +321,8 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
             problems.extend(found)
             if len(stamps):
                 spans.append((int(stamps.min()), int(stamps.max())))
-            record.add(monitor.step(chosen[topic], stamps, values))
+            with interrupts.held():     # a step is never left half-way: its state is reused
+                record.add(monitor.step(chosen[topic], stamps, values))
         pending[topic] = []
     try:
         try:
@@ -331,28 +338,32 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
                     drain(topic)
         except KeyboardInterrupt as exc:     # evaluate what was read, keep the outputs
             record.interrupted = interrupts.signum(exc)
-        for topic in chosen:
-            drain(topic)
-        record.add(monitor.finish())
-        if outputs:
-            # topics are read in batches of their own, so the points' updates arrive out of
-            # step: write them in block order, every point of a block together (in batches,
-            # so that no list of the whole run's objects is ever built)
-            for series, add in ((record.updates, outputs.add),
-                                (record.continuous, lambda c: outputs.add((), c))):
-                ordered = series.in_stamp_order()
-                while rows := list(itertools.islice(ordered, OUTPUT_BATCH)):
-                    add(rows)
-            outputs.flush()
-            _add_summary(writer, monitor)
+        # from here a signal is held: what was read is evaluated and written first
+        with interrupts.held():
+            for topic in chosen:
+                drain(topic)
+            record.add(monitor.finish())
+            if outputs:
+                # topics are read in batches of their own, so the points' updates arrive out
+                # of step: write them in block order, every point of a block together (in
+                # batches, so that no list of the whole run's objects is ever built)
+                for series, add in ((record.updates, outputs.add),
+                                    (record.continuous, lambda c: outputs.add((), c))):
+                    ordered = series.in_stamp_order()
+                    while rows := list(itertools.islice(ordered, OUTPUT_BATCH)):
+                        add(rows)
+                outputs.flush()
+                _add_summary(writer, monitor)
     finally:
-        if writer:
-            writer.close()
-            record.messages_written = writer.count
-            problems += _closing(writer)
+        with interrupts.held():
+            if writer:
+                writer.close()
+                record.messages_written = writer.count
+                problems += _closing(writer)
+    record.interrupted = record.interrupted or (interrupts.take() or 0)
     if spans:
         record.duration = (max(s[1] for s in spans) - min(s[0] for s in spans)) / NS
-    if not any(counts.values()):
+    if not any(counts.values()) and not record.interrupted:   # a Ctrl-C is no data error
         raise BagError(f"bag {bag.path}: no messages on the IMU topics {', '.join(chosen)}"
                        + ('; ' + '; '.join(bag.warnings) if bag.warnings else ''))
     for topic, n in counts.items():

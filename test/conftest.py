@@ -20,6 +20,10 @@ environment below is in place before rclpy or a launched process starts: discove
 on localhost, interface lo, no multicast, peer 127.0.0.1.
 """
 
+import os
+import subprocess
+import sys
+
 from loopback_dds import use_loopback_dds
 import pytest
 from ride_comfort_ros.parameters import load_config
@@ -48,6 +52,19 @@ def cli(capsys):
         out, err = capsys.readouterr()
         return code, out, err
     return run
+
+
+@pytest.fixture
+def busy_cores():
+    """Keep every core busy with a spinning process for the test's duration."""
+    # what CI's machine does to timing (two suites side by side on two cores, a reader
+    # descheduled): a test that depends on it must pass under that load, not beside it
+    spinners = [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+                for _ in range(os.cpu_count() or 2)]
+    yield
+    for spinner in spinners:
+        spinner.kill()
+        spinner.wait()
 
 
 @pytest.fixture(scope='session')

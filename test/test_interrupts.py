@@ -318,7 +318,9 @@ def test_file_size_limit_keeps_whole_chunks_and_says_so(tmp_path):
     assert os.path.getsize(next(bag.glob('*.mcap'))) <= 3_500_000
 
 
-def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path):
+def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path, busy_cores):
+    # beside busy loops: on a loaded machine the signal landed before the first batch, and
+    # a signal held through an import came out as 'no messages on the IMU topics' (exit 2)
     bag = tmp_path / 'run'
     proc = _simulate(bag, duration=200)
     proc.communicate(timeout=300)
@@ -339,7 +341,7 @@ def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path):
     assert proc.returncode == 130 and 'Traceback' not in err, err
     assert 'interrupted by SIGINT after' in err and 'cover what was read' in err
     read = float(err.split('interrupted by SIGINT after ')[1].split(' s of')[0])
-    assert 0 < read < 200                   # the seconds of stamps read before the signal
+    assert 0 <= read < 200          # the seconds of stamps read (0: before the first batch)
     assert not out.with_name('eval.partial').exists()
     rows = (out / 'comfort_series.csv').read_text().splitlines()
     assert rows[0].startswith('stamp_s,point,') and len(rows) < 1 + 3 * 40
@@ -352,6 +354,34 @@ def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path):
     assert forced.returncode == 0, forced.stderr
     rows = (out / 'comfort_series.csv').read_text().splitlines()
     assert len(rows) == 1 + 3 * 40                      # 200 s: 40 blocks per point
+
+
+def test_sigint_in_replays_first_second_never_a_traceback_nor_a_data_error(tmp_path,
+                                                                            busy_cores):
+    # issue 18: 3 of 22 Ctrl-Cs in replay --out's first second were a traceback (a signal
+    # inside an estimator step left it half-way, then the rest was evaluated with it)
+    bag = tmp_path / 'run'
+    proc = _simulate(bag, duration=60)
+    proc.communicate(timeout=300)
+    for k, delay in enumerate((0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.6, 2.0)):
+        out = tmp_path / f'eval{k}'
+        proc = subprocess.Popen(ENTRY + ['replay', str(bag), '--out', str(out)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+        run = {'rc': proc.returncode, 'err': err, 'signum': signal.SIGINT}
+        if _pythons_own_interrupt(run) or proc.returncode == 0:
+            continue        # before the handlers (loaded machine), or after the end
+        assert proc.returncode == 130, (delay, err)         # never 2: no data error
+        assert 'Traceback' not in err and err.count('\n') == 1, (delay, err)
+        assert not out.with_name(f'eval{k}.partial').exists(), delay
+        if 'nothing was written' in err:
+            assert not out.exists(), delay
+        else:           # read, evaluated and written what it read: a whole output
+            assert 'interrupted by SIGINT after' in err, (delay, err)
+            _check_complete_readable(out / 'comfort_bag')
+            assert (out / 'comfort_series.csv').read_text().startswith('stamp_s,point,')
 
 
 def _bytes_read(pid: int) -> int:
