@@ -67,3 +67,9 @@ comfort_estimator:
     # Sensor-to-carbody rotation per point (or one for all): auto (roll and pitch from the
     # median specific force of the first 120 s, yaw 0), "auto yaw=DEG", or "ROLL,PITCH,YAW" in deg.
     mounting: [auto]
+    # Unit of linear_acceleration: auto (9.81 m/s^2 or 1 g at rest, told apart by the median
+    # |specific force|; anything else, or no gravity with mounting auto: no value), m/s2 or g.
+    units: auto
+    # What times a sample: auto (header.stamp, unless the first 200 stamps are all equal or
+    # mostly do not advance: then the bag's log time, live the receive time), header or log.
+    stamps: auto

@@ -48,6 +48,7 @@ from .weighting import rate_assessment
 
 PROG = 'ride-comfort'
 EXIT_USAGE = 2
+EXIT_NO_VALUE = 3            # the run went through, but no point has any value
 
 
 _json = outputs.strict_json
@@ -183,7 +184,9 @@ def _positive(value: float | None, name: str, default: float) -> float:
     return float(value)
 
 
-def _print_summary(title: str, summary: dict, points: Sequence[str]) -> None:
+def _print_summary(title: str, summary: dict, points: Sequence[str],
+                   reasons: dict[str, str] | None = None) -> None:
+    """Print the per-point values, a row per method; a point without value shows '–', why."""
     from .comfort import comfort_class
     print(title)
     for key, label in (('n_mv_en12299', 'EN 12299 standard, 3 axes'),
@@ -191,9 +194,23 @@ def _print_summary(title: str, summary: dict, points: Sequence[str]) -> None:
                        ('n_mv_gaussian', 'eq. 47 vertical (6 x 1.645 x rms)'),
                        ('predicted', 'spectral prediction, eq. 47')):
         if key in summary:
-            cells = [f'{p} {summary[key][p]:.3f} ({comfort_class(summary[key][p])})'
-                     for p in points if p in summary[key]]
-            print(f'  {label:32s} ' + '   '.join(cells))
+            cells = [f'{p} {v:.3f} ({comfort_class(v)})' if (v := summary[key][p]) == v
+                     else f'{p} –' for p in points if p in summary[key]]
+            print(f'  {label:34s} ' + '   '.join(cells))
+    for p, why in (reasons or {}).items():
+        print(f"  {'no value':34s} {p}: {why}")
+
+
+def _outcome(record: Any, what: str) -> int:
+    """Exit status: a signal's (it says why values are missing), else 3 without any value."""
+    if record.interrupted:
+        return _interrupted(record, what)
+    from .pipeline import no_value
+    reason = no_value(record)
+    if reason:
+        print(f'{PROG}: no value: {reason}', file=sys.stderr)
+        return EXIT_NO_VALUE
+    return 0
 
 
 def _one_run(config: Config, args: argparse.Namespace, what: str):
@@ -219,7 +236,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise ParameterError(f'--duration {duration:g}: shorter than one sample period at '
                              f'{sample_rate:g} Hz ({1 / sample_rate:g} s); the bag would hold '
                              'no IMU message')
-    estimator = _estimator_settings(config, args.weighting)
+    estimator = _estimator_settings(config, argparse.Namespace(weighting=args.weighting))
     weighting = estimator.weighting
     made = provenance.simulated_run(args.command_line, vehicle, speed, seed, label,
                                     roughness, weighting, sample_rate, duration)
@@ -251,7 +268,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     vehicle, roughness, label, speed, duration, seed = _one_run(config, args, 'run')
     factor = SPECS['rate_factor'].check(args.rate_factor, '--rate-factor')
-    estimator = _estimator_settings(config, args.weighting)
+    estimator = _estimator_settings(config, argparse.Namespace(weighting=args.weighting))
     sample_rate = config.node(SIMULATOR_NODE)['sample_rate']
     live = _live('run')
     points = list(POINT_NAMES)
@@ -271,7 +288,7 @@ def cmd_run(args: argparse.Namespace) -> int:
              'stale_timeout': config.node(ESTIMATOR_NODE)['stale_timeout'],
              # the simulated IMUs sit level in the carbody frame: no 120-s mounting estimate
              # (as ride_comfort.launch.py runs it)
-             'mounting': ['0,0,0'],
+             'mounting': ['0,0,0'], 'units': 'm/s2',
              # the simulator offers its streams reliable: take them so (lossless under load)
              **{f'qos_overrides.{imu_topic(p)}.subscription.reliability': 'reliable'
                 for p in points}}
@@ -363,14 +380,18 @@ def _point_of(topic: str) -> str:
     return parts[-1] if parts else topic
 
 
-def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any = None,
-                        mounting: str | None = None, points: Sequence[str] = (),
-                        spectrum_segment: float | None = None):
+def _estimator_settings(config: Config, args: argparse.Namespace,
+                        points: Sequence[str] = (), spectrum_segment: float | None = None):
     """
     Return the estimator's settings: its config section, then the command line's.
 
-    ``spectrum_segment`` (s): keep the measured spectra with Welch segments this long.
+    ``args``: the estimator inputs (``--weighting``, ``--sample-rate``, ``--mounting``,
+    ``--units``, ``--stamps``). ``spectrum_segment`` (s): keep the measured spectra with
+    Welch segments this long.
     """
+    weighting, sample_rate, mounting, units, stamps = (
+        getattr(args, name, None) for name in ('weighting', 'sample_rate', 'mounting', 'units',
+                                               'stamps'))
     from .pipeline import EstimatorSettings
     node = config.node(ESTIMATOR_NODE)
     rate = node['sample_rate'] if sample_rate is None else \
@@ -386,8 +407,11 @@ def _estimator_settings(config: Config, weighting: str | None, sample_rate: Any 
     texts = node['mounting'] if mounting is None else mounting.split(';')
     where = '--mounting' if mounting is not None else f'config file {config.path}'
     specs = check_mountings(texts, list(points) or node['point_names'], where)
+    units = node['units'] if units is None else SPECS['units'].check(units, '--units')
+    stamps = node['stamps'] if stamps is None else SPECS['stamps'].check(stamps, '--stamps')
     return EstimatorSettings(rate, weighting, node['block_duration'],
-                             node['evaluation_blocks'], tuple(specs), spectrum_segment)
+                             node['evaluation_blocks'], tuple(specs), spectrum_segment,
+                             units, stamps)
 
 
 def _topics_and_points(args: argparse.Namespace, config: Config) -> tuple[list, list]:
@@ -418,8 +442,7 @@ def cmd_fleet(args: argparse.Namespace) -> int:
     pyarrow()
     config = load_config(args.config)
     topics, points = _topics_and_points(args, config)
-    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
-                                    points)
+    estimator = _estimator_settings(config, args, points)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f'--workers {args.workers}: must be at least 1')
     check_engine(args.engine, args.address)      # before the bags are searched
@@ -488,8 +511,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from .pipeline import replay
     config = load_config(args.config)
     topics, points = _topics_and_points(args, config)
-    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
-                                    points)
+    estimator = _estimator_settings(config, args, points)
     stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
     try:
         if stage is not None:
@@ -525,10 +547,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
                      'messages': record.counts, 'weighting': estimator.weighting,
                      'formats': record.formats,
                      'provenance': provenance.parse(record.provenance) or None,
-                     'truncated': record.truncated, 'warnings': record.warnings}))
+                     'truncated': record.truncated, 'warnings': record.warnings,
+                     'reasons': {p: record.reasons.get(p) for p in record.points}}))
     else:
         counts = ', '.join(f'{t} {n} msgs' for t, n in record.counts.items())
-        _print_summary(f'{args.bag}: {counts}', summary, record.points)
+        _print_summary(f'{args.bag}: {counts}', summary, record.points, record.reasons)
         made = provenance.describe(record.provenance)
         if made:
             print(f'  made by {made}')
@@ -540,8 +563,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
                   f"{m['yaw_deg']:.2f} deg ({m['source']})" if m else ', no mounting')
         for w in record.warnings:
             print(f'warning: {w}')
-    return _interrupted(record, f'after {record.duration:g} s of {args.bag}; the values '
-                        'cover what was read')
+    return _outcome(record, f'after {record.duration:g} s of {args.bag}; the values '
+                    'cover what was read')
 
 
 def _write_directory(stage: StagedOutput, write) -> list[Path]:
@@ -633,8 +656,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     from .spectra import SEGMENT
     config = load_config(args.config)
     topics, points = _topics_and_points(args, config)
-    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
-                                    points, SEGMENT)
+    estimator = _estimator_settings(config, args, points, SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out')
     record = replay(Path(args.bag), topics, points, estimator, keep=[SPEED_TOPIC])
     made = provenance.parse(record.provenance)
@@ -657,8 +679,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     print(path)
     for w in record.warnings:
         print(f'warning: {w}', file=sys.stderr)
-    return _interrupted(record, f'after {record.duration:g} s of {args.bag}; the report '
-                        'covers what was read')
+    return _outcome(record, f'after {record.duration:g} s of {args.bag}; the report '
+                    'covers what was read')
 
 
 def cmd_identify(args: argparse.Namespace) -> int:
@@ -668,8 +690,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     baseline = load_config(args.baseline)
     topics, points = _topics_and_points(args, config)
-    estimator = _estimator_settings(config, args.weighting, args.sample_rate, args.mounting,
-                                    points, SEGMENT)
+    estimator = _estimator_settings(config, args, points, SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out') if args.out is not None else None
     if _given_speed(args) is None and not _has_speed(Path(args.bag)):    # before reading it
         raise ParameterError(f'{args.bag}: no {SPEED_TOPIC} and no speed in its metadata: give '
@@ -740,6 +761,12 @@ def build_parser() -> argparse.ArgumentParser:
                        help='sensor-to-carbody rotation, one for all points or one per '
                        "point: auto (roll, pitch from the median specific force), 'auto "
                        "yaw=DEG', or ROLL,PITCH,YAW in degrees (default from config: auto)")
+        p.add_argument('--units', metavar='auto|m/s2|g', help="unit of the IMUs' "
+                       'linear_acceleration: auto (m/s2 or g, from the median specific '
+                       'force; neither: no value), m/s2 or g (default from config: auto)')
+        p.add_argument('--stamps', metavar='auto|header|log', help='what times a sample: '
+                       "auto (header stamps where they advance, else the bag's log time), "
+                       'header or log (default from config: auto)')
 
     def bag_input(p: argparse.ArgumentParser) -> None:
         p.add_argument('bag', metavar='BAG', help='rosbag2 directory, or a .mcap, .db3 or .bag '

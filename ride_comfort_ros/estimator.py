@@ -24,6 +24,10 @@ Per point, in order:
   refuses rates where they leave ISO 8041's tolerance and warns above 2 %). In auto mode a
   5-s block whose sample count is more than 5 % off the nominal rate, or SLOW_STEPS gap
   steps in a row, starts a new measurement (``rate_change``, reported once).
+* **Units and gravity** (``specific_force``): from the magnitude of the median specific
+  force over the mounting window (``RATE_WINDOW`` with a given mounting): m/s^2 or g
+  (scaled), or no value where it is neither, or where gravity is missing and the mounting
+  was to come from it (``refusal``); the point then drops every sample.
 * **Resampling** onto a uniform grid at the nominal rate (``sampling.UniformResampler``).
 * **Mounting**: a constant rotation into the carbody frame, given or estimated from the
   median specific force of the first ``MOUNTING_WINDOW`` s (``mounting``), then frozen.
@@ -52,6 +56,7 @@ from .columns import GrowingTable
 from .comfort import comfort_class, gaussian_n_mv
 from .mounting import estimate_mounting, Mounting, MountingSpec
 from .sampling import measure_rate, UniformResampler
+from .specific_force import assess_units, ForceUnits, given_units, median_magnitude
 from .spectra import WelchSpectrum
 from .weighting import AXES, CarbodyWeighting, rate_assessment
 
@@ -235,14 +240,15 @@ class PointEstimator:
     ``force`` is the specific force in the sensor frame, (n, 3) in m/s^2 (gravity included
     or not: the weightings remove any constant); a 1-D array is taken as z alone. Stamps
     are int nanoseconds (header stamps). ``sample_rate`` None measures it from the stamps;
-    ``mounting`` None is ``auto`` with yaw 0.
+    ``mounting`` None is ``auto`` with yaw 0. ``units``: 'auto' (m/s^2 or g, read off the
+    median |f|), 'm/s2' or 'g'.
     """
 
     def __init__(self, point: str, sample_rate: float | None = None,
                  weighting: str = 'en12299', block_duration: float = 5.0,
                  evaluation_blocks: int = 60, mounting: MountingSpec | None = None,
                  mounting_window: float = MOUNTING_WINDOW, rate_window: float = RATE_WINDOW,
-                 spectrum_segment: float | None = None):
+                 spectrum_segment: float | None = None, units: str = 'auto'):
         self.point = point
         self.weighting = weighting
         self.fixed_rate = float(sample_rate) if sample_rate is not None else None
@@ -253,6 +259,11 @@ class PointEstimator:
         self.mounting: Mounting | None = None if self.mounting_spec.auto \
             else self.mounting_spec.given()
         self._rotation = self.mounting.matrix() if self.mounting else None
+        self.units = units
+        # known at once only when nothing is to be read off the data; else measured with
+        # the mounting (or over the rate window), and with it the refusal, if any
+        self.force_units: ForceUnits | None = given_units(units) if self.mounting else None
+        self.refusal = ''                          # why this point has no value ('' : none)
         self._mounting_ns = int(mounting_window * NS)
         self._rate_ns = int(rate_window * NS)
         self.rate: float | None = None             # nominal rate in use (Hz)
@@ -277,7 +288,7 @@ class PointEstimator:
         self._start_timeline()
         if self.fixed_rate is not None:
             self._set_rate(self.fixed_rate)
-            if self.mounting is not None:
+            if self.mounting is not None and self.force_units is not None:
                 self._pending = None
 
     def _start_timeline(self) -> None:
@@ -324,7 +335,8 @@ class PointEstimator:
             last = self._pending[-1][0][-1]
             what = ' and '.join(name for name, wanted in (
                 ('sample rate', self.rate is None or self.fixed_rate is None
-                 and self._remeasure), ('mounting', self.mounting is None)) if wanted)
+                 and self._remeasure), ('mounting', self.mounting is None),
+                ('units', self.force_units is None)) if wanted)
             return (f'measuring the {what}: {(last - first) / NS:.0f} of '
                     f'{self._need() / NS:.0f} s of data')
         return (f'filters settling ({SETTLE_TIME:g} s), then the first '
@@ -337,6 +349,8 @@ class PointEstimator:
             need = self._rate_ns
         if self.mounting is None:
             need = max(need, self._mounting_ns)
+        elif self.force_units is None:      # the units from the rate window's samples
+            need = max(need, self._rate_ns)
         return need
 
     def _ready(self, span: int) -> bool:
@@ -391,6 +405,16 @@ class PointEstimator:
             if rate != self.rate:
                 self._set_rate(rate)
             self._remeasure = False
+        if self.force_units is None:    # only the first window's samples are unscaled
+            self.force_units = assess_units(median_magnitude(f[window]), self.units,
+                                            self.mounting is None)
+            if self.force_units.note:
+                self.notes.append(f'{self.point}: {self.force_units.note}')
+            if self.force_units.refusal:
+                self._refuse(self.force_units.refusal)
+                return
+            if self.force_units.scale != 1.0:
+                f = f * self.force_units.scale
         if self.mounting is None:
             self.mounting = estimate_mounting(f[window], self.mounting_spec.yaw_deg)
             self._rotation = self.mounting.matrix()
@@ -403,8 +427,10 @@ class PointEstimator:
         if values.ndim == 1:
             values = np.stack([np.zeros_like(values), np.zeros_like(values), values], axis=1)
         out = StepResult([], [], [])
-        if stamps.size == 0:
+        if stamps.size == 0 or self.refusal:
             return out
+        if self.force_units is not None and self.force_units.scale != 1.0:
+            values = values * self.force_units.scale
         finite = np.isfinite(values).all(axis=1)
         running = self._newest_before(stamps, finite)
         late = finite & (stamps <= running)
@@ -425,6 +451,12 @@ class PointEstimator:
             return out
         self._run(stamps, values, out)
         return out
+
+    def _refuse(self, reason: str) -> None:
+        """Give this point no value from here on (its data break an assumption)."""
+        self.refusal = reason
+        self._pending = None
+        self.notes.append(f'{self.point}: no value: {reason}')
 
     def _newest_before(self, stamps: np.ndarray, finite: np.ndarray) -> np.ndarray:
         """Return the newest finite sample's stamp before each sample (earlier chunks too)."""
@@ -826,13 +858,15 @@ class ComfortMonitor:
     evaluation_blocks: int = 60
     mountings: dict[str, MountingSpec] = field(default_factory=dict)   # absent: auto
     spectrum_segment: float | None = None         # s; None: no measured spectra
+    units: str = 'auto'                           # of the samples: auto, m/s2 or g
     estimators: dict[str, PointEstimator] = field(init=False)
 
     def __post_init__(self) -> None:
         self.estimators = {p: PointEstimator(p, self.sample_rate, self.weighting,
                                              self.block_duration, self.evaluation_blocks,
                                              self.mountings.get(p),
-                                             spectrum_segment=self.spectrum_segment)
+                                             spectrum_segment=self.spectrum_segment,
+                                             units=self.units)
                            for p in self.points}
 
     def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:

@@ -114,9 +114,18 @@ def find_bags(paths: Iterable[str | Path]) -> list[str]:
                                        'optionally .zstd) or a directory')
             add(root)
             continue
-        for directory, subdirectories, files in os.walk(root, followlinks=False):
+        # symlinked directories are followed (bags linked into a fleet's tree), each real
+        # directory entered once: a link back up the tree cannot loop
+        entered = {os.path.realpath(root)}
+        for directory, subdirectories, files in os.walk(root, followlinks=True):
             here = Path(directory)
-            subdirectories.sort()
+            kept = []
+            for name in sorted(subdirectories):
+                real = os.path.realpath(here / name)
+                if real not in entered:
+                    entered.add(real)
+                    kept.append(name)
+            subdirectories[:] = kept
             if (here / 'metadata.yaml').is_file():
                 add(here)
                 subdirectories[:] = []          # a bag's own files are not bags

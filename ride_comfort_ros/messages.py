@@ -260,6 +260,13 @@ class ImuDecoder:
 
     def decode(self, raw: list[bytes], encoding: str = 'cdr'
                ) -> tuple[np.ndarray, np.ndarray, list[str]]:
+        """Header stamps (ns), specific force (n, 3) and problems of the decodable messages."""
+        stamps, values, good, problems = self.decode_rows(raw, encoding)
+        return stamps[good], values[good], problems
+
+    def decode_rows(self, raw: list[bytes], encoding: str = 'cdr'
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+        """Like ``decode``, one row per message, with the mask of the decodable ones."""
         problems: list[str] = []
         stamps = np.empty(len(raw), dtype=np.int64)
         values = np.empty((len(raw), 3))
@@ -271,7 +278,7 @@ class ImuDecoder:
         if not good.all():
             problems.append(f'{self.topic}: {int((~good).sum())} message(s) undecodable or '
                             'stamped before 1970; skipped')
-        return stamps[good], values[good], problems
+        return stamps, values, good, problems
 
     def _batch(self, raw: list[bytes], stamps: np.ndarray, values: np.ndarray,
                problems: list[str]) -> None:

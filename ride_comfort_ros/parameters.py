@@ -32,6 +32,8 @@ from typing import Any, Iterable, Mapping
 import yaml
 
 from .errors import ParameterError
+from .specific_force import UNITS
+from .stamps import STAMPS
 from .track import MAX_SPEED_KMH, SPEED_LIMIT_REASON, TRACK_QUALITIES
 from .vehicle_parameters import VehicleParameters
 from .weighting import WEIGHTINGS
@@ -236,6 +238,12 @@ ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('mounting', 'deg', 'sensor-to-carbody rotation per point, in the order of imu_topics: '
       "'auto' (roll and pitch from the median specific force, yaw 0), 'auto yaw=DEG', or "
       "'ROLL,PITCH,YAW' (intrinsic Z-Y-X)", kind='str_list', rule='any'),
+    S('units', '', "unit of the IMUs' linear_acceleration: auto (m/s^2 or g, read off the "
+      'median specific force of the mounting window; neither: no value), m/s2 or g',
+      kind='str', choices=UNITS),
+    S('stamps', '', 'what times a sample: auto (the header stamp where the stamps advance, '
+      "else the bag's log time; live, the receive time), header or log", kind='str',
+      choices=STAMPS),
     SAMPLE_RATE,
 )
 

@@ -46,6 +46,7 @@ from .series import ContinuousSeries, UpdateSeries
 from .simulation import TrackVehicleSimulation
 from .spectra import WelchSpectrum
 from .spectral import predict
+from .stamps import StampChoice
 from .topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
                      imu_topic, IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC,
                      SPEED_TOPIC, SPEED_TYPE, TRACK_TOPIC)
@@ -82,6 +83,7 @@ class ComfortRecord:
     # (only with EstimatorSettings.spectrum_segment)
     spectra: dict[str, WelchSpectrum] = field(default_factory=dict)
     kept: dict[str, list[bytes]] = field(default_factory=dict)  # replay(keep=...): payloads
+    reasons: dict[str, str] = field(default_factory=dict)      # point -> why it has no value
 
     def add(self, result: StepResult) -> None:
         self.updates.extend(result.updates)
@@ -146,13 +148,15 @@ class EstimatorSettings:
     evaluation_blocks: int = 60
     mountings: tuple[MountingSpec, ...] = ()       # per point, or one for all; () = auto
     spectrum_segment: float | None = None          # s: keep measured spectra (the report)
+    units: str = 'auto'                            # of the IMU samples: auto, m/s2 or g
+    stamps: str = 'auto'                           # which time stamps them: auto, header, log
 
     def monitor(self, points: Sequence[str]) -> ComfortMonitor:
         specs = list(self.mountings) * len(points) if len(self.mountings) == 1 \
             else list(self.mountings)
         return ComfortMonitor(list(points), self.sample_rate, self.weighting,
                               self.block_duration, self.evaluation_blocks,
-                              dict(zip(points, specs)), self.spectrum_segment)
+                              dict(zip(points, specs)), self.spectrum_segment, self.units)
 
 
 def simulate(vehicle: VehicleParameters, speed: float, duration: float,
@@ -246,8 +250,21 @@ def _conclude(record: ComfortRecord, monitor: ComfortMonitor,
     notes: list[str] = []
     for p, est in monitor.estimators.items():
         notes += est.notes
-        notes += _explain(p, record.summary['valid_blocks'][p], est, estimator)
+        valid = record.summary['valid_blocks'][p]
+        if est.refusal:
+            record.reasons[p] = est.refusal         # said in its notes already
+        else:
+            notes += _explain(p, valid, est, estimator)
+            if valid == 0:
+                record.reasons[p] = _no_block_reason(est, estimator)
     record.warnings += notes + [str(i) for i in record.incidents]
+
+
+def no_value(record: ComfortRecord) -> str:
+    """Why no point has any value ('' when one has): the reasons of every point."""
+    if not record.points or any(p not in record.reasons for p in record.points):
+        return ''
+    return '; '.join(f'{p}: {record.reasons[p]}' for p in record.points)
 
 
 def measured_spectra(monitor: ComfortMonitor) -> dict[str, WelchSpectrum]:
@@ -274,17 +291,22 @@ def _explain(point: str, valid: int, est, estimator: EstimatorSettings) -> list[
     if valid >= period:
         return []
     if valid == 0:
-        need = (estimator.block_duration + SETTLE_TIME
-                + (RATE_WINDOW if estimator.sample_rate is None else 0.0))
-        wait = f'{MOUNTING_WINDOW:g} s for the mounting, ' if est.mounting_spec.auto else ''
-        why = 'no sample rate could be measured' if est.rate is None else \
-            f'every block was excluded (see the incidents) or the record is too short: ' \
-            f'the first valid block needs {wait}about {need:g} s of clean data'
         return [f'{point}: no_valid_block: no valid {estimator.block_duration:g}-s block, '
-                f'so every value is null; {why}']
+                f'so every value is null; {_no_block_reason(est, estimator)}']
     return [f'{point}: short_record: {valid} valid {estimator.block_duration:g}-s blocks of '
             f'the {period} an evaluation period needs; the values are not an EN 12299 '
             'N_MV (5-min evaluation period)']
+
+
+def _no_block_reason(est, estimator: EstimatorSettings) -> str:
+    """Why a point that was not refused has no valid block."""
+    if est.rate is None:
+        return 'no sample rate could be measured'
+    need = (estimator.block_duration + SETTLE_TIME
+            + (RATE_WINDOW if estimator.sample_rate is None else 0.0))
+    wait = f'{MOUNTING_WINDOW:g} s for the mounting, ' if est.mounting_spec.auto else ''
+    return (f'every block was excluded (see the incidents) or the record is too short: '
+            f'the first valid block needs {wait}about {need:g} s of clean data')
 
 
 def replay(path: Path, topics: Sequence[str], points: Sequence[str],
@@ -307,6 +329,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     record.points = list(chosen.values())
     monitor = estimator.monitor(list(chosen.values()))
     decoders = {t: ImuDecoder(t) for t in chosen}
+    clocks = {t: StampChoice(estimator.stamps, t) for t in chosen}
     pending: dict[str, list] = {t: [] for t in chosen}
     with interrupts.held():     # raised by the reading's first check, with the outputs open
         writer = BagWriter(out_bag, custom_data=custom_data) if out_bag is not None else None
@@ -315,33 +338,38 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     counts = dict.fromkeys(chosen, 0)
     spans: list[tuple[int, int]] = []       # first and last stamp of each decoded batch
 
-    def drain(topic: str) -> None:
-        for encoding, raw in _runs(pending[topic]):
-            stamps, values, found = decoders[topic].decode(raw, encoding)
+    def drain(topic: str, final: bool = False) -> None:
+        for encoding, raw, times in _runs(pending[topic]):
+            header, values, good, found = decoders[topic].decode_rows(raw, encoding)
             problems.extend(found)
-            if len(stamps):
-                spans.append((int(stamps.min()), int(stamps.max())))
-            with interrupts.held():     # a step is never left half-way: its state is reused
-                record.add(monitor.step(chosen[topic], stamps, values))
+            step(topic, *clocks[topic].add(header[good], times[good], values[good]))
         pending[topic] = []
+        if final:
+            step(topic, *clocks[topic].finish())
+
+    def step(topic: str, stamps: np.ndarray, values: np.ndarray) -> None:
+        if len(stamps):
+            spans.append((int(stamps.min()), int(stamps.max())))
+        with interrupts.held():     # a step is never left half-way: its state is reused
+            record.add(monitor.step(chosen[topic], stamps, values))
     try:
         try:
-            for topic, payloads, _, encoding in iter_batches(bag, list(chosen) + extra):
+            for topic, payloads, times, encoding in iter_batches(bag, list(chosen) + extra):
                 interrupts.check()
                 if topic not in chosen:          # read along, kept as they are
                     record.kept.setdefault(topic, []).extend(payloads)
                     continue
                 queue = pending[topic]
-                queue.append((encoding, payloads))
+                queue.append((encoding, payloads, times))
                 counts[topic] += len(payloads)
-                if sum(len(p) for _, p in queue) >= batch:
+                if sum(len(p) for _, p, _ in queue) >= batch:
                     drain(topic)
         except KeyboardInterrupt as exc:     # evaluate what was read, keep the outputs
             record.interrupted = interrupts.signum(exc)
         # from here a signal is held: what was read is evaluated and written first
         with interrupts.held():
             for topic in chosen:
-                drain(topic)
+                drain(topic, final=True)
             record.add(monitor.finish())
             if outputs:
                 # topics are read in batches of their own, so the points' updates arrive out
@@ -369,7 +397,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     for topic, n in counts.items():
         if n == 0:
             problems.append(f'{topic}: no messages')
-    record.warnings = bag.warnings + problems
+    record.warnings = bag.warnings + problems + [c.note for c in clocks.values() if c.note]
     _conclude(record, monitor, estimator)
     record.counts = counts
     record.truncated = bag.truncated
@@ -377,17 +405,18 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     return record
 
 
-def _runs(queue: list[tuple[str, list]]):
-    """Join queued batches into runs of one encoding, in order."""
-    run_encoding, run = None, []
-    for encoding, payloads in queue:
+def _runs(queue: list[tuple[str, list, list]]):
+    """Join queued batches into runs of one encoding, in order, with their log times."""
+    run_encoding, run, times = None, [], []
+    for encoding, payloads, log in queue:
         if encoding != run_encoding and run:
-            yield run_encoding, run
-            run = []
+            yield run_encoding, run, np.concatenate(times)
+            run, times = [], []
         run_encoding = encoding
         run.extend(payloads)
+        times.append(np.asarray(log, np.int64))
     if run:
-        yield run_encoding, run
+        yield run_encoding, run, np.concatenate(times)
 
 
 def _choose_topics(bag: BagMessages, topics: Sequence[str], points: Sequence[str],

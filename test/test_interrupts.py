@@ -356,8 +356,8 @@ def test_interrupted_replay_keeps_its_outputs_and_a_rerun_needs_force(tmp_path, 
     assert len(rows) == 1 + 3 * 40                      # 200 s: 40 blocks per point
 
 
-def test_sigint_in_replays_first_second_never_a_traceback_nor_a_data_error(tmp_path,
-                                                                            busy_cores):
+def test_sigint_in_replays_first_second_never_a_traceback_nor_a_data_error(
+        tmp_path, busy_cores):
     # issue 18: 3 of 22 Ctrl-Cs in replay --out's first second were a traceback (a signal
     # inside an estimator step left it half-way, then the rest was evaluated with it)
     bag = tmp_path / 'run'

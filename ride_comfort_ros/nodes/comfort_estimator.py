@@ -74,6 +74,7 @@ from ..messages import ImuDecoder
 from ..outputs import strict_json
 from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
                           ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
+from ..stamps import StampChoice
 from ..topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
                       DIAGNOSTICS_TYPE, FLOAT64_TYPE, JOINT_STATE_TYPE, point_comfort_topic,
                       SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH, STRING_TYPE)
@@ -113,7 +114,7 @@ class ComfortEstimator(Node):
         self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
                                       p['block_duration'], p['evaluation_blocks'],
                                       dict(zip(self.points, mountings)),
-                                      SEGMENT if identifying else None)
+                                      SEGMENT if identifying else None, p['units'])
         self.condition: ConditionMonitor | None = None
         if identifying:
             baseline = load_config(p['identify_baseline'] or None)
@@ -135,6 +136,10 @@ class ComfortEstimator(Node):
         self._silent: dict[str, bool] = dict.fromkeys(self.points, False)
         self._topics = dict(zip(self.points, topics))
         self._decoders = {pt: ImuDecoder(topic) for topic, pt in zip(topics, self.points)}
+        # header stamps, or where a driver leaves them empty the receive time (the live
+        # equivalent of a bag's log time)
+        self._clocks = {pt: StampChoice(p['stamps'], topic, 'receive time')
+                        for topic, pt in zip(topics, self.points)}
         # The IMU intake: raw subscriptions that the _drain timer empties itself (take_all),
         # not one executor callback per message. rclpy's executor wraps every taken message
         # in a coroutine (Executor._take_subscription) and tops out near 8 500 msg/s, a
@@ -195,15 +200,21 @@ class ComfortEstimator(Node):
 
     def _take(self, point: str) -> tuple[np.ndarray, np.ndarray] | None:
         """Stamps (ns) and specific force (n, 3) that arrived for ``point`` (None: none)."""
-        batch = [data for data, _ in take_all(self._intake[point])]
-        if not batch:
+        taken = take_all(self._intake[point])
+        if not taken:
             return None
         self._last_arrival[point] = time.monotonic()
         # the serialised messages as rmw delivered them, decoded in one batch by the bag
         # reader's ImuDecoder (no rclpy Imu object per sample)
-        t, x, problems = self._decoders[point].decode(batch)
+        header, x, good, problems = self._decoders[point].decode_rows([d for d, _ in taken])
         for problem in problems:                # undecodable messages: counted, said
             self.get_logger().warning(problem)
+        received = np.array([info['received_timestamp'] for _, info in taken], np.int64)
+        clock = self._clocks[point]
+        said = clock.note
+        t, x = clock.add(header[good], received[good], x[good])
+        if clock.note and not said:
+            self.get_logger().warning(clock.note)
         return t, x
 
     def _take_speeds(self) -> None:
@@ -316,7 +327,8 @@ class ComfortEstimator(Node):
             self._silent[point] = stale
             statuses.append(point_status(
                 point, self._latest.get(point), stale, self._problem[point],
-                self._failure[point], self._extra(point), received=arrival is not None,
+                self._failure[point] or self.monitor.estimators[point].refusal,
+                self._extra(point), received=arrival is not None,
                 warm_up=self.monitor.estimators[point].warm_up()))
         if self.condition is not None:
             statuses.append(condition_status(self._condition,
