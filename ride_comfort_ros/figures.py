@@ -247,8 +247,9 @@ def _tables(config: Config, out: Path, roughness: float, weighting: str) -> list
                               roughness, weighting)[0]
     written += _write_table(out, 'table4_traction_stiffness',
                             f'Table 4. N_MV against k_xc (traction_stiffness = 2 k_xc), 8 Hz '
-                            f'bending, {speed_kmh:g} km/h, {weighting}; paper columns relabelled '
-                            'as in README, The model',
+                            f'bending, {speed_kmh:g} km/h, {weighting}; the paper prints its '
+                            'columns as 1 to 10 MN/m, they are k_xc = 0.1, 1, ..., 9 MN/m '
+                            '(docs/model.md, row 3 of the conventions)',
                             *_beside_paper('k_xc [MN/m]', [f'{k / 1e6:g}' for k in
                                                            paper.TABLE4_KXC], t4, paper.TABLE4))
 

@@ -32,8 +32,8 @@ FIG4_SPEED_KMH = 200.0
 TABLE3 = {'carbody bounce': 1.17, 'carbody pitch': 1.46, 'carbody bending': 8.00,
           'bogie bounce': 6.61, 'bogie pitch': 9.63}
 
-# Table 4, 8 Hz bending: columns are k_xc = 0.1, 1, ..., 9 MN/m (README, The model: labels
-# shifted by one; traction_stiffness = 2 k_xc)
+# Table 4, 8 Hz bending: columns are k_xc = 0.1, 1, ..., 9 MN/m (docs/model.md, conventions
+# row 3: labels shifted by one; traction_stiffness = 2 k_xc)
 TABLE4_KXC = (0.1e6, 1e6, 2e6, 3e6, 4e6, 5e6, 6e6, 7e6, 8e6, 9e6)
 TABLE4 = ((1.75, 1.82, 1.92, 2.04, 2.17, 2.32, 2.48, 2.64, 2.80, 2.97),
           (1.71, 1.77, 1.83, 1.89, 1.97, 2.04, 2.13, 2.21, 2.30, 2.38),

@@ -86,7 +86,9 @@ def spectra_figure(record, prediction: Prediction | None):
                      f'{spectrum.nperseg / spectrum.rate:g} s')
         ax.set_xlabel('frequency [Hz]')
         ax.grid(True, which='both', alpha=0.3)
-        ax.legend(fontsize=8, loc='lower left')
+        # upper right: above ~20 Hz the spectra have fallen by decades (the lower left
+        # holds the measured curves at low frequency)
+        ax.legend(fontsize=8, loc='upper right')
     axes[0, 0].set_ylabel('acceleration PSD [(m/s²)²/Hz]')
     return fig
 
@@ -99,11 +101,13 @@ def _value(x: Any, digits: int = 3) -> str:
     return str(x)
 
 
-def _table(header: Sequence[str], rows: Sequence[Sequence[Any]], klass: str = '') -> str:
-    head = ''.join(f'<th>{html.escape(str(h))}</th>' for h in header)
+def _table(header: Sequence[str] | None, rows: Sequence[Sequence[Any]], klass: str = '') -> str:
+    """Return an HTML table; ``header`` None: none (a key-value table)."""
+    head = '' if header is None else '<thead><tr>' + ''.join(
+        f'<th>{html.escape(str(h))}</th>' for h in header) + '</tr></thead>'
     body = ''.join('<tr>' + ''.join(f'<td>{html.escape(_value(c))}</td>' for c in row)
                    + '</tr>' for row in rows)
-    return f'<table class="{klass}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+    return f'<table class="{klass}">{head}<tbody>{body}</tbody></table>'
 
 
 def point_rows(record, prediction: Prediction | None) -> list[list[Any]]:
@@ -179,7 +183,7 @@ def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, 
     else:
         parts.append('<p>None.</p>')
     parts.append('<h2>The run</h2>')
-    parts.append(_table(('', ''), [[k, v if isinstance(v, str) else
+    parts.append(_table(None, [[k, v if isinstance(v, str) else
                                     json.dumps(v, sort_keys=True)]
                                    for k, v in metadata.items()], 'meta'))
     body = '\n'.join(parts)

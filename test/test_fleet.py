@@ -428,3 +428,20 @@ def test_fleet_report_shows_the_distributions_and_the_worst_periods(fleet, refer
         assert float(next(csv.DictReader(f))['n_mv_en12299']) == worst['n_mv_en12299']
     # nothing is overwritten
     assert main(['fleet-report', str(fleet / 'local_2'), '--out', str(fleet / 'report')]) == 2
+
+
+def test_symlinked_bag_directories_are_followed_and_a_loop_is_entered_once(tmp_path):
+    from ride_comfort_ros.fleet import find_bags
+    store, fleet = tmp_path / 'store', tmp_path / 'fleet'
+    (store / 'run2').mkdir(parents=True)
+    (store / 'run2' / 'metadata.yaml').write_text('rosbag2_bagfile_information: {}\n')
+    (fleet / 'a' / 'run1').mkdir(parents=True)
+    (fleet / 'a' / 'run1' / 'metadata.yaml').write_text('rosbag2_bagfile_information: {}\n')
+    (fleet / 'b').mkdir()
+    (fleet / 'b' / 'x.mcap').write_bytes(b'')
+    (fleet / 'linked').symlink_to(store / 'run2', target_is_directory=True)
+    (fleet / 'b' / 'up').symlink_to(fleet, target_is_directory=True)     # a loop
+    (fleet / 'again').symlink_to(fleet / 'a', target_is_directory=True)  # run1 twice
+    found = find_bags([fleet])
+    assert found == [str(fleet / 'a' / 'run1'), str(fleet / 'b' / 'x.mcap'),
+                     str(fleet / 'linked')]

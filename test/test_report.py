@@ -143,8 +143,10 @@ def test_page_stands_alone_with_its_three_images(simulated):
 
 def test_the_run_and_its_making_are_shown(simulated):
     _, bag, page, text, _ = simulated
-    (meta,) = [t for t in page.tables if t[0] == ['', '']]
-    values = {row[0]: row[1] for row in meta[1:]}
+    (meta,) = [t for t in page.tables if t[0][0] == 'bag']
+    values = {row[0]: row[1] for row in meta}
+    # a key-value table: no header row, and no table starts with an empty one (issue 18)
+    assert not any(all(cell == '' for cell in t[0]) for t in page.tables)
     assert values['bag: speed_kmh'] == '250' and values['bag: seed'] == '4'
     assert values['bag: kind'] == 'simulation'
     assert values['messages'] == json.dumps(dict.fromkeys(IMU, 155_000))

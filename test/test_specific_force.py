@@ -154,3 +154,12 @@ def test_units_in_g_are_chunk_independent_bit_for_bit():
     assert whole[-1, 2] == pytest.approx(EXPECTED, rel=0.01)      # scaled: not 1/9.8 of it
     for chunk in (1, 37, 4096):     # the scale is decided on the window, not on a chunk
         np.testing.assert_array_equal(run(chunk), whole)
+
+
+def test_report_without_any_value_writes_its_page_and_exits_3(cli, bags, tmp_path):
+    code, out, err = cli(['report', bags['linear'], '--topics', '/imu', '--out',
+                          tmp_path / 'r'])
+    assert code == 3 and err.strip().splitlines()[-1].startswith(
+        'ride-comfort: no value: imu: no gravity in the signal')
+    page = (tmp_path / 'r' / 'report.html').read_text()
+    assert 'no gravity in the signal (linear acceleration?)' in page     # it says why
