@@ -183,9 +183,8 @@ def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, 
     else:
         parts.append('<p>None.</p>')
     parts.append('<h2>The run</h2>')
-    parts.append(_table(None, [[k, v if isinstance(v, str) else
-                                    json.dumps(v, sort_keys=True)]
-                                   for k, v in metadata.items()], 'meta'))
+    parts.append(_table(None, [[k, v if isinstance(v, str) else json.dumps(v, sort_keys=True)]
+                               for k, v in metadata.items()], 'meta'))
     body = '\n'.join(parts)
     return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f'<title>Ride comfort: {html.escape(bag)}</title><style>{STYLE}</style></head>'

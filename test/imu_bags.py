@@ -39,7 +39,7 @@ def vertical_sine(stamps: np.ndarray, amplitude: float = 0.5, frequency: float =
 
 
 def write_imu_bag(path, stamps, force, log=None, topic='/imu'):
-    """A rosbag2 MCAP bag of one Imu topic: header stamps ``stamps``, log times ``log``."""
+    """Write a rosbag2 MCAP bag of one Imu topic: header stamps ``stamps``, log ``log``."""
     log = stamps if log is None else log
     types = STORE.types
     vec = types['geometry_msgs/msg/Vector3']

@@ -54,8 +54,11 @@ def phone_bag(sample: str, path: Path) -> tuple[Path, np.ndarray, np.ndarray]:
 
 
 def replay(path, capsys):
-    assert main(['replay', str(path), '--topics', TOPIC, '--json']) == 0
-    return json.loads(capsys.readouterr().out)
+    code = main(['replay', str(path), '--topics', TOPIC, '--json'])
+    out = json.loads(capsys.readouterr().out)
+    # 0 with a value; 3 (issue 18) when the point has none, the JSON printed all the same
+    assert code == (3 if out['valid_blocks']['phone'] == 0 else 0)
+    return out
 
 
 @pytest.mark.parametrize('sample', ['sample1', 'sample3', 'sample4'])

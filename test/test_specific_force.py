@@ -13,8 +13,10 @@
 # limitations under the License.
 
 """
-Units and gravity (issue 18, item 1): g is detected and scaled, no gravity or a mis-scaled
-sensor gives no value with the reason, never a plausible wrong number.
+Units and gravity (issue 18, item 1): g detected and scaled, else no value with the reason.
+
+No gravity (under an auto mounting) or a mis-scaled sensor gives no value and says why,
+never a plausible wrong number.
 """
 
 import json
@@ -50,7 +52,7 @@ EXPECTED = 6 * 0.5 / math.sqrt(2) * weighting_magnitude(np.array([2.0]))[0]
     (0.05, 'm/s2', True, 1.0, False, 'no gravity in the signal'),
 ])
 def test_the_median_force_decides_unit_and_gravity(median, units, auto, scale, evaluated,
-                                                  text):
+                                                   text):
     found = assess_units(median, units, auto)
     assert found.scale == scale
     assert (found.refusal == '') == evaluated, found

@@ -12,9 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""
-Header stamps that carry no time (issue 18, item 2): the log time takes over, said once.
-"""
+"""Header stamps that carry no time (issue 18, item 2): the log time takes over, said once."""
 
 import json
 
