@@ -336,7 +336,8 @@ class PointEstimator:
             what = ' and '.join(name for name, wanted in (
                 ('sample rate', self.rate is None or self.fixed_rate is None
                  and self._remeasure), ('mounting', self.mounting is None),
-                ('units', self.force_units is None)) if wanted)
+                ('units', self.mounting is not None and self.force_units is None))
+                if wanted)
             return (f'measuring the {what}: {(last - first) / NS:.0f} of '
                     f'{self._need() / NS:.0f} s of data')
         return (f'filters settling ({SETTLE_TIME:g} s), then the first '

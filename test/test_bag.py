@@ -252,11 +252,13 @@ def test_json_has_null_not_nan_when_no_block_is_valid(tmp_path, capsys):
     bag = tmp_path / 'short'
     assert main(['simulate', '--speed', '250', '--duration', '6', '--out', str(bag)]) == 0
     capsys.readouterr()
-    assert main(['replay', str(bag), '--json']) == 0
+    assert main(['replay', str(bag), '--json']) == 3       # no point has a value (issue 18)
 
     def refuse(constant):
         raise AssertionError(f'{constant} is not JSON')
-    out = json.loads(capsys.readouterr().out, parse_constant=refuse)
+    printed = capsys.readouterr()
+    out = json.loads(printed.out, parse_constant=refuse)
+    assert printed.err.startswith('ride-comfort: no value: centre: every block was excluded')
     assert out['n_mv_en12299'] == {'centre': None, 'front': None, 'rear': None}
     assert out['valid_blocks'] == {'centre': 0, 'front': 0, 'rear': 0}
     # every null is explained, point by point

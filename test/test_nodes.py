@@ -95,21 +95,22 @@ class Probe:
 
 
 def estimator_node(context, **overrides):
-    # a level sensor at a given rate, so that results come after seconds, not minutes; no
-    # identification (its status would be one more in every diagnostics message) unless asked
+    # a level sensor in m/s^2 at a given rate, so that results come after seconds, not
+    # minutes; no identification (its status would be one more in every diagnostics
+    # message) unless asked
     params = [Parameter(k, value=v) for k, v in {
         'block_duration': 1.0, 'evaluation_blocks': 5, 'stale_timeout': 0.5,
-        'sample_rate': 500.0, 'mounting': ['0,0,0'], 'identify_period': 0.0,
+        'sample_rate': 500.0, 'mounting': ['0,0,0'], 'units': 'm/s2', 'identify_period': 0.0,
         **{f'qos_overrides./carbody/{p}/imu.subscription.reliability': 'reliable'
            for p in POINTS}, **overrides}.items()]
     return ComfortEstimator(context=context, parameter_overrides=params)
 
 
-def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None):
+def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None, level=G):
     """Publish sinusoids (0.4 m/s^2 at 4 Hz on gravity) as fast as the estimator takes them."""
     fs = 500
     t = start + np.arange(int(seconds * fs)) * 2_000_000
-    z = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - start) / NS)
+    z = level + 0.4 * np.sin(2 * np.pi * 4.0 * (t - start) / NS)
     for i in range(0, len(t), 25):
         for k in range(i, min(i + 25, len(t))):
             if skip is not None and skip[0] <= t[k] < skip[1]:
@@ -182,6 +183,26 @@ def test_data_problem_is_reported_and_other_points_go_on(context):
     assert spin_until(executor, lambda: len(probe.comfort) >= 3)
     values = dict(zip(probe.comfort[-1].name, probe.comfort[-1].position))
     assert values['centre/block_rms'] > 0
+    executor.shutdown()
+    estimator.destroy_node()
+
+
+def test_a_mis_scaled_sensor_is_a_diagnostic_error_and_no_n_mv(context):
+    # units auto (issue 18): a median |f| of 3.24 is neither 9.81 m/s^2 nor 1 g: after the
+    # 10 s the units are read over, every point is ERROR with the median, and no N_MV
+    estimator, probe = estimator_node(context, units='auto', stale_timeout=30.0), \
+        Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: probe.node.count_subscribers('/carbody/rear/imu') >= 1)
+    spin_until(executor, lambda: False, timeout=1.0)
+    stream(executor, probe, 12.0, level=3.24)
+    seen = len(probe.diagnostics)
+    assert spin_until(executor, lambda: len(probe.diagnostics) > seen + 1)
+    for s in probe.diagnostics[-1].status:
+        assert s.level == bytes([2]) and 'median |f| 3.24 is neither' in s.message, s.message
+    assert not probe.comfort            # no block, so no /comfort/n_mv message at all
     executor.shutdown()
     estimator.destroy_node()
 
