@@ -23,6 +23,13 @@ carries the transport's jitter and bursts, which the resampler absorbs.
 
 ``auto`` decides per topic on its first ``DECIDE_MESSAGES`` messages (held until then, so
 the choice, and every sample after it, is the same however the messages are chunked).
+
+A recording clock lags the sample by a delay that varies: jitter, and bursts where a driver
+or a bridge sends 20 ms or more of samples at once, all logged within a millisecond. Taken
+as they are, such times are duplicates and a wrong rate. The sensor samples at a constant
+period, so ``LogClock`` puts each run of messages on a line ``a + b k`` (message index k)
+below every log time (no sample arrives before it is taken) and touching the earliest
+arrivals: the lower envelope. Runs end at gaps (a silence far longer than the bursts).
 """
 
 from __future__ import annotations
@@ -32,6 +39,81 @@ import numpy as np
 STAMPS = ('auto', 'header', 'log')
 DECIDE_MESSAGES = 200        # 0.4 s at 500 Hz, 2 s at 100 Hz
 INCREASING = 0.5             # fewer steps forward than this: the stamps carry no time
+GROUP = 1000                 # log times are put on a line this many messages at a time
+SPAN = 50                    # messages whose period is the median (longer than a burst)
+EDGE = 50                    # messages per piece whose earliest arrival is on the envelope
+GAP_FACTOR = 3.0             # a step this many times the 99th percentile step is a gap
+
+
+def regular_times(log: np.ndarray) -> np.ndarray:
+    """
+    Put log times (ns, one topic, in order) on lines: the samples' times at a constant rate.
+
+    The period is the median over SPAN-message spans (bursts shorter than that average
+    out); a step longer than GAP_FACTOR times the 99th percentile step and ten periods is
+    a gap, and each run between gaps gets its own line (``_envelope``). Runs shorter than
+    2 EDGE messages keep their log times.
+    """
+    log = np.asarray(log, dtype=np.int64)
+    n = len(log)
+    if n < 2 * EDGE:
+        return log
+    steps = np.diff(log)
+    span = min(SPAN, n - 1)
+    period = float(np.median(log[span:] - log[:-span])) / span
+    limit = GAP_FACTOR * max(float(np.percentile(steps, 99)), 10.0 * period)
+    bounds = [0, *(np.flatnonzero(steps > limit) + 1).tolist(), n]
+    out = log.copy()
+    for lo, hi in zip(bounds[:-1], bounds[1:]):
+        if hi - lo >= 2 * EDGE:
+            out[lo:hi] = _envelope(log[lo:hi], period)
+    return out
+
+
+def _envelope(log: np.ndarray, period: float) -> np.ndarray:
+    """
+    Return the lower-envelope line of one gapless run of log times (see ``regular_times``).
+
+    The earliest arrival in each EDGE-message piece (the least delay there), a straight
+    line through those by least squares, lowered until no sample lies below it.
+    """
+    k = np.arange(len(log), dtype=float)
+    lag = (log - log[0]) - period * k       # delay plus a constant, on the rough period
+    pieces = len(log) // EDGE
+    picks = np.array([p * EDGE + int(np.argmin(lag[p * EDGE:(p + 1) * EDGE]))
+                      for p in range(pieces)])
+    slope, _ = np.polyfit(k[picks], lag[picks], 1)
+    line = (period + slope) * k
+    return log[0] + np.round(line + np.min((log - log[0]) - line)).astype(np.int64)
+
+
+class LogClock:
+    """``regular_times`` streamed: GROUP messages at a time, the rest at ``finish``."""
+
+    def __init__(self):
+        self._held: list[tuple[np.ndarray, np.ndarray]] = []
+        self._count = 0
+
+    def add(self, log: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        self._held.append((np.asarray(log, np.int64), values))
+        self._count += len(log)
+        if self._count < GROUP:
+            return np.zeros(0, np.int64), values[:0]
+        log = np.concatenate([t for t, _ in self._held])
+        values = np.concatenate([v for _, v in self._held])
+        whole = len(log) // GROUP * GROUP
+        self._held = [(log[whole:], values[whole:])]
+        self._count = len(log) - whole
+        times = [regular_times(log[g:g + GROUP]) for g in range(0, whole, GROUP)]
+        return np.concatenate(times), values[:whole]
+
+    def finish(self) -> tuple[np.ndarray, np.ndarray]:
+        log = np.concatenate([t for t, _ in self._held]) if self._held \
+            else np.zeros(0, np.int64)
+        values = np.concatenate([v for _, v in self._held]) if self._held \
+            else np.zeros((0, 3))
+        self._held, self._count = [], 0
+        return regular_times(log), values
 
 
 def header_problem(header: np.ndarray) -> str:
@@ -65,11 +147,12 @@ class StampChoice:
         self.note = ''
         self._held: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self._count = 0
+        self._clock = LogClock()
 
     def add(self, header: np.ndarray, log: np.ndarray, values: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray]:
         if self.use_log is not None:
-            return (log if self.use_log else header), values
+            return self._clock.add(log, values) if self.use_log else (header, values)
         self._held.append((np.asarray(header, np.int64), np.asarray(log, np.int64), values))
         self._count += len(header)
         if self._count < DECIDE_MESSAGES:
@@ -78,9 +161,12 @@ class StampChoice:
 
     def finish(self) -> tuple[np.ndarray, np.ndarray]:
         """Release what is held (a topic with fewer messages than the decision needs)."""
-        if self.use_log is not None or not self._held:
+        parts = [self._release()] if self.use_log is None and self._held else []
+        if self.use_log:
+            parts.append(self._clock.finish())
+        if not parts:
             return np.zeros(0, np.int64), np.zeros((0, 3))
-        return self._release()
+        return np.concatenate([t for t, _ in parts]), np.concatenate([v for _, v in parts])
 
     def _release(self) -> tuple[np.ndarray, np.ndarray]:
         header = np.concatenate([h for h, _, _ in self._held])
@@ -92,5 +178,6 @@ class StampChoice:
         if problem:
             self.note = (f'{self.topic}: header stamps {problem} in the first '
                          f'{min(len(header), DECIDE_MESSAGES)} messages: the samples are '
-                         f'timed by their {self.fallback}')
-        return (log if self.use_log else header), values
+                         f'timed by their {self.fallback}, on a constant rate between gaps')
+            return self._clock.add(log, values)
+        return header, values
