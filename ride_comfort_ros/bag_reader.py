@@ -111,7 +111,7 @@ def bag_files(path: str | Path) -> tuple[Path, list[BagFile], list[str]]:
     found = [p for p in path.iterdir() if p.is_file() and _suffix(p) is not None]
     if not found:
         raise BagError(f'bag {path}: no metadata.yaml and no bag file (.mcap, .db3, .bag)')
-    files = [BagFile(p, *SUFFIXES[_suffix(p)]) for p in found]
+    files = [BagFile(p, *SUFFIXES[str(_suffix(p))]) for p in found]
     starts = {f.path: _first_log_time(f) for f in files}
     files.sort(key=lambda f: (starts[f.path] is None, starts[f.path] or 0, _natural(f.path)))
     warnings.append(f'bag {path}: no metadata.yaml (recording not closed?); reading '
@@ -290,10 +290,10 @@ def _decompressed(batches, file: BagFile):
 
 def _rosbags_reader(file: BagFile):
     if file.storage == ROS1:
-        from rosbags.rosbag1 import Reader
-    else:
-        from rosbags.rosbag2 import Reader
-    return Reader(file.path)
+        from rosbags.rosbag1 import Reader as Reader1
+        return Reader1(file.path)
+    from rosbags.rosbag2 import Reader as Reader2
+    return Reader2(file.path)
 
 
 def _rosbags_topics(file: BagFile) -> dict[str, str]:

@@ -949,6 +949,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 not isinstance(exc.__context__, KeyboardInterrupt):
             raise       # an extension's import interrupted surfaces as ImportError
         interrupt = exc if isinstance(exc, KeyboardInterrupt) else exc.__context__
+        assert interrupt is not None
         done = ', '.join(map(str, outputs.COMMITTED))
         print(f'{PROG}: interrupted by {interrupts.name(interrupts.signum(interrupt))}; '
               + (f'closed {done}' if done else 'nothing was written'), file=sys.stderr)

@@ -22,7 +22,7 @@ amortised doubling, so appending stays O(1) per row.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -30,7 +30,7 @@ import numpy as np
 class GrowingTable:
     """An append-only structured array; ``rows`` is a view of what was appended."""
 
-    def __init__(self, dtype: np.dtype | Sequence, capacity: int = 256):
+    def __init__(self, dtype: Any, capacity: int = 256):
         self._data = np.empty(capacity, dtype=np.dtype(dtype))
         self._n = 0
 

@@ -133,8 +133,15 @@ class StepResult(NamedTuple):
     continuous: list[ContinuousComfort]
 
     def extend(self, other: 'StepResult') -> None:
-        for mine, theirs in zip(self, other):
-            mine += theirs
+        self.updates.extend(other.updates)
+        self.incidents.extend(other.incidents)
+        self.continuous.extend(other.continuous)
+
+
+def triple(values) -> tuple[float, float, float]:
+    """Return three per-axis values (x, y, z) as floats."""
+    x, y, z = values
+    return float(x), float(y), float(z)
 
 
 def a_p95(block_rms: np.ndarray) -> np.ndarray:
@@ -187,6 +194,7 @@ class _Bin:
             self._total = np.concatenate(self.squares).sum(axis=0) if self.squares \
                 else np.zeros(3)
             self._counted = len(self.squares)
+        assert self._total is not None
         return self._total
 
 
@@ -322,8 +330,14 @@ class PointEstimator:
         self._filters = CarbodyWeighting(self.weighting, rate)
 
     @property
+    def _known_rate(self) -> float:
+        """The nominal rate (Hz), on the paths where it is known."""
+        assert self.rate is not None, 'a rate is measured or given before samples run'
+        return self.rate
+
+    @property
     def _period_ns(self) -> float:
-        return NS / self.rate
+        return NS / self._known_rate
 
     def _measuring(self) -> bool:
         return self._pending is not None
@@ -445,7 +459,7 @@ class PointEstimator:
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
             return out
-        if self._measuring():
+        if self._pending is not None:       # measuring: held until the window is full
             self._pending.append((stamps, values))
             if self._ready(int(stamps[-1] - self._pending[0][0][0])):
                 self._release(out)
@@ -542,7 +556,7 @@ class PointEstimator:
         for k in np.flatnonzero(late).tolist():     # few, except at a jump
             t = int(stamps[k])
             together = last is not None and on_time[k] == seen
-            run = run + 1 if together and 0 < t - last <= limit else 1
+            run = run + 1 if together and last is not None and 0 < t - last <= limit else 1
             last, seen = t, on_time[k]
             if run >= JUMP_SAMPLES:
                 if k + 1 == len(stamps):
@@ -558,6 +572,7 @@ class PointEstimator:
         """Start a new timeline at ``stamp``: time state afresh, rate/mounting/window kept."""
         run = self._open_runs.pop('late', None)
         jumped_from = self._screened
+        assert jumped_from is not None, 'a jump is from an accepted sample'
         dropped = run[3] if run else 0
         self._flush(out)
         if self._measuring():
@@ -675,10 +690,11 @@ class PointEstimator:
 
         ``next_stamp`` None: the end of data (the block is judged, nothing restarts).
         """
-        expected = self.block_duration * self.rate
+        expected = self.block_duration * self._known_rate
         count, gapped = self._raw_count, self._raw_gap or not self._raw_full
         self._raw_gap = False
         deviation = abs(count - expected) / expected
+        assert self._raw_block is not None, 'judged only once a raw block was entered'
         start = self._raw_block * self.block_ns
         if self.fixed_rate is None:
             if not gapped and deviation > RATE_CHANGE:
@@ -713,13 +729,14 @@ class PointEstimator:
 
     def _chain(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
         if self._resampler is None:
-            self._resampler = UniformResampler(self.rate, 3)
+            self._resampler = UniformResampler(self._known_rate, 3)
+            assert self._filters is not None, 'designed with the rate'
             self._filters.reset()
             if self._spectrum_segment is not None:
-                if self.rate not in self.spectra:
-                    self.spectra[self.rate] = WelchSpectrum(self.rate, 3,
-                                                            self._spectrum_segment)
-                self._spectrum = self.spectra[self.rate]
+                rate = self._known_rate
+                if rate not in self.spectra:
+                    self.spectra[rate] = WelchSpectrum(rate, 3, self._spectrum_segment)
+                self._spectrum = self.spectra[rate]
                 self._spectrum.restart()       # a new resampler segment: not contiguous
             self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
         g, v = self._resampler.step(stamps, values)
@@ -731,6 +748,7 @@ class PointEstimator:
         # R f row by row, element-wise: a BLAS product picks another kernel for one-row
         # chunks and would change the last bits with the chunking
         r = self._rotation
+        assert r is not None and self._filters is not None, 'mounting and rate are known'
         carbody = values[:, 0:1] * r[:, 0] + values[:, 1:2] * r[:, 1] + values[:, 2:3] * r[:, 2]
         if self._spectrum is not None:
             self._spectrum.add(carbody)
@@ -744,7 +762,7 @@ class PointEstimator:
     # -- blocks -----------------------------------------------------------------------
     def _close_block(self, block: _Bin, out: StepResult) -> None:
         end = (block.index + 1) * self.block_ns
-        expected = self.block_duration * self.rate
+        expected = self.block_duration * self._known_rate
         valid = not block.excluded and block.count and \
             abs(block.count - expected) <= RATE_TOLERANCE * expected
         rms = np.sqrt(block.sum_squares / block.count) if valid else np.full(3, math.nan)
@@ -758,20 +776,20 @@ class PointEstimator:
             n_mv_en12299=n_mv_en12299(p95) if len(window) else math.nan,
             n_mv_gaussian=n_mv_gaussian_of_blocks(window[:, 2]),
             warming_up=len(window) < self.evaluation_blocks, valid_blocks=len(window),
-            n_mv_vertical_en12299=6.0 * float(p95[2]), a_p95=tuple(map(float, p95))))
+            n_mv_vertical_en12299=6.0 * float(p95[2]), a_p95=triple(p95)))
 
     def _close_second(self, second: _Bin, out: StepResult) -> None:
         self._cc.append(second)
         window = list(self._cc)
         contiguous = len(window) == self._cc.maxlen and \
             window[-1].index - window[0].index == len(window) - 1
-        expected = CC_STEP * self.rate
+        expected = CC_STEP * self._known_rate
         valid = contiguous and all(not s.excluded and abs(s.count - expected) <=
                                    max(1.0, RATE_TOLERANCE * expected) for s in window)
         cc = np.sqrt(np.sum([s.sum_squares for s in window], axis=0)
                      / sum(s.count for s in window)) if valid else np.full(3, math.nan)
         out.continuous.append(ContinuousComfort(self.point, (second.index + 1) * CC_STEP * NS,
-                                                tuple(map(float, cc))))
+                                                triple(cc)))
 
     def finish(self) -> StepResult:
         """

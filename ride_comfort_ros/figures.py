@@ -97,6 +97,7 @@ def figure_psd(config: Config, out: Path, weighting: str, weighted: bool) -> Pat
     result = predict(VehicleModel(config.vehicle), np.asarray(PSD_SPEEDS_KMH) * KMH,
                      roughness, weighting, keep_psd=True)
     psd = result.weighted_psd if weighted else result.acceleration_psd
+    assert psd is not None, 'predicted with keep_psd'
     number = 3 if weighted else 2
     what = f'W_ab-weighted ({weighting}) acceleration' if weighted else 'Acceleration'
     fig, axes = _panels(f'Fig. {number}. {what} power spectral density, track '

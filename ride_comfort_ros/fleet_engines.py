@@ -82,8 +82,8 @@ def _deaths(processes) -> str:
         process.join(timeout=1.0)
     codes = {p.exitcode for p in processes if p.exitcode not in (None, 0)}
     # the pool terminates its other workers (SIGTERM) once one died: that is not the cause
-    codes = sorted(codes - {-signal.SIGTERM} or codes)
-    said = [f'killed by {interrupts.name(-c)}' if c < 0 else f'exit code {c}' for c in codes]
+    cause = sorted(codes - {-signal.SIGTERM} or codes)
+    said = [f'killed by {interrupts.name(-c)}' if c < 0 else f'exit code {c}' for c in cause]
     return ', '.join(said) or 'ended'
 
 
@@ -107,7 +107,7 @@ class LocalEngine:
 
     def run(self, items: Sequence[tuple[str, str]],
             settings: FleetSettings) -> Iterator[list[dict[str, Any]]]:
-        todo, breaks = list(items), collections.Counter()
+        todo, breaks = list(items), collections.Counter[tuple[str, str]]()
         while todo:
             futures = {self._pool.submit(_evaluate, item, settings): item for item in todo}
             pending, handed_out, broken = set(futures), set(), False

@@ -32,6 +32,7 @@ from __future__ import annotations
 from contextlib import contextmanager
 import signal
 import threading
+from typing import Any
 
 
 class Interrupted(KeyboardInterrupt):
@@ -44,7 +45,7 @@ class Interrupted(KeyboardInterrupt):
 
 _depth = 0              # nesting of uninterrupted() sections in the main thread
 _pending: int | None = None
-_installed: dict[int, object] = {}
+_installed: dict[int, Any] = {}       # signal -> the handler install() replaced
 
 
 def _handler(signum: int, frame) -> None:

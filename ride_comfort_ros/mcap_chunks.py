@@ -121,7 +121,8 @@ def _split_chunk(data: bytes, channels: dict[int, str], schemas: dict[int, str],
                  add_channel, wanted: set[str] | None):
     from mcap.data_stream import ReadDataStream
     from mcap.records import Channel, Schema
-    by_channel: dict[int, tuple[list[bytes], list[int]] | None] = {}
+    # payloads are views into the chunk (no copy): bytes-like, not bytes
+    by_channel: dict[int, tuple[list[memoryview], list[int]] | None] = {}
     view = memoryview(data)
     end = len(data)
     pos = 0

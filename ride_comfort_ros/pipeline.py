@@ -371,7 +371,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
             for topic in chosen:
                 drain(topic, final=True)
             record.add(monitor.finish())
-            if outputs:
+            if outputs and writer:
                 # topics are read in batches of their own, so the points' updates arrive out
                 # of step: write them in block order, every point of a block together (in
                 # batches, so that no list of the whole run's objects is ever built)
@@ -407,7 +407,9 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
 
 def _runs(queue: list[tuple[str, list, list]]):
     """Join queued batches into runs of one encoding, in order, with their log times."""
-    run_encoding, run, times = None, [], []
+    run_encoding: str | None = None
+    run: list[bytes] = []
+    times: list[np.ndarray] = []
     for encoding, payloads, log in queue:
         if encoding != run_encoding and run:
             yield run_encoding, run, np.concatenate(times)

@@ -199,5 +199,6 @@ def prediction_psd(vehicle, speed_kmh: float, roughness: float,
     from .vehicle import VehicleModel
     result = predict(VehicleModel(vehicle), speed_kmh * KMH, roughness, weighting,
                      keep_psd=True)
+    assert result.acceleration_psd is not None, 'predicted with keep_psd'
     psd = result.acceleration_psd[0, 0]
     return result.frequency, {p: psd[:, i] for i, p in enumerate(POINT_NAMES)}

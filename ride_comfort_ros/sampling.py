@@ -105,6 +105,7 @@ class UniformResampler:
 
     def grid(self, k: np.ndarray) -> np.ndarray:
         """Stamps (ns) of grid indices ``k``."""
+        assert self.anchor is not None, 'the grid is anchored at the first sample'
         return self.anchor + np.round(k * (NS / self.rate)).astype(np.int64)
 
     def step(self, stamps_ns: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -23,12 +23,12 @@ were added, built on demand, while memory holds numbers only (``columns.GrowingT
 
 from __future__ import annotations
 
-from typing import Iterable, Iterator
+from typing import Any, Iterable, Iterator
 
 import numpy as np
 
 from .columns import GrowingTable
-from .estimator import ComfortUpdate, ContinuousComfort
+from .estimator import ComfortUpdate, ContinuousComfort, triple
 
 _UPDATE = [('point', 'i4'), ('stamp_ns', 'i8'), ('block_rms', 'f8'), ('n_mv_en12299', 'f8'),
            ('n_mv_gaussian', 'f8'), ('warming_up', '?'), ('valid_blocks', 'i8'),
@@ -45,6 +45,10 @@ class _Series:
         self._table = GrowingTable(self._dtype)
         self.names: list[str] = []
         self._index: dict[str, int] = {}
+
+    def _make(self, row: Any) -> Any:
+        """Return the row as the series' object (each series says which)."""
+        raise NotImplementedError
 
     def __len__(self) -> int:
         return len(self._table)
@@ -99,7 +103,7 @@ class UpdateSeries(_Series):
             n_mv_gaussian=float(row['n_mv_gaussian']), warming_up=bool(row['warming_up']),
             valid_blocks=int(row['valid_blocks']),
             n_mv_vertical_en12299=float(row['n_mv_vertical_en12299']),
-            a_p95=tuple(map(float, row['a_p95'])))
+            a_p95=triple(row['a_p95']))
 
 
 class ContinuousSeries(_Series):
@@ -112,7 +116,7 @@ class ContinuousSeries(_Series):
 
     def _make(self, row) -> ContinuousComfort:
         return ContinuousComfort(point=self.names[row['point']], stamp_ns=int(row['stamp_ns']),
-                                 cc=tuple(map(float, row['cc'])))
+                                 cc=triple(row['cc']))
 
     def at(self, point: str, stamps_ns: np.ndarray) -> np.ndarray:
         """Cc (n, 3) of ``point`` at exactly ``stamps_ns``; NaN where there is none."""

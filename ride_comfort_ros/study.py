@@ -33,9 +33,11 @@ from .vehicle_parameters import VehicleParameters
 
 BENDING_FREQUENCIES = (6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0)   # Hz, Fig. 4-6
 
+Values = Sequence[float] | np.ndarray     # a grid of values: a list or an array
 
-def _grid(base: VehicleParameters, bending_frequencies: Sequence[float],
-          values: Sequence[float], vary: Callable[[VehicleParameters, float], VehicleParameters],
+
+def _grid(base: VehicleParameters, bending_frequencies: Values,
+          values: Values, vary: Callable[[VehicleParameters, float], VehicleParameters],
           speed: float, roughness: float, weighting: str) -> np.ndarray:
     models = [VehicleModel(vary(base.replace(bending_frequency=float(fb)), float(x)))
               for fb in bending_frequencies for x in values]
@@ -43,8 +45,8 @@ def _grid(base: VehicleParameters, bending_frequencies: Sequence[float],
     return n_mv.reshape(len(bending_frequencies), len(values), -1)
 
 
-def speed_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                speeds: Sequence[float], roughness: float,
+def speed_sweep(base: VehicleParameters, bending_frequencies: Values,
+                speeds: Values, roughness: float,
                 weighting: str = 'en12299') -> np.ndarray:
     """N_MV against speed (Fig. 4); one eigendecomposition per bending frequency."""
     models = [VehicleModel(base.replace(bending_frequency=float(fb)))
@@ -53,24 +55,24 @@ def speed_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
                    weighting).n_mv
 
 
-def traction_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                   traction_stiffness: Sequence[float], speed: float, roughness: float,
+def traction_sweep(base: VehicleParameters, bending_frequencies: Values,
+                   traction_stiffness: Values, speed: float, roughness: float,
                    weighting: str = 'en12299') -> np.ndarray:
     """N_MV against ``traction_stiffness`` 2k_xc (N/m) (Fig. 5, Table 4)."""
     return _grid(base, bending_frequencies, traction_stiffness,
                  lambda p, k: p.replace(traction_stiffness=k), speed, roughness, weighting)
 
 
-def secondary_damping_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                            ratios: Sequence[float], speed: float, roughness: float,
+def secondary_damping_sweep(base: VehicleParameters, bending_frequencies: Values,
+                            ratios: Values, speed: float, roughness: float,
                             weighting: str = 'en12299') -> np.ndarray:
     """N_MV against the secondary damping ratio zeta_zc (Fig. 6)."""
     return _grid(base, bending_frequencies, ratios, with_secondary_damping_ratio,
                  speed, roughness, weighting)
 
 
-def primary_damping_sweep(base: VehicleParameters, bending_frequencies: Sequence[float],
-                          ratios: Sequence[float], speed: float, roughness: float,
+def primary_damping_sweep(base: VehicleParameters, bending_frequencies: Values,
+                          ratios: Values, speed: float, roughness: float,
                           weighting: str = 'en12299') -> np.ndarray:
     """N_MV against the primary damping ratio zeta_zb (Fig. 7, Table 6)."""
     return _grid(base, bending_frequencies, ratios, with_primary_damping_ratio,
@@ -79,16 +81,16 @@ def primary_damping_sweep(base: VehicleParameters, bending_frequencies: Sequence
 
 def optimal_secondary_damping(base: VehicleParameters, bending_frequency: float,
                               speed: float, roughness: float, weighting: str = 'en12299',
-                              ratios: Sequence[float] = tuple(np.linspace(0.02, 0.5, 40))
+                              ratios: Values = tuple(np.linspace(0.02, 0.5, 40))
                               ) -> np.ndarray:
     """(zeta_zc, N_MV min) per point (Table 5): grid bracket, then bounded Brent search."""
-    ratios = np.asarray(ratios, dtype=float)
-    coarse = secondary_damping_sweep(base, [bending_frequency], ratios, speed,
+    grid = np.asarray(ratios, dtype=float)
+    coarse = secondary_damping_sweep(base, [bending_frequency], grid, speed,
                                      roughness, weighting)[0]
     out = np.empty((coarse.shape[1], 2))
     for point in range(coarse.shape[1]):
         i = int(np.argmin(coarse[:, point]))
-        lo, hi = ratios[max(i - 1, 0)], ratios[min(i + 1, len(ratios) - 1)]
+        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
 
         def n_mv(ratio: float, point: int = point) -> float:
             return float(secondary_damping_sweep(base, [bending_frequency], [ratio],

@@ -87,7 +87,8 @@ def bending_modal(params: VehicleParameters) -> BendingModal:
         else rho * shape.integral_of_square()
     if params.EI is not None:
         stiffness = params.EI * shape.integral_of_curvature_square()   # docs/model.md
-    else:
+    else:           # VehicleParameters holds exactly one of EI and bending_frequency
+        assert params.bending_frequency is not None
         stiffness = mass * (2.0 * math.pi * params.bending_frequency) ** 2
     damping = 2.0 * params.bending_damping_ratio * math.sqrt(stiffness * mass)
     # x runs from the front end (x = L/2 - s); l_1 = L/2 - a_c is the front pivot.
@@ -206,7 +207,7 @@ class VehicleModel:
             energy = np.diag(self.mass) * phi ** 2
             shares = {name: energy[list(dofs)].sum() / energy.sum()
                       for name, dofs in MODE_GROUPS.items()}
-            name = max(shares, key=shares.get)
+            name = max(shares, key=lambda n: shares[n])
             modes.append((float(np.sqrt(value) / (2.0 * np.pi)), name, float(shares[name])))
         return modes
 
