@@ -331,7 +331,7 @@ class PointEstimator:
 
     @property
     def _known_rate(self) -> float:
-        """The nominal rate (Hz), on the paths where it is known."""
+        """Return the nominal rate (Hz), on the paths where it is known."""
         assert self.rate is not None, 'a rate is measured or given before samples run'
         return self.rate
 
