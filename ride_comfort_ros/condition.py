@@ -88,9 +88,9 @@ class ConditionMonitor:
         duration = (period.end_ns - period.start_ns) / NS
         points = list(period.spectra)
         if not len(period.speeds):
-            return contract(unidentified('no /vehicle/speed in this period: the fit needs '
-                                         'the speed'), self.nominal, float('nan'), duration,
-                            [], 0, points)
+            why = 'no /vehicle/speed in this period: the fit needs the speed'
+            return contract(unidentified(why), self.nominal, float('nan'), duration, [], 0,
+                            points, why=why)
         speed = float(np.mean(period.speeds))
         warnings = []
         if np.ptp(period.speeds) > SPEED_SPREAD * speed:
@@ -100,6 +100,7 @@ class ConditionMonitor:
             result = fit_spectra(period.spectra, self.base, speed, self.roughness)
         except IdentificationError as exc:
             return contract(unidentified(str(exc)), self.nominal, speed / KMH, duration,
-                            warnings, 0, points)
+                            warnings, 0, points, why=str(exc))
         return contract(result.estimates, self.nominal, speed / KMH, duration,
-                        warnings + result.warnings, result.segments, points)
+                        warnings + result.warnings, result.segments, points,
+                        result.track_shape, result.adequacy)

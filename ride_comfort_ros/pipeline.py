@@ -400,7 +400,8 @@ def _choose_topics(bag: BagMessages, topics: Sequence[str], points: Sequence[str
 
 def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, seed: int,
                  durations: Sequence[float], sample_rate: float = 500.0,
-                 segment: float | None = None, noise: float = 0.0) -> dict[float, dict]:
+                 segment: float | None = None, noise: float = 0.0,
+                 track_shape: tuple[float, float] | None = None) -> dict[float, dict]:
     """
     Return the estimator's spectra of a simulated ride, without a bag: duration -> spectra.
 
@@ -409,9 +410,12 @@ def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, see
     ``simulate`` would write (``test_identify.py`` checks the two agree); one ride, its
     first ``d`` seconds for every ``d`` in ``durations``. ``speed`` in m/s. ``noise``: rms
     (m/s^2) of white sensor noise added to each axis of each IMU (seeded by ``seed``).
+    ``track_shape``: the track spectrum's corners (Omega_c, Omega_r), rad/m; ORE B176's
+    if None.
     """
     from .identification import SEGMENT
-    sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS)
+    shape = {} if track_shape is None else {'track_shape': tuple(track_shape)}
+    sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS, **shape)
     points = list(POINT_NAMES)
     monitors = {d: ComfortMonitor(points, spectrum_segment=segment or SEGMENT)
                 for d in durations}

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .state_space import CarbodyOutputs, DiscreteVehicle
-from .track import AxleTrackInput, TrackProfile
+from .track import AxleTrackInput, OMEGA_C, OMEGA_R, TrackProfile
 from .vehicle import VehicleModel
 from .vehicle_parameters import VehicleParameters
 
@@ -49,16 +49,18 @@ class TrackVehicleSimulation:
     Streaming run of the vehicle over random track; speed (m/s) and roughness changeable.
 
     The vehicle starts at rest ``PREROLL`` seconds before the first returned sample, so the
-    returned record is stationary (the track itself starts stationary).
+    returned record is stationary (the track itself starts stationary). ``track_shape``:
+    the track spectrum's corners (Omega_c, Omega_r) in rad/m, ORE B176's by default.
     """
 
     def __init__(self, vehicle: VehicleParameters, speed: float, roughness: float,
-                 seed: int, sample_rate: float, start_ns: int = 0):
+                 seed: int, sample_rate: float, start_ns: int = 0,
+                 track_shape: tuple[float, float] = (OMEGA_C, OMEGA_R)):
         self.model = VehicleModel(vehicle)
         self.vehicle = DiscreteVehicle(self.model, sample_rate)
         self.sample_rate = float(sample_rate)
         start = -speed * PREROLL + float(self.model.axle_positions.min())
-        profile = TrackProfile(1.0, seed, start=start - 1.0)
+        profile = TrackProfile(1.0, seed, start=start - 1.0, shape=track_shape)
         self.track = AxleTrackInput(profile, self.model.axle_positions, sample_rate, speed,
                                     roughness, start_position=-speed * PREROLL)
         self.start_ns = int(start_ns)

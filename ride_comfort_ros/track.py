@@ -55,15 +55,22 @@ def roughness_for(track_quality: str) -> float:
                              f"{', '.join(TRACK_QUALITIES)}") from None
 
 
-def spatial_psd(wavenumber: np.ndarray, roughness: float) -> np.ndarray:
-    """S(Omega) of eq. (35), m^2/(rad/m), at wavenumber Omega (rad/m)."""
+def spatial_psd(wavenumber: np.ndarray, roughness: float, omega_c: float = OMEGA_C,
+                omega_r: float = OMEGA_R) -> np.ndarray:
+    """
+    S(Omega) of eq. (35), m^2/(rad/m), at wavenumber Omega (rad/m).
+
+    ``omega_c``, ``omega_r`` (rad/m): the corners, ORE B176's unless given (a real track
+    has the formula's shape only roughly; the identification fits them).
+    """
     w2 = np.square(wavenumber)
-    return roughness * OMEGA_C ** 2 / ((w2 + OMEGA_R ** 2) * (w2 + OMEGA_C ** 2))
+    return roughness * omega_c ** 2 / ((w2 + omega_r ** 2) * (w2 + omega_c ** 2))
 
 
-def temporal_psd(omega: np.ndarray, speed: np.ndarray | float, roughness: float) -> np.ndarray:
+def temporal_psd(omega: np.ndarray, speed: np.ndarray | float, roughness: float,
+                 omega_c: float = OMEGA_C, omega_r: float = OMEGA_R) -> np.ndarray:
     """G(omega) = S(omega/V)/V of eq. (36)-(37), m^2/(rad/s); ``speed`` V in m/s."""
-    return spatial_psd(np.asarray(omega) / speed, roughness) / speed
+    return spatial_psd(np.asarray(omega) / speed, roughness, omega_c, omega_r) / speed
 
 
 def variance(roughness: float) -> float:
@@ -75,7 +82,8 @@ def variance(roughness: float) -> float:
 KMH = 1.0 / 3.6   # m/s per km/h: speed is in km/h only at the user interface
 
 
-def shaping_filter(roughness: float) -> tuple[np.ndarray, np.ndarray]:
+def shaping_filter(roughness: float, omega_c: float = OMEGA_C,
+                   omega_r: float = OMEGA_R) -> tuple[np.ndarray, np.ndarray]:
     """
     State-space shaping filter of eq. (35) in space: ``dX/dx = F X + G w(x)``.
 
@@ -83,8 +91,8 @@ def shaping_filter(roughness: float) -> tuple[np.ndarray, np.ndarray]:
     transfer function ``Omega_c sqrt(A) / ((i Omega + Omega_r)(i Omega + Omega_c))`` gives
     ``|H|^2 = S(Omega)`` in the convention of docs/model.md.
     """
-    f = np.array([[0.0, 1.0], [-OMEGA_R * OMEGA_C, -(OMEGA_R + OMEGA_C)]])
-    g = np.array([0.0, OMEGA_C * np.sqrt(roughness)])
+    f = np.array([[0.0, 1.0], [-omega_r * omega_c, -(omega_r + omega_c)]])
+    g = np.array([0.0, omega_c * np.sqrt(roughness)])
     return f, g
 
 
@@ -102,14 +110,15 @@ class TrackProfile:
     Random numbers come in fixed blocks of ``BLOCK`` grid points, block b drawn from
     ``SeedSequence([seed, b])``: the samples depend on the seed only, never on how the
     caller chunks its requests. Memory is bounded: the grid behind ``forget_before`` is
-    dropped.
+    dropped. ``shape``: the spectrum's corners (Omega_c, Omega_r), rad/m (off-ORE tracks
+    for the identification's study).
     """
 
     BLOCK = 4096
 
     def __init__(self, roughness: float, seed: int, start: float = 0.0,
-                 grid_step: float = 0.05):
-        f, g = shaping_filter(roughness)
+                 grid_step: float = 0.05, shape: tuple[float, float] = (OMEGA_C, OMEGA_R)):
+        f, g = shaping_filter(roughness, *shape)
         self.roughness = roughness
         self.seed = int(seed)
         self.grid_step = grid_step
