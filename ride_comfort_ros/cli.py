@@ -683,7 +683,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
                                              roughness_for(baseline['track_quality']))))
     answer = contract(result.estimates, nominal, speed, record.duration,
                       record.warnings + warnings + result.warnings, result.segments,
-                      list(record.spectra))
+                      list(record.spectra), result.track_shape, result.adequacy)
     if stage is not None:
         from .figures import write_identification
         for path in _write_directory(stage, lambda d: write_identification(d, result, answer)):
@@ -692,8 +692,13 @@ def cmd_identify(args: argparse.Namespace) -> int:
         print(_json(answer))
     else:
         _print_identification(args.bag, answer)
-    return _interrupted(record, f'after {record.duration:g} s of {args.bag}; the fit covers '
-                        'what was read')
+    status = _interrupted(record, f'after {record.duration:g} s of {args.bag}; the fit covers '
+                          'what was read')
+    if status == 0 and all(answer[n]['value'] is None for n in NAMES):
+        # no value is not success (issue 18): status 3, one line, the object printed first
+        print(f"{PROG}: no value: {answer[NAMES[0]]['reason']}", file=sys.stderr)
+        return 3
+    return status
 
 
 def _print_identification(bag: str, answer: dict[str, Any]) -> None:
@@ -711,6 +716,16 @@ def _print_identification(bag: str, answer: dict[str, Any]) -> None:
         lo, hi = item['ci95']
         print(f"  {n:<24}{item['value']:>11.4g}  {f'{lo:.4g} to {hi:.4g}':<23}{base:>11.4g}"
               f"{answer['change'][n]:>+9.1%}  {answer['verdicts'][n]}   [{UNITS[n]}]")
+    for n, item in answer['track_shape'].items():          # the track's corners: no verdict
+        if item['value'] is None:
+            print(f"  {'track ' + n:<24}{'–':>11}  {item['reason']}")
+        else:
+            lo, hi = item['ci95']
+            print(f"  {'track ' + n:<24}{item['value']:>11.4g}  "
+                  f"{f'{lo:.4g} to {hi:.4g}':<23}   [{UNITS[n]}]")
+    fitted = answer['fit']
+    what = {True: 'adequate', False: 'NOT adequate', None: 'none'}[fitted['adequate']]
+    print(f"  model fit: {what}: {fitted['reason']}")
     for w in answer['warnings']:
         print(f'warning: {w}')
 

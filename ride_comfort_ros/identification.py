@@ -59,7 +59,8 @@ from .errors import IdentificationError
 from .spectral import predict
 from .track import OMEGA_C, OMEGA_R, temporal_psd
 from .vehicle import (bending_modal, POINT_NAMES, primary_damping_ratio,
-                      secondary_damping_ratio, VehicleModel, with_primary_damping_ratio, with_secondary_damping_ratio)
+                      secondary_damping_ratio, VehicleModel, with_primary_damping_ratio,
+                      with_secondary_damping_ratio)
 from .vehicle_parameters import VehicleParameters
 
 NAMES = ('bending_frequency', 'bending_damping_ratio', 'secondary_damping_ratio',
@@ -345,6 +346,7 @@ def _gauss_newton(likelihood: _Likelihood, theta: np.ndarray, lower: np.ndarray,
     """Fisher scoring with a halving line search, inside the limits: (theta, steps, done)."""
     iterations = 0
     theta = np.clip(theta, lower, upper)
+    free = np.flatnonzero(lower < upper)
     for iterations in range(1, max_iterations + 1):
         expected, grad = likelihood.jacobian(theta)
         residual = likelihood.measured / expected - 1.0
@@ -352,7 +354,9 @@ def _gauss_newton(likelihood: _Likelihood, theta: np.ndarray, lower: np.ndarray,
         info = np.einsum('fpi,fpj->ij', grad, grad)
         if not (np.all(np.isfinite(score)) and np.all(np.isfinite(info))):
             return theta, iterations, False
-        step = np.clip(np.linalg.lstsq(info, score, rcond=None)[0], -0.5, 0.5)
+        step = np.zeros_like(theta)           # held parameters (equal limits) do not move
+        step[free] = np.clip(np.linalg.lstsq(info[np.ix_(free, free)], score[free],
+                                             rcond=None)[0], -0.5, 0.5)
         cost = likelihood.cost(expected)
         length = 1.0
         while True:

@@ -22,19 +22,25 @@ here one ride per case, with tolerances from that study's largest errors.
 import csv
 import json
 import math
+import re
 
 import numpy as np
 import pytest
+from ride_comfort_ros import identification
 from ride_comfort_ros.condition import ConditionMonitor
 from ride_comfort_ros.diagnostics import condition_status, OK, STALE, WARN
 from ride_comfort_ros.estimator import ComfortMonitor
-from ride_comfort_ros.identification import (Estimate, ExpectedWelch, fit, fit_spectra, NAMES,
-                                             nominal_values, SEGMENT, vehicle_with, verdict)
+from ride_comfort_ros.identification import (_estimates, contract, Estimate, ExpectedWelch, fit,
+                                             fit_spectra, model_adequacy, NAMES, nominal_values,
+                                             NOT_DESCRIBED, PARAMETERS, SEGMENT, vehicle_with,
+                                             verdict)
 from ride_comfort_ros.imu import imu_samples
 from ride_comfort_ros.pipeline import ride_spectra, START_NS
 from ride_comfort_ros.simulation import TrackVehicleSimulation
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES
+from ride_comfort_ros.spectra import WelchSpectrum
+from ride_comfort_ros.spectral import predict
+from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
+from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel, Z_B1
 from scipy import signal
 import yaml
 
@@ -79,11 +85,12 @@ def _base():
 def test_a_changed_vehicle_is_found_from_10_minutes(changed):
     truth, spectra = changed
     result = fit_spectra(spectra, _base(), 270 * KMH, ROUGHNESS_A['low'])   # starts elsewhere
-    # the study's 20-min calibration (24 seeds): f_b within 0.3 %, zeta_zc 3 %, A 3 %,
-    # zeta_zb 4 %, zeta_mc 12 %; 10 min here, so up to twice that
+    # the study's 20-min calibration (24 seeds): f_b within 0.3 %, zeta_zc 3 %, zeta_zb 4 %,
+    # zeta_mc 12 %; 10 min here, so up to twice that. A trades with the fitted corner
+    # Omega_c: +6.1 % on this seed, the truth inside its interval
     tolerance = {'bending_frequency': 0.006, 'bending_damping_ratio': 0.25,
                  'secondary_damping_ratio': 0.06, 'primary_damping_ratio': 0.08,
-                 'track_roughness_A': 0.06}
+                 'track_roughness_A': 0.08}
     for j, name in enumerate(NAMES):
         e = result.estimates[name]
         assert e.value == pytest.approx(truth[j], rel=tolerance[name]), name
@@ -254,3 +261,236 @@ def test_a_short_phone_recording_is_refused_in_one_line(tmp_path, cli):
     assert code == 2 and out == ''
     (line,) = err.splitlines()
     assert line.startswith(f'ride-comfort: error: {bag}: ') and 'too short' in line, line
+
+
+# --- the track's shape, the adequacy test, the reasons (issue 18) ---------------------------
+
+def _off_ore_ride(omega_c_scale, secondary_scale=1.0, minutes=10.0, seed=21):
+    """The package's vehicle (dampers scaled) at 250 km/h on a track with Omega_c scaled."""
+    base = _base()
+    truth = nominal_values(base, ROUGHNESS_A['low']) * np.array([1, 1, secondary_scale, 1, 1])
+    spectra = ride_spectra(vehicle_with(base, truth), 250 * KMH, truth[4], seed,
+                           [60.0 * minutes], track_shape=(omega_c_scale * OMEGA_C, OMEGA_R))
+    return truth, spectra[60.0 * minutes]
+
+
+def _verdicts(result):
+    nominal = dict(zip(NAMES, nominal_values(_base(), ROUGHNESS_A['low'])))
+    return contract(result.estimates, nominal, 250.0, 600.0, result.warnings, result.segments,
+                    list(POINT_NAMES), result.track_shape, result.adequacy)
+
+
+@pytest.mark.parametrize('scale', [0.4, 3.0])
+def test_a_healthy_car_on_a_track_off_the_ore_shape_is_not_degraded(scale):
+    """The corner Omega_c is fitted: the issue's 3x track gave zeta_zb +45 % 'degraded'."""
+    truth, spectra = _off_ore_ride(scale)
+    result = fit_spectra(spectra, _base(), 250 * KMH, ROUGHNESS_A['low'])
+    answer = _verdicts(result)
+    assert 'degraded' not in answer['verdicts'].values(), answer['verdicts']
+    assert answer['fit']['adequate'] is True, answer['fit']
+    # the study's off-ORE rows: f_b within 2 % (the issue's target); zeta_zb, the damper the
+    # fixed shape biased, within its 15 % tolerance band
+    assert result.estimates['bending_frequency'].value == pytest.approx(truth[0], rel=0.02)
+    assert result.estimates['primary_damping_ratio'].value == pytest.approx(truth[3], rel=0.15)
+    # the corner itself: 3x ORE gave 2.50 against 2.47 rad/m on this seed, 0.4x 0.347 against
+    # 0.330; within 10 %
+    omega_c = result.track_shape['omega_c']
+    assert omega_c.value == pytest.approx(scale * OMEGA_C, rel=0.10)
+    assert omega_c.ci95[0] < omega_c.value < omega_c.ci95[1]
+
+
+def test_with_the_ore_shape_held_the_off_ore_track_gives_a_false_alarm():
+    """What the shape fit buys: held at ORE's corners, the 3x track's healthy car misfits."""
+    truth, spectra = _off_ore_ride(3.0)
+    psd = np.stack([spectra[p].psd()[:, 2] for p in POINT_NAMES], axis=1)
+    s = spectra['centre']
+    held = fit(_base(), 250 * KMH, ROUGHNESS_A['low'], psd, s.segments, s.rate, s.nperseg,
+               free_shape=False)
+    assert held.track_shape['omega_c'].reason == "not fitted: held at ORE B176's 0.825 rad/m"
+    # the verdict rule alone would call the healthy primary damper 'degraded' (the issue:
+    # +45 %); the adequacy test sees that the held shape does not fit, so no verdict
+    zeta_zb = held.estimates['primary_damping_ratio']
+    assert zeta_zb.value / truth[3] - 1 > 0.2
+    assert verdict(zeta_zb, truth[3]) == 'degraded'
+    answer = _verdicts(held)
+    assert answer['fit']['adequate'] is False, answer['fit']
+    assert set(answer['verdicts'].values()) == {'inconclusive'}
+
+
+def test_a_secondary_damper_loss_is_found_on_a_track_off_the_ore_shape():
+    """30 % less secondary damping on the 3x track: still 'degraded', the rest not."""
+    truth, spectra = _off_ore_ride(3.0, secondary_scale=0.7)
+    answer = _verdicts(fit_spectra(spectra, _base(), 250 * KMH, ROUGHNESS_A['low']))
+    assert answer['verdicts']['secondary_damping_ratio'] == 'degraded'
+    assert answer['change']['secondary_damping_ratio'] == pytest.approx(-0.3, abs=0.05)
+    assert [n for n, v in answer['verdicts'].items() if v == 'degraded'] == [
+        'secondary_damping_ratio']
+
+
+def _spectra_of(signals, rate=RATE):
+    """Point -> WelchSpectrum of a vertical signal (x, y zero), as the estimator keeps them."""
+    out = {}
+    for point, z in signals.items():
+        spectrum = WelchSpectrum(rate, 3, SEGMENT)
+        spectrum.add(np.column_stack([np.zeros_like(z), np.zeros_like(z), z]))
+        out[point] = spectrum
+    return out
+
+
+def _gaussian(psd, n, rng, rate=RATE):
+    """A Gaussian record of n samples with one-sided PSD ``psd(f)`` (seeded ``rng``)."""
+    f = np.fft.rfftfreq(n, 1.0 / rate)
+    amplitude = np.sqrt(psd(f) * rate * n / 4.0)
+    z = (rng.standard_normal(len(f)) + 1j * rng.standard_normal(len(f))) * amplitude
+    z[0] = 0.0
+    return np.fft.irfft(z, n)
+
+
+def _bogie_psd(f):
+    """The bogie-1 frame's vertical acceleration PSD on the low track at 250 km/h."""
+    model = VehicleModel(_base())
+    model.point_displacement = np.tile(np.eye(model.mass.shape[0])[Z_B1], (3, 1))
+    return predict(model, 250 * KMH, ROUGHNESS_A['low'], frequency=f,
+                   keep_psd=True).acceleration_psd[0, 0][:, 0]
+
+
+def _signal(kind, seed):
+    rng = np.random.default_rng(seed)
+    n = int(600 * RATE)
+    t = np.arange(n) / RATE
+    sine = 0.5 * np.sin(2 * np.pi * 2.0 * t)
+    if kind == 'sine, three points':
+        return {p: sine for p in POINT_NAMES}
+    if kind == 'sine, one point':
+        return {'centre': sine}
+    if kind == 'white noise':
+        return {p: rng.normal(0.0, 0.3, n) for p in POINT_NAMES}
+    if kind == 'bogie frame':
+        return {p: _gaussian(_bogie_psd, n, rng) for p in POINT_NAMES}
+    long = np.arange(int(7200 * RATE)) / RATE                   # 2 h of sine plus noise
+    return {p: 0.5 * np.sin(2 * np.pi * 2.0 * long) + rng.normal(0.0, 0.3, len(long))
+            for p in POINT_NAMES}
+
+
+@pytest.mark.parametrize('kind', ['sine, three points', 'sine, one point', 'white noise',
+                                  'bogie frame', 'sine plus noise, 2 h'])
+def test_a_record_the_model_does_not_describe_gets_no_verdict(kind):
+    """Each once gave a 'degraded' or a traceback; now values, no verdict, and why."""
+    result = fit_spectra(_spectra_of(_signal(kind, 5)), _base(), 250 * KMH, ROUGHNESS_A['low'])
+    answer = _verdicts(result)
+    assert answer['fit']['adequate'] is False, answer['fit']
+    assert set(answer['verdicts'].values()) == {'inconclusive'}
+    (warning,) = [w for w in answer['warnings'] if w.startswith(NOT_DESCRIBED)]
+    assert answer['fit']['reason'] in warning
+    # the values are still given where the fit has one (f_b: a peak it put somewhere)
+    assert answer['bending_frequency']['value'] is not None
+    if kind == 'white noise':          # described by the noise floors: the vehicle unseen
+        assert answer['fit']['reason'].startswith('the vehicle is not seen')
+    else:                               # misfit: far beyond the limit
+        assert answer['fit']['statistic'] > 10 * answer['fit']['limit']
+
+
+def test_the_adequacy_test_on_chi_square_scatter():
+    """Welch ratios drawn as the test assumes: a 10 % band misfit passes, 60 % does not."""
+    rng = np.random.default_rng(3)
+    frequency = 0.5 + 0.1 * np.arange(196)                   # the bins used, 0.5-20 Hz
+    expected = np.ones((len(frequency), 3))
+    segments = 59                                       # 10 min of 20-s segments
+    dof = 2 * segments / identification.WELCH_VARIANCE
+    rejected = 0
+    for _ in range(200):
+        measured = expected * rng.chisquare(dof, expected.shape) / dof
+        rejected += not model_adequacy(frequency, measured, expected, expected, segments,
+                                       POINT_NAMES).adequate
+    # the tolerance (+-25 % per band) lies 11 standard errors out at this length: an
+    # adequate model is never rejected in 200 draws (alpha 1 % would allow ~2)
+    assert rejected == 0
+    measured = expected * rng.chisquare(dof, expected.shape) / dof
+    band = (frequency > 5.45) & (frequency < 6.45)          # one cell: 5.5-6.5 Hz
+    # one 1-Hz band of one point off by 1.6: log 1.6 - log 1.25 = 0.25, 5.4 standard errors
+    # (0.046 at 59 segments, 10 bins) beyond the tolerance, over the limit 3.59
+    for factor, adequate in ((1.1, True), (1.6, False), (1 / 1.6, False)):
+        moved = measured.copy()
+        moved[band, 1] *= factor
+        a = model_adequacy(frequency, moved, expected, expected, segments, POINT_NAMES)
+        assert a.adequate is adequate, (factor, a)
+    # the scatter of the 10 bins' mean (4.6 %) moves the printed factor off 1.6 a little
+    found = re.fullmatch(r'at front, 5\.5-6\.5 Hz, the measured PSD is (1\.\d+)× below the '
+                         r'fitted one on average \(([\d.]+) standard errors beyond ±25%; the '
+                         r'limit is 3\.59\)', a.reason)
+    assert found, a.reason
+    assert float(found[1]) == pytest.approx(1.6, abs=3 * 0.046 * 1.6)
+    assert float(found[2]) == pytest.approx(a.statistic, rel=1e-2) and a.statistic > a.limit
+
+
+def test_reasons_print_sane_numbers():
+    """A huge interval is 'more than 1000×', not 200 digits; a ratio's unit 1 is not printed."""
+    n = len(PARAMETERS) + 1
+    theta = np.log([8.0, 0.015, 0.12, 0.22, 1e-6, 0.8, 0.02, 1e-3])
+    lower, upper = theta - 10.0, theta + 10.0
+    info = np.diag([1e6, 1e-6, 4.0, 1e6, 1e6, 1e6, 1e6, 1e6])       # se: 1e-3, 1e3, 0.5, ...
+    out = _estimates(theta, info, info, lower, upper)              # sandwich = info^-1
+    assert out['bending_frequency'].value == pytest.approx(8.0)
+    assert out['bending_damping_ratio'].reason == (
+        'not identifiable from this record: its 95 % interval spans a factor more than 1000× '
+        '(more than 2); a longer record or another speed may resolve it')
+    # se 0.5 on the log scale: exp(2 * 1.96 * 0.5) = 7.1; no unit after a damping ratio
+    assert out['secondary_damping_ratio'].reason.startswith(
+        'not identifiable from this record: its 95 % interval 0.045 to 0.32 spans a factor '
+        '7.1× (more than 2)'), out['secondary_damping_ratio'].reason
+    assert len(theta) == n
+
+
+def test_identify_of_a_sine_bag_written_by_rosbags(tmp_path, cli):
+    """The issue's traceback case (OverflowError): a 2-Hz sine on the three carbody IMUs."""
+    from rosbags.rosbag2 import Writer
+    from rosbags.rosbag2.enums import StoragePlugin
+    from rosbags.typesys import get_typestore, Stores
+    from ride_comfort_ros.topics import imu_topic
+    store = get_typestore(Stores.ROS2_JAZZY)
+    T = store.types
+    rate, seconds = 200.0, 200
+    bag = tmp_path / 'sine'
+    with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        for point in POINT_NAMES:
+            conn = writer.add_connection(imu_topic(point), 'sensor_msgs/msg/Imu',
+                                         typestore=store)
+            for k in range(int(rate * seconds)):
+                stamp = 1_700_000_000 * 10 ** 9 + round(k * 1e9 / rate)
+                z = 9.80665 + 0.5 * math.sin(2 * math.pi * 2.0 * k / rate)
+                vec = T['geometry_msgs/msg/Vector3']
+                msg = T['sensor_msgs/msg/Imu'](
+                    header=T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](
+                        sec=stamp // 10 ** 9, nanosec=stamp % 10 ** 9), frame_id=point),
+                    orientation=T['geometry_msgs/msg/Quaternion'](x=0, y=0, z=0, w=1),
+                    orientation_covariance=np.array([-1.0] + [0.0] * 8),
+                    angular_velocity=vec(x=0.0, y=0.0, z=0.0),
+                    angular_velocity_covariance=np.zeros(9),
+                    linear_acceleration=vec(x=0.0, y=0.0, z=z),
+                    linear_acceleration_covariance=np.zeros(9))
+                writer.write(conn, stamp, store.serialize_cdr(msg, 'sensor_msgs/msg/Imu'))
+    code, out, err = cli(['identify', bag, '--speed', '250', '--json'])
+    assert code == 0 and 'Traceback' not in err, err
+    answer = json.loads(out)
+    assert answer['fit']['adequate'] is False
+    assert set(answer['verdicts'].values()) == {'inconclusive'}
+    assert set(answer['track_shape']) == {'omega_c', 'omega_r'}
+    code, out, err = cli(['identify', bag, '--speed', '250'])
+    assert code == 0 and '  model fit: NOT adequate: ' in out, out
+    assert f'warning: {NOT_DESCRIBED}: ' in out
+
+
+def test_no_value_at_all_exits_3_after_the_object(bag, cli, monkeypatch):
+    """Issue 18, item 3: a fit without any value is no success; one line says why."""
+    real = identification.fit_spectra
+
+    def nothing(*args, **kwargs):
+        result = real(*args, **kwargs)
+        result.estimates = identification.unidentified('why not')
+        return result
+    monkeypatch.setattr(identification, 'fit_spectra', nothing)
+    _, path = bag
+    code, out, err = cli(['identify', path, '--json'])
+    assert code == 3
+    assert json.loads(out)[NAMES[0]] == {'value': None, 'reason': 'why not'}
+    assert err == 'ride-comfort: no value: why not\n'
