@@ -33,9 +33,20 @@ on its low track, not the truth.
   is identified, and the median half-width.
 * **sensor noise**: N/2 10-min runs at 80 and 250 km/h with white noise of 0.05 and
   0.2 m/s^2 rms on every IMU axis (a phone's accelerometer is ~0.05).
+* **off-ORE tracks**: N 10-min runs of the nominal vehicle and N with zeta_zc x 0.7 at
+  250 km/h on tracks of the low track's A whose corner Omega_c is 0.4 to 3 x ORE B176's
+  (seed k of N: 0.4 x 7.5^(k/(N-1)), seeds 5000+k): verdicts with the corners fitted (the
+  package) and with them held at ORE's (as before issue 18), same spectra.
+* **not a vehicle**: N/4 seeds of each record the model does not describe, fed as spectra
+  to the fit: a 2-Hz sine (0.5 m/s^2) on the three points, on one point, white noise
+  (0.3 m/s^2 rms), a bogie-frame IMU (a Gaussian record of the bogie-1 frame's predicted
+  vertical acceleration, 250 km/h, low track), 10 min each, and 2 h of the sine plus the
+  noise: how often anything is 'degraded', how often the adequacy test rejects.
+* **adequacy on the model**: how often the adequacy test rejects a fit of a simulated ride
+  (every ride above: the model's own vehicle and track shape, changed parameters, noise).
 
 Run: python bench/study_identify.py [--seeds N] [--workers W] [--plot PNG]
-(default 24 seeds, 2 workers; about 10 min on this machine).
+(default 24 seeds, 2 workers; about 15 min on this machine).
 """
 
 import argparse
@@ -45,11 +56,14 @@ import sys
 import time
 
 import numpy as np
-from ride_comfort_ros.identification import (fit_spectra, NAMES, nominal_values,
-                                             vehicle_with, verdict)
+from ride_comfort_ros.identification import (contract, fit, fit_spectra, NAMES, nominal_values,
+                                             SEGMENT, vehicle_with, verdict)
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.pipeline import ride_spectra
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.spectra import WelchSpectrum
+from ride_comfort_ros.spectral import predict
+from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
+from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel, Z_B1
 
 RATE = 500.0
 SHORT = {'bending_frequency': 'f_b', 'bending_damping_ratio': 'zeta_mc',
@@ -59,6 +73,9 @@ LENGTHS = (5, 10, 20, 40)
 SPEEDS = (40, 80, 160, 250, 300)
 NOISY_SPEEDS = (80, 250)
 NOISE = (0.05, 0.2)          # m/s^2 rms at 500 Hz: ~300 and ~1 300 ug/sqrt(Hz) (phones)
+OMEGA_C_SCALES = (0.4, 3.0)  # the off-ORE tracks' corner, x ORE B176's
+SIGNALS = ('sine, 3 points', 'sine, 1 point', 'white noise', 'bogie frame',
+           'sine + noise, 2 h')
 
 
 def ride(truth_values, speed_kmh, roughness, seed, minutes_list, noise=0.0):
@@ -70,6 +87,7 @@ def ride(truth_values, speed_kmh, roughness, seed, minutes_list, noise=0.0):
     for m in minutes_list:
         result = fit_spectra(spectra[60.0 * m], base, speed_kmh * KMH, ROUGHNESS_A['low'])
         out[m] = {n: (e.value, e.ci95) for n, e in result.estimates.items()}
+        out[m]['adequate'] = result.adequacy.adequate
     return out
 
 
@@ -113,6 +131,82 @@ def noise_case(args):
     seed, speed, noise = args
     result = ride(nominal_truth(), speed, ROUGHNESS_A['low'], 4000 + seed, [10], noise)[10]
     return speed, noise, result
+
+
+def off_ore_case(args):
+    """Verdicts on an off-ORE track, the corners fitted and held: (scale, zeta, both)."""
+    seed, count, zeta_scale = args
+    scale = OMEGA_C_SCALES[0] * (OMEGA_C_SCALES[1] / OMEGA_C_SCALES[0]) ** (seed / max(
+        count - 1, 1))
+    base = load_config().vehicle
+    truth = nominal_truth(zeta_scale)
+    spectra = ride_spectra(vehicle_with(base, truth), 250 * KMH, truth[4], 5000 + seed,
+                           [600.0], RATE, track_shape=(scale * OMEGA_C, OMEGA_R))[600.0]
+    psd = np.stack([spectra[p].psd()[:, 2] for p in POINT_NAMES], axis=1)
+    s = spectra['centre']
+    out = {}
+    for label, free in (('fitted', True), ('held', False)):
+        result = fit(base, 250 * KMH, ROUGHNESS_A['low'], psd, s.segments, s.rate, s.nperseg,
+                     free_shape=free)
+        out[label] = _answer(result, base)
+        out[label]['f_b error'] = (result.estimates['bending_frequency'].value or math.nan) \
+            / truth[0] - 1
+    return scale, zeta_scale, out
+
+
+def _answer(result, base):
+    """The contract's object, and under 'rule' the verdicts without the adequacy test."""
+    nominal = dict(zip(NAMES, nominal_values(base, ROUGHNESS_A['low'])))
+    answer = contract(result.estimates, nominal, 250.0, 600.0, [], result.segments, [],
+                      result.track_shape, result.adequacy)
+    answer['rule'] = {n: verdict(result.estimates[n], nominal[n]) for n in NAMES}
+    return answer
+
+
+def _welch(signals):
+    """Point -> WelchSpectrum of a vertical record (x, y zero), as the estimator keeps them."""
+    out = {}
+    for point, z in signals.items():
+        spectrum = WelchSpectrum(RATE, 3, SEGMENT)
+        spectrum.add(np.column_stack([np.zeros_like(z), np.zeros_like(z), z]))
+        out[point] = spectrum
+    return out
+
+
+def _bogie_record(n, rng):
+    """A Gaussian record of the bogie-1 frame's vertical acceleration, 250 km/h, low track."""
+    model = VehicleModel(load_config().vehicle)
+    model.point_displacement = np.tile(np.eye(model.mass.shape[0])[Z_B1], (3, 1))
+    f = np.fft.rfftfreq(n, 1.0 / RATE)
+    psd = predict(model, 250 * KMH, ROUGHNESS_A['low'], frequency=f,
+                  keep_psd=True).acceleration_psd[0, 0][:, 0]
+    z = (rng.standard_normal(len(f)) + 1j * rng.standard_normal(len(f))) \
+        * np.sqrt(psd * RATE * n / 4.0)
+    z[0] = 0.0
+    return np.fft.irfft(z, n)
+
+
+def signal_case(args):
+    """Fit a record that is no vehicle's: (kind, degraded names, adequate, error)."""
+    kind, seed = args
+    rng = np.random.default_rng(6000 + seed)
+    n = int((7200 if kind.endswith('2 h') else 600) * RATE)
+    t = np.arange(n) / RATE
+    sine = 0.5 * np.sin(2 * np.pi * 2.0 * t)
+    signals = {'sine, 3 points': lambda: {p: sine for p in POINT_NAMES},
+               'sine, 1 point': lambda: {'centre': sine},
+               'white noise': lambda: {p: rng.normal(0.0, 0.3, n) for p in POINT_NAMES},
+               'bogie frame': lambda: {p: _bogie_record(n, rng) for p in POINT_NAMES},
+               'sine + noise, 2 h': lambda: {p: sine + rng.normal(0.0, 0.3, n)
+                                             for p in POINT_NAMES}}[kind]()
+    base = load_config().vehicle
+    try:
+        result = fit_spectra(_welch(signals), base, 250 * KMH, ROUGHNESS_A['low'])
+    except Exception as exc:      # counted, not hidden: the study is to find these
+        return kind, [], None, f'{type(exc).__name__}: {exc}'
+    answer = _answer(result, base)
+    return kind, [n for n in NAMES if answer['verdicts'][n] == 'degraded'], \
+        answer['fit']['adequate'], ''
 
 
 def _errors(results, truths):
@@ -180,6 +274,10 @@ def main() -> None:
                                         for v in SPEEDS]))
     noisy = list(pool.map(noise_case, [(s, v, n) for s in range(args.seeds // 2)
                                        for v in NOISY_SPEEDS for n in NOISE]))
+    off_ore = list(pool.map(off_ore_case, [(s, args.seeds, k) for s in range(args.seeds)
+                                           for k in (1.0, 0.7)]))
+    signals = list(pool.map(signal_case, [(kind, s) for kind in SIGNALS
+                                          for s in range(max(args.seeds // 4, 1))]))
     pool.shutdown()
     print('\nSpeed: 10-min rides, low track, nominal vehicle: identified / median ±95 %\n')
     print(f"| km/h | {' | '.join(SHORT[n] for n in NAMES)} |")
@@ -205,6 +303,23 @@ def main() -> None:
                 for n in NAMES)
             print(f'| {v} | {level:g} | {cells} |')
 
+    _print_off_ore(off_ore, args.seeds)
+    _print_signals(signals)
+    rides = [r for *_, r in calibration] + [r for _, r in detection] + \
+        [r[m] for r in lengths for m in LENGTHS] + [r for _, r in speeds] + \
+        [r for *_, r in noisy]
+    rejected = sum(not r['adequate'] for r in rides)
+    held = [o for _, k, o in off_ore if k == 1.0]
+    print('\nAdequacy test on simulated rides of the model (every ride above: calibration, '
+          'detection, length, speed, noise)\n')
+    print('| rides | rejected by the adequacy test |')
+    print('|---|---|')
+    print(f'| {len(rides)} | {rejected} ({rejected / len(rides):.1%}) |')
+    fitted_off = sum(o['fitted']['fit']['adequate'] is False for o in held)
+    print(f'| off-ORE tracks, nominal vehicle, corners fitted: {len(held)} | {fitted_off} |')
+    print(f"| off-ORE tracks, corners held at ORE's: {len(held)} | "
+          f"{sum(o['held']['fit']['adequate'] is False for o in held)} |")
+
     from ride_comfort_ros.figures import pyplot, save
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
@@ -221,6 +336,39 @@ def main() -> None:
     axes[0].legend()
     save(fig, args.plot)
     print(f'\nplot: {args.plot}; {time.time() - t0:.0f} s in all')
+
+
+def _print_off_ore(off_ore, seeds):
+    print(f'\nOff-ORE tracks: 10-min rides at 250 km/h, A of the low track, Omega_c '
+          f'{OMEGA_C_SCALES[0]:g}-{OMEGA_C_SCALES[1]:g} x ORE B176 ({seeds} tracks); '
+          "verdicts with the corners fitted and held at ORE's\n")
+    print('| vehicle | corners | a vehicle parameter degraded | A degraded | '
+          'zeta_zc degraded | adequacy rejected | largest f_b error |')
+    print('|---|---|---|---|---|---|---|')
+    # 'held, rule only': as before issue 18 (ORE's corners, no adequacy test)
+    for k, label in ((1.0, 'nominal'), (0.7, 'secondary damping -30 %')):
+        for corners, key in (('fitted', 'verdicts'), ('held', 'verdicts'),
+                             ('held, rule only', 'rule')):
+            runs = [o[corners.split(',')[0]] for _, z, o in off_ore if z == k]
+            vehicle = sum(any(r[key][n] == 'degraded' for n in NAMES[:4]) for r in runs)
+            rough = sum(r[key]['track_roughness_A'] == 'degraded' for r in runs)
+            zeta = sum(r[key]['secondary_damping_ratio'] == 'degraded' for r in runs)
+            bad = sum(r['fit']['adequate'] is False for r in runs)
+            worst = max(abs(r['f_b error']) for r in runs)
+            print(f'| {label} | {corners} | {vehicle}/{len(runs)} | {rough}/{len(runs)} | '
+                  f'{zeta}/{len(runs)} | {bad}/{len(runs)} | {worst:.2%} |')
+
+
+def _print_signals(signals):
+    print('\nNot a vehicle: records the model does not describe (fitted as spectra)\n')
+    print('| record | runs | anything degraded | adequacy rejected | errors |')
+    print('|---|---|---|---|---|')
+    for kind in SIGNALS:
+        runs = [r for r in signals if r[0] == kind]
+        errors = [r[3] for r in runs if r[3]]
+        print(f'| {kind} | {len(runs)} | {sum(bool(r[1]) for r in runs)} | '
+              f'{sum(r[2] is False for r in runs)} | {len(errors)}'
+              + (f' ({errors[0]})' if errors else '') + ' |')
 
 
 def verdict_of(result, base) -> str:
