@@ -501,9 +501,11 @@ def model_adequacy(frequency: np.ndarray, measured: np.ndarray, expected: np.nda
         return Adequacy(False, z, limit, f'the vehicle is not seen: its part of the fitted '
                         f'power in {frequency[0]:g}-{frequency[-1]:g} Hz is {share[best]:.0%} '
                         f'at most ({points[best]}; the rest is the white noise floor)')
+    _, off, lo, hi, point = max(cells, key=lambda c: abs(c[1]))
     return Adequacy(True, z, limit, f'measured within {tolerance} of the fit in every '
-                    f'{ADEQUACY_BAND:g}-Hz band and point (largest excess {max(z, 0.0):.2f} '
-                    f'standard errors; the limit is {limit:.2f})')
+                    f'{ADEQUACY_BAND:g}-Hz band and point (farthest: {math.exp(off):.3g}× the '
+                    f'fitted PSD at {point}, {lo:.1f}-{hi:.1f} Hz; statistic {z:.2f}, limit '
+                    f'{limit:.2f})')
 
 
 def fit_spectra(spectra, base: VehicleParameters, speed: float, roughness: float,
