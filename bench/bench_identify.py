@@ -20,7 +20,8 @@ two: the whole command (``identify BAG --json``, in this process), its intake (t
 with spectra) and its fit. Then one likelihood evaluation (the model's PSD at the points
 on the 4801-frequency grid, 0-60 Hz, and its expected Welch estimate) by the package's
 modal method against the baseline: the same PSD by one 7x7 complex ``numpy.linalg.solve``
-per frequency (the straightforward method of eq. 29), in the same run.
+per frequency (the straightforward method of eq. 29), in the same run; and the same
+evaluation when only the track moved (A or a corner: the vehicle's response is kept).
 
 Run: python bench/bench_identify.py [--bag DIR]
 """
@@ -38,7 +39,7 @@ from ride_comfort_ros.identification import _Likelihood, fit_spectra, nominal_va
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.pipeline import EstimatorSettings, replay
 from ride_comfort_ros.topics import imu_topic
-from ride_comfort_ros.track import KMH, ROUGHNESS_A, temporal_psd
+from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A, temporal_psd
 from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel
 
 from bench_spectral import best_of  # noqa: I100 - the script beside this one, in bench/
@@ -92,8 +93,13 @@ def main() -> None:
     psd = np.stack([spectra[p].psd()[:, 2] for p in POINT_NAMES], axis=1)
     likelihood = _Likelihood(config.vehicle, speed, psd, s.rate, s.nperseg, (0.5, 20.0),
                              range(3))
-    theta = np.log(nominal_values(config.vehicle, ROUGHNESS_A['low']))
-    t_modal, _ = best_of(lambda: likelihood.vehicle(theta), 20)
+    theta = np.log(np.r_[nominal_values(config.vehicle, ROUGHNESS_A['low']), OMEGA_C, OMEGA_R])
+
+    def evaluation():
+        likelihood._responses.clear()      # a new vehicle: the model, not the cache
+        return likelihood.vehicle(theta)
+    t_modal, _ = best_of(evaluation, 20)
+    t_track, _ = best_of(lambda: likelihood.vehicle(theta), 20)   # A or a corner moved
     grid = likelihood.expected.fine[likelihood._reach]
     model = VehicleModel(config.vehicle)
     t_solve, baseline = best_of(lambda: solve_loop_psd(model, speed, ROUGHNESS_A['low'], grid),
@@ -109,6 +115,7 @@ def main() -> None:
           f' largest relative difference {worst:.1e}')
     print(f"  the fit's {result.evaluations} evaluations: {result.evaluations * t_modal:.2f} s "
           f'modal, {result.evaluations * t_solve:.1f} s by the solve loop')
+    print(f'  the track moved (A, Omega_c, Omega_r; the response kept) {t_track * 1e3:.1f} ms')
 
 
 if __name__ == '__main__':

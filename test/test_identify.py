@@ -86,8 +86,8 @@ def test_a_changed_vehicle_is_found_from_10_minutes(changed):
     truth, spectra = changed
     result = fit_spectra(spectra, _base(), 270 * KMH, ROUGHNESS_A['low'])   # starts elsewhere
     # the study's 20-min calibration (24 seeds): f_b within 0.3 %, zeta_zc 3 %, zeta_zb 4 %,
-    # zeta_mc 12 %; 10 min here, so up to twice that. A trades with the fitted corner
-    # Omega_c: +6.1 % on this seed, the truth inside its interval
+    # zeta_mc 12 %, A 3.5 % (it trades with the fitted corner Omega_c); 10 min here, so up
+    # to twice that (A: +6.1 % on this seed, the truth inside its interval)
     tolerance = {'bending_frequency': 0.006, 'bending_damping_ratio': 0.25,
                  'secondary_damping_ratio': 0.06, 'primary_damping_ratio': 0.08,
                  'track_roughness_A': 0.08}
