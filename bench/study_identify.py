@@ -46,7 +46,7 @@ on its low track, not the truth.
   (every ride above: the model's own vehicle and track shape, changed parameters, noise).
 
 Run: python bench/study_identify.py [--seeds N] [--workers W] [--plot PNG]
-(default 24 seeds, 2 workers; about 15 min on this machine).
+(default 24 seeds, 2 workers; 21 min on this 2-core machine beside other work).
 """
 
 import argparse
@@ -155,7 +155,7 @@ def off_ore_case(args):
 
 
 def _answer(result, base):
-    """The contract's object, and under 'rule' the verdicts without the adequacy test."""
+    """Return the contract's object, with under 'rule' the verdicts without the adequacy test."""
     nominal = dict(zip(NAMES, nominal_values(base, ROUGHNESS_A['low'])))
     answer = contract(result.estimates, nominal, 250.0, 600.0, [], result.segments, [],
                       result.track_shape, result.adequacy)
@@ -174,7 +174,7 @@ def _welch(signals):
 
 
 def _bogie_record(n, rng):
-    """A Gaussian record of the bogie-1 frame's vertical acceleration, 250 km/h, low track."""
+    """Draw a Gaussian record of the bogie-1 frame's vertical acceleration, 250 km/h, low track."""
     model = VehicleModel(load_config().vehicle)
     model.point_displacement = np.tile(np.eye(model.mass.shape[0])[Z_B1], (3, 1))
     f = np.fft.rfftfreq(n, 1.0 / RATE)

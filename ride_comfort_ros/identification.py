@@ -201,7 +201,7 @@ class _Likelihood:
         return self._responses[key]
 
     def track(self, theta: np.ndarray) -> np.ndarray:
-        """The temporal track PSD of eq. (36)-(37) on the fine grid, for A and the corners."""
+        """Return the temporal track PSD of eq. (36)-(37) on the fine grid (A, corners)."""
         roughness, omega_c, omega_r = np.exp(theta[VEHICLE:len(PARAMETERS)])
         return temporal_psd(self._omega, self.speed, roughness, omega_c, omega_r)
 
@@ -377,12 +377,12 @@ BIG_FACTOR = 1000.0       # a factor beyond this is written as 'more than 1000x'
 
 
 def _quantity(value: float, unit: str) -> str:
-    """A value and its unit for a reason; a ratio's unit 1 is not written (a stray digit)."""
+    """Write a value and its unit for a reason; a ratio's unit 1 is left out (a stray digit)."""
     return f'{value:.3g}' if unit == '1' else f'{value:.3g} {unit}'
 
 
 def _factor(ratio: float) -> str:
-    """A factor for a reason: '2.31x', or 'more than 1000x' (not 200 digits, not inf)."""
+    """Write a factor for a reason: '2.31x', or 'more than 1000x' (not 200 digits, not inf)."""
     return f'{ratio:.3g}×' if ratio <= BIG_FACTOR else f'more than {BIG_FACTOR:g}×'
 
 
