@@ -425,8 +425,8 @@ def test_the_adequacy_test_on_chi_square_scatter():
 
 def test_reasons_print_sane_numbers():
     """A huge interval is 'more than 1000×', not 200 digits; a ratio's unit 1 is not printed."""
-    n = len(PARAMETERS) + 1
     theta = np.log([8.0, 0.015, 0.12, 0.22, 1e-6, 0.8, 0.02, 1e-3])
+    assert len(theta) == len(PARAMETERS) + 1        # the seven parameters, one point's floor
     lower, upper = theta - 10.0, theta + 10.0
     info = np.diag([1e6, 1e-6, 4.0, 1e6, 1e6, 1e6, 1e6, 1e6])       # se: 1e-3, 1e3, 0.5, ...
     out = _estimates(theta, info, info, lower, upper)              # sandwich = info^-1
@@ -438,7 +438,6 @@ def test_reasons_print_sane_numbers():
     assert out['secondary_damping_ratio'].reason.startswith(
         'not identifiable from this record: its 95 % interval 0.045 to 0.32 spans a factor '
         '7.1× (more than 2)'), out['secondary_damping_ratio'].reason
-    assert len(theta) == n
 
 
 def test_identify_of_a_sine_bag_written_by_rosbags(tmp_path, cli):
