@@ -697,6 +697,11 @@ def cmd_identify(args: argparse.Namespace) -> int:
                              'the speed with --speed KMH')
     record = replay(Path(args.bag), topics, points, estimator, keep=[SPEED_TOPIC])
     speed, _, warnings = _run_speed(args, record, provenance.parse(record.provenance))
+    from .pipeline import no_value
+    if (reason := no_value(record)) and not record.interrupted:   # no point to fit from
+        print(f'{PROG}: no value: {reason}', file=sys.stderr)
+        return EXIT_NO_VALUE
+    assert speed is not None, 'checked before the bag was read'
     start_roughness = roughness_for(config['track_quality'])
     try:
         result = fit_spectra(record.spectra, config.vehicle, speed * KMH, start_roughness)
@@ -720,7 +725,7 @@ def cmd_identify(args: argparse.Namespace) -> int:
     if status == 0 and all(answer[n]['value'] is None for n in NAMES):
         # no value is not success (issue 18): status 3, one line, the object printed first
         print(f"{PROG}: no value: {answer[NAMES[0]]['reason']}", file=sys.stderr)
-        return 3
+        return EXIT_NO_VALUE
     return status
 
 

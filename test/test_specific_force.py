@@ -165,3 +165,12 @@ def test_report_without_any_value_writes_its_page_and_exits_3(cli, bags, tmp_pat
         'ride-comfort: no value: imu: no gravity in the signal')
     page = (tmp_path / 'r' / 'report.html').read_text()
     assert 'no gravity in the signal (linear acceleration?)' in page     # it says why
+
+
+def test_identify_without_any_value_exits_3_with_the_reason(cli, bags):
+    code, out, err = cli(['identify', bags['linear'], '--topics', '/imu', '--points',
+                          'centre', '--speed', '250'])
+    assert code == 3 and out == ''
+    assert err.strip() == ('ride-comfort: no value: centre: no gravity in the signal (linear '
+                           'acceleration?): give --mounting ROLL,PITCH,YAW (median |f| '
+                           '0.05 m/s^2)')
