@@ -106,7 +106,9 @@ def condition_status(answer: dict | None, waiting: str = '') -> PointStatus:
 
     WARN when any parameter is ``degraded`` (the message names them), OK otherwise; before
     the first identification OK with ``waiting`` (how much data is still to come); STALE
-    when the last one could not be made (no speed, no data: the first reason).
+    when the last one could not be made (no speed, no data: the first reason). Where the
+    model does not describe the record (``fit``), OK with no verdict and the reason: no
+    alarm, no all-clear.
     """
     values: list[tuple[str, str]] = []
     if answer is None:
@@ -124,6 +126,11 @@ def condition_status(answer: dict | None, waiting: str = '') -> PointStatus:
                               f"{answer['verdicts'][n]}"))
     values += [('speed_kmh', f"{answer['speed_kmh']:.1f}"),
                ('duration_s', f"{answer['duration_s']:.0f}")]
+    fit = answer.get('fit') or {}
+    if fit.get('adequate') is False:
+        from .identification import NOT_DESCRIBED
+        return PointStatus(OK, CONDITION_NAME, f"no verdict: {NOT_DESCRIBED}: {fit['reason']}",
+                           HARDWARE_ID_PREFIX + 'condition', tuple(values))
     if all(answer[n]['value'] is None for n in NAMES):
         return PointStatus(STALE, CONDITION_NAME,
                            f"not identified: {answer[NAMES[0]]['reason']}",

@@ -493,3 +493,23 @@ def test_no_value_at_all_exits_3_after_the_object(bag, cli, monkeypatch):
     assert code == 3
     assert json.loads(out)[NAMES[0]] == {'value': None, 'reason': 'why not'}
     assert err == 'ride-comfort: no value: why not\n'
+
+
+def test_a_record_the_model_does_not_describe_is_no_condition_alarm():
+    # every value far off its baseline with a tight interval ('degraded' if the model
+    # fitted), but the adequacy test rejected the fit: the status is OK with no verdict and
+    # the reason, never the WARN of a damper alarm
+    from ride_comfort_ros.identification import Adequacy, contract, Estimate, NAMES
+    nominal = dict.fromkeys(NAMES, 1.0)
+    estimates = {n: Estimate(n, 2.0, (1.9, 2.1)) for n in NAMES}
+    rejected = Adequacy(False, 40.0, 3.59, 'at centre, 2.0-3.0 Hz, the measured PSD is '
+                        '57× the fitted one on average')
+    answer = contract(estimates, nominal, 250.0, 600.0, [], 29, ['centre'], None, rejected)
+    status = condition_status(answer)
+    assert status.level == OK
+    assert status.message == ('no verdict: the model does not describe this record: at '
+                              'centre, 2.0-3.0 Hz, the measured PSD is 57× the fitted one '
+                              'on average')
+    fitted = contract(estimates, nominal, 250.0, 600.0, [], 29, ['centre'], None,
+                      Adequacy(True, 0.5, 3.59, 'measured within ±25 %'))
+    assert condition_status(fitted).level == WARN       # the same values, fitted: an alarm
