@@ -850,13 +850,17 @@ class BlockCollator:
     """
     Groups per-point updates by block, so one comfort message carries every point.
 
+    A released message carries, for its stamp, only the updates of that stamp: a value is
+    never published under another block's stamp, and each (stamp, point) exactly once.
+
     Each point keeps its own watermark (its newest stamp). A block is released when every
     point has reported it, has moved past it, or is more than one ``step`` (s) behind it
     (silent or stalled), and at the latest when a point that reported it reports the next
     block: a point that stops, or whose clock runs ahead, cannot hold the others back, and
-    one lagging by less than a block is waited for, for one block at most. A released message
-    carries each point's latest update; an update for a block already released shows in
-    the next message.
+    one lagging by less than a block is waited for, for one block at most. An update that
+    comes after its block was released goes out in a message of its own, with its own
+    stamp (a later message, an earlier stamp); a second update of a (stamp, point) already
+    released is dropped (the estimator closes each block once).
     """
 
     RELEASED_KEPT = 1024          # blocks remembered as released (85 min of 5-s blocks)
@@ -864,20 +868,25 @@ class BlockCollator:
     def __init__(self, points: list[str], step: float = 5.0):
         self.points = list(points)
         self.step_ns = int(round(step * NS))
-        self._latest: dict[str, ComfortUpdate] = {}
         self._pending: dict[int, dict[str, ComfortUpdate]] = {}
         self._newest: dict[str, int] = {}
-        self._released: dict[int, None] = {}      # insertion-ordered set, bounded
+        # stamp -> the points released under it; insertion-ordered, bounded
+        self._released: dict[int, set[str]] = {}
 
     def add(self, updates: list) -> list[tuple[int, list]]:
+        """Take updates; return the messages now complete: (stamp, that stamp's updates)."""
+        late: dict[int, dict[str, ComfortUpdate]] = {}
         for u in updates:
             self._newest[u.point] = max(self._newest.get(u.point, u.stamp_ns), u.stamp_ns)
-            if u.stamp_ns in self._released:    # too late for its block: the next shows it
-                if u.stamp_ns >= self._latest.get(u.point, u).stamp_ns:
-                    self._latest[u.point] = u
-                continue
-            self._pending.setdefault(u.stamp_ns, {})[u.point] = u
-        return [self._release(s) for s in sorted(self._pending) if self._ready(s)]
+            released = self._released.get(u.stamp_ns)
+            if released is None:
+                self._pending.setdefault(u.stamp_ns, {})[u.point] = u
+            elif u.point not in released:   # too late for its block: a message of its own
+                late.setdefault(u.stamp_ns, {})[u.point] = u
+        out = [self._release(s, late.pop(s)) for s in sorted(late)]
+        out += [self._release(s, self._pending.pop(s)) for s in sorted(self._pending)
+                if self._ready(s)]
+        return sorted(out, key=lambda m: m[0])
 
     def _ready(self, stamp: int) -> bool:
         reported = self._pending[stamp]
@@ -892,11 +901,11 @@ class BlockCollator:
         return True
 
     def flush(self) -> list[tuple[int, list]]:
-        return [self._release(s) for s in sorted(self._pending)]
+        """Release every block still waiting (end of data)."""
+        return [self._release(s, self._pending.pop(s)) for s in sorted(self._pending)]
 
-    def _release(self, stamp: int) -> tuple[int, list]:
-        self._latest.update(self._pending.pop(stamp))
-        self._released[stamp] = None
+    def _release(self, stamp: int, block: dict[str, ComfortUpdate]) -> tuple[int, list]:
+        self._released.setdefault(stamp, set()).update(block)
         if len(self._released) > self.RELEASED_KEPT:
             del self._released[next(iter(self._released))]
-        return stamp, [self._latest[p] for p in self.points if p in self._latest]
+        return stamp, [block[p] for p in self.points if p in block]

@@ -102,6 +102,7 @@ class ComfortOutputs:
             writer.add_topic(point_comfort_topic(p), FLOAT64_TYPE)
         self.collator = BlockCollator(self.points, block_duration)
         self.cc_collator = BlockCollator(self.points, CC_STEP)
+        self._latest: dict[str, ComfortUpdate] = {}
 
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
@@ -118,11 +119,12 @@ class ComfortOutputs:
             self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
 
     def _write(self, blocks: list[tuple[int, list[ComfortUpdate]]]) -> None:
-        for stamp, latest in blocks:
-            self.writer.write(COMFORT_TOPIC, stamp, comfort_message(stamp, latest))
-            by_point = {u.point: u for u in latest}
+        for stamp, block in blocks:
+            self.writer.write(COMFORT_TOPIC, stamp, comfort_message(stamp, block))
+            # a message holds only its stamp's updates; the status is each point's latest
+            self._latest.update((u.point, u) for u in block)
             self.writer.write(DIAGNOSTICS_TOPIC, stamp, diagnostics_message(
-                stamp, [point_status(p, by_point.get(p)) for p in self.points]))
+                stamp, [point_status(p, self._latest.get(p)) for p in self.points]))
 
 
 def _progress(done: float, total: float, width: int = 40) -> None:

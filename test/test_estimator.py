@@ -511,7 +511,8 @@ def test_a_point_ahead_then_stopped_does_not_hold_the_others_back():
     for k in range(4):
         out = c.add([_update('centre', b + 5 * k * NS), _update('rear', b + 5 * k * NS)])
         assert [s for s, _ in out] == [b + 5 * k * NS]
-        assert {u.point for u in out[0][1]} == {'centre', 'front', 'rear'}
+        # front's hour-ahead value is not carried under the others' stamps (issue 19)
+        assert [u.point for u in out[0][1]] == ['centre', 'rear']
 
 
 def test_a_point_a_little_behind_is_waited_for_and_a_silent_one_is_not():
