@@ -30,9 +30,14 @@ estimator's losses (gap incidents it reported), its CPU (% of one core, from /pr
 the simulated span) and, at real time, the latency from a block's end stamp to the arrival
 of its /comfort/n_mv (median and max, wall clock).
 
-Run: python bench/bench_nodes.py [--seconds S] [--factors 1,4,16,0]
+Run: python bench/bench_nodes.py [--seconds S] [--factors 1,4,16,0] [--compare 1,8,16]
 (S: simulated seconds above real time; default 120). At real time the drained intake also
 runs without the identification's spectra (identify_period 0), to show their cost.
+
+Then, per ``--compare`` factor, live against offline (issue 19): ``ride-comfort run`` (30 s
+at real time, else S), and every block rms it published on /comfort/n_mv against
+``ride-comfort replay`` of its bag (test/live_vs_replay.py, the test's comparison): blocks
+valid offline, published live, published twice, missing live, differing beyond 1e-4.
 """
 
 import argparse
@@ -173,12 +178,32 @@ def case(intake: str, factor: float, seconds: float, extra: tuple[str, ...] = ()
             'latency': latencies, 'listener_imu': n_imu}
 
 
+def compare(factors, seconds: float) -> None:
+    """Print live against replay, block for block, per rate factor (issue 19)."""
+    from live_vs_replay import run_and_compare
+    print('\nlive vs replay  factor  run wall s  blocks: valid offline, live, twice, missing, '
+          'unknown, differ (worst relative)')
+    for factor in factors:
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.monotonic()
+            c, done = run_and_compare(Path(tmp), factor, 30.0 if factor == 1.0 else seconds)
+            wall = time.monotonic() - start
+        if done.returncode != 0:
+            print(f'{"":14s}  {factor:6g}  run failed: {done.stderr.strip()[-200:]}')
+            continue
+        print(f'{"":14s}  {factor:6g}  {wall:10.1f}  {c.offline_valid}, {c.live}, '
+              f'{len(c.twice)}, {len(c.missing)}, {len(c.unknown)}, {len(c.differ)} '
+              f'({c.worst:.1e})', flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--seconds', type=float, default=120.0)
     parser.add_argument('--node', choices=('drained', 'callback'))
     parser.add_argument('--factors', default=','.join(f'{f:g}' for f in FACTORS),
                         help='rate factors to run (0: as fast as it goes)')
+    parser.add_argument('--compare', default='1,8,16',
+                        help='rate factors of the live-vs-replay comparison (empty: none)')
     args, ros_args = parser.parse_known_args()
     if args.node:                          # a child: run one estimator node
         from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator
@@ -188,7 +213,7 @@ def main() -> None:
     use_loopback_dds()
     print('intake    factor  sim s/wall s  IMU msg/s  gap incidents  estimator CPU  '
           'latency median / max')
-    for factor in (float(f) for f in args.factors.split(',')):
+    for factor in (float(f) for f in args.factors.split(',') if f):
         # simulated seconds: 30 s at real time, else the given span (a few wall seconds)
         seconds = 30.0 if factor == 1.0 else args.seconds
         # at real time also the drained intake without identification's spectra (the
@@ -203,6 +228,7 @@ def main() -> None:
             label = intake + (', no identify' if extra else '')
             print(f"{label:9s} {name:>6s}  {r['sim_per_wall']:12.1f}  {r['imu_per_s']:9.0f}  "
                   f"{r['gaps']:13d}  {r['cpu']:12.1f} %  {lat}", flush=True)
+    compare([float(f) for f in args.compare.split(',') if f], args.seconds)
 
 
 if __name__ == '__main__':

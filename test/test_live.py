@@ -38,6 +38,7 @@ from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
 from mcap.records import Message
 from mcap.stream_reader import StreamReader
+from live_vs_replay import run_and_compare  # noqa: I100
 from ros_required import import_or_skip  # noqa: I100
 from rosbags.rosbag2 import Reader
 
@@ -95,7 +96,10 @@ def test_run_contract(tmp_path):
     counts = _counts(bag)
     for topic in IMU:       # measured here: 30 000 each (nothing lost at 8x)
         assert abs(counts[topic] - 30_000) <= 150, counts
-    assert counts['/comfort/n_mv'] == 12 and counts['/diagnostics'] >= 5, counts
+    # 12 blocks; a point's block that closed after the others' goes out in a message of its
+    # own (issue 19), so the stamps are counted, not the messages
+    assert len(set(_stamps(bag, '/comfort/n_mv'))) == 12 and counts['/diagnostics'] >= 5, \
+        counts
     assert counts['/comfort/predicted_n_mv'] == 1
     replayed = subprocess.run(CLI + ['replay', str(bag), '--json'], capture_output=True,
                               text=True, timeout=300)
@@ -241,3 +245,21 @@ def test_run_hands_its_vehicle_and_track_to_the_nodes(tmp_path):
     message = store.deserialize_cdr(data, connection.msgtype)
     published = {n.split('/')[0]: f'{v:.3f}' for n, v in zip(message.name, message.position)}
     assert published == printed
+
+
+def test_live_equals_replay_block_for_block_at_rate_factors_1_8_16(tmp_path, busy_cores):
+    # issue 19: every (stamp, point) block rms the estimator node published on /comfort/n_mv
+    # against replay of the recorded bag, beside a spinning process per core. Before the
+    # fix a point's block that closed late was published under the next block's stamp
+    # (F = 16: rear's 1055..1065 one stamp off), and the run's last 15-20 s at F = 8 were
+    # never published. Durations: 3 blocks at real time, 8 and 12 blocks sped up (the
+    # run's end, where the blocks were lost, comes in each).
+    for factor, duration in ((1.0, 15.0), (8.0, 40.0), (16.0, 60.0)):
+        c, done = run_and_compare(tmp_path, factor, duration)
+        assert done.returncode == 0, done.stderr
+        # something to compare: every block of every point is valid but the first one or
+        # two (the run starts inside a block, the filters settle: NaN; measured 1 or 2)
+        blocks = int(duration / 5)
+        assert c.offline_valid >= 3 * (blocks - 2), (factor, c.line())
+        assert c.equal, (factor, c.line(), c.twice[:3], c.missing[:3], c.unknown[:3],
+                         c.differ[:3], 'ROS_DOMAIN_ID', os.environ['ROS_DOMAIN_ID'])

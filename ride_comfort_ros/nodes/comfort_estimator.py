@@ -246,29 +246,69 @@ class ComfortEstimator(Node):
             t, x = taken
             self._newest = max(self._newest or 0, int(t[-1]))
             reached.append(int(t[-1]))
-            try:
-                result = self.monitor.step(point, t, x)
-            except RateError as exc:           # measured, and beyond what W_b/W_d can do
-                self._failure[point] = str(exc)
-                self.get_logger().error(f'{self._topics[point]}: {exc}; point not evaluated')
-                continue
-            if not result.incidents and any(np.isfinite(u.block_rms) for u in result.updates):
-                self._problem[point] = ''     # a valid block since: the problem is over
-            for incident in result.incidents:
-                self._problem[point] = f'{incident.kind} at {incident.stamp_ns / NS:.3f} s'
-                self.get_logger().warning(f'{self._topics[point]}: {incident}')
-            self._report(point)
-            updates += result.updates
-            continuous += result.continuous
+            result = self._evaluate(point, lambda: self.monitor.step(point, t, x))
+            if result is not None:
+                updates += result.updates
+                continuous += result.continuous
+        self._publish(updates, continuous)
+        self._schedule_drain(min(reached) if reached else None)
+
+    def _evaluate(self, point: str, step):
+        """Run ``step`` (the point's estimator on new data), log what it found; None: failed."""
+        try:
+            result = step()
+        except RateError as exc:           # measured, and beyond what W_b/W_d can do
+            self._failure[point] = str(exc)
+            self.get_logger().error(f'{self._topics[point]}: {exc}; point not evaluated')
+            return None
+        if not result.incidents and any(np.isfinite(u.block_rms) for u in result.updates):
+            self._problem[point] = ''     # a valid block since: the problem is over
+        for incident in result.incidents:
+            self._problem[point] = f'{incident.kind} at {incident.stamp_ns / NS:.3f} s'
+            self.get_logger().warning(f'{self._topics[point]}: {incident}')
+        self._report(point)
+        return result
+
+    def _publish(self, updates: list[ComfortUpdate], continuous: list,
+                 final: bool = False) -> None:
         for u in updates:
             self._latest[u.point] = u
             self._per_point[u.point].publish(messages.cdr(messages.float64_message(
                 u.n_mv_en12299)))
-        for stamp_ns, latest in self.collator.add(updates):
-            self._comfort.publish(messages.cdr(messages.comfort_message(stamp_ns, latest)))
-        for stamp_ns, latest in self.cc_collator.add(continuous):
-            self._cc.publish(messages.cdr(messages.cc_message(stamp_ns, latest)))
-        self._schedule_drain(min(reached) if reached else None)
+        blocks = self.collator.add(updates) + (self.collator.flush() if final else [])
+        for stamp_ns, block in blocks:
+            self._comfort.publish(messages.cdr(messages.comfort_message(stamp_ns, block)))
+        seconds = self.cc_collator.add(continuous) + (self.cc_collator.flush() if final else [])
+        for stamp_ns, values in seconds:
+            self._cc.publish(messages.cdr(messages.cc_message(stamp_ns, values)))
+
+    def end_input(self) -> None:
+        """
+        End the input (a stop): evaluate everything that arrived, publish it, log it.
+
+        As ``ride-comfort replay`` ends a bag: what waits is taken and weighed, the last
+        block counts if its data reach its end, every block still held by the collators
+        goes out. Called once, by the runner, after the last spin.
+        """
+        self._drain()                       # what arrived since the last drain
+        self._drain_timer.cancel()
+        updates, continuous = [], []
+        for point in self.points:
+            if self._failure[point]:
+                continue
+            result = self._evaluate(point, self.monitor.estimators[point].finish)
+            if result is not None:
+                updates += sorted(result.updates, key=lambda u: u.stamp_ns)
+                continuous += result.continuous
+        self._publish(updates, continuous, final=True)
+        self._publish_diagnostics()
+        said = []
+        for point in self.points:
+            u = self._latest.get(point)
+            said.append(f'{point} {u.n_mv_en12299:.3f} ({u.valid_blocks} valid blocks, '
+                        f'stamp {u.stamp_ns / NS:.3f} s)' if u is not None
+                        else f'{point} no block')
+        self.get_logger().info('input ended: N_MV ' + ', '.join(said))
 
     def _schedule_drain(self, reached_ns: int | None) -> None:
         rates = [e.rate for e in self.monitor.estimators.values() if e.rate]

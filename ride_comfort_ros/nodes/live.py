@@ -54,7 +54,10 @@ from ..errors import RideComfortError
 from ..topics import CLOCK_TOPIC, CLOCK_TYPE, imu_topic, package_topics, RELIABLE
 
 NS = 1_000_000_000
-GRACE = 2.0            # s of wall time the estimator gets to finish after the simulator
+# s of wall time the estimator gets, once the simulator is done, to evaluate the samples it
+# has not taken yet (at most its 60 000-message reader history: ~4 s of CPU) and to have
+# its last messages acknowledged (ACK_TIMEOUT)
+END_TIMEOUT = 30.0
 STARTUP_TIMEOUT = 60.0  # s for a node to come up and match
 
 
@@ -135,6 +138,17 @@ def _tail(log) -> str:
     return lines[-1] if lines else 'no output'
 
 
+def _end_input(process: subprocess.Popen, recorder: Recorder) -> bool:
+    """SIGINT the estimator and record until it exits; False: not within END_TIMEOUT s."""
+    process.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + END_TIMEOUT
+    while process.poll() is None and time.monotonic() < deadline:
+        recorder.drain()
+        time.sleep(0.005)
+    recorder.drain()           # what it published last, acknowledged before it exited
+    return process.poll() is not None
+
+
 def _stop(process: subprocess.Popen, timeout: float = 10.0) -> None:
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
@@ -182,9 +196,15 @@ def run(out: Path, points: Sequence[str], simulator: Mapping[str, Any],
                     if sim.returncode != 0:
                         raise LiveError(f'track_vehicle_sim exited with {sim.returncode}: '
                                         f'{_tail(sim_log)}')
-                    recorder.drain_for(GRACE)      # the estimator's last blocks
-                    _stop(est)
-                    recorder.drain_for(0.3)
+                    # every sample is in the estimator's reader now (the simulator waited
+                    # for the acknowledgements): its stop is the end of its input, it
+                    # evaluates what it holds, publishes it and waits for our acks
+                    if not _end_input(est, recorder):
+                        raise LiveError(f'comfort_estimator did not end its input within '
+                                        f'{END_TIMEOUT:g} s: {_tail(est_log)}')
+                    if est.returncode != 0:
+                        raise LiveError(f'comfort_estimator exited with {est.returncode}: '
+                                        f'{_tail(est_log)}')
                 except KeyboardInterrupt as exc:
                     result.interrupted = interrupts.signum(exc)
                 finally:

@@ -12,29 +12,90 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The ``main`` of both nodes: init, build, spin; Ctrl-C is a normal stop."""
+"""
+The ``main`` of both nodes: init, build, spin; SIGINT and SIGTERM are a normal stop.
+
+rclpy's own signal handlers are not installed (``SignalHandlerOptions.NO``): on a signal
+they shut every context down from a thread of theirs, at any instant of the main thread's
+work, so a publish or a wait already under way failed with ``RCLError ... context is not
+valid`` (1 in 5 simulator stops), SIGTERM (systemd, docker stop) ended the spin with
+ExternalShutdownException (exit 1), and nothing computed after the last drain went out.
+Here a signal only sets a flag (``StopSignals``), read after each ``spin_once``; the
+context stays valid while the node ends its input (``end_input``: the estimator evaluates
+what it holds and publishes it) and its readers acknowledge what was sent; then exit 0.
+"""
 
 from __future__ import annotations
 
+import signal
+import threading
+import time
 from typing import Callable
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
-from .recorder import ACK_TIMEOUT, unacknowledged
+from .recorder import ACK_TIMEOUT
 from ..errors import RideComfortError
 
 EXIT_OK, EXIT_SHUTDOWN, EXIT_BAD_PARAMETER = 0, 1, 2
+SPIN_TIMEOUT = 0.5      # s: the longest a signal waits to be seen (the wait is in rcl, where
+#                         Python's handler cannot run; a timer callback returns it sooner)
+ACK_SLICE = 0.1         # s: the acknowledgement wait, in slices a second signal can cut
+
+
+class StopSignals:
+    """
+    SIGINT and SIGTERM as a flag: the first asks for a normal stop, a second cuts it short.
+
+    The handler runs between two bytecodes of the main thread, in the middle of whatever the
+    node does; it only counts, so no work is cut in half. Installed even where the parent
+    ignored SIGINT (a launch under ``nohup``): for a node, SIGINT is ``ros2 launch``'s stop.
+    """
+
+    def __init__(self):
+        self.count = 0
+        self.signum = 0
+        self._previous = {}
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                self._previous[signum] = signal.signal(signum, self._handler)
+
+    def _handler(self, signum, _frame) -> None:
+        self.count += 1
+        self.signum = self.signum or signum
+
+    def restore(self) -> None:
+        for signum, previous in self._previous.items():
+            signal.signal(signum, previous)
+        self._previous = {}
+
+
+def wait_for_acknowledgements(publishers, timeout: float, stop: StopSignals) -> list[str]:
+    """Wait up to ``timeout`` s for every reader's acknowledgement, until a second signal."""
+    end = time.monotonic() + timeout
+    short = []
+    for publisher in publishers:
+        while not publisher.wait_for_all_acked(Duration(nanoseconds=int(ACK_SLICE * 1e9))):
+            if time.monotonic() >= end or stop.count > 1:
+                short.append(publisher.topic_name)
+                break
+    return short
 
 
 def run(name: str, factory: Callable[[], Node], args=None) -> int:
     """
-    Run a node until Ctrl-C, external shutdown, or its ``finished`` flag turns true.
+    Run a node until a signal, external shutdown, or its ``finished`` flag turns true.
 
     A bad parameter (RideComfortError at start-up) is one FATAL log line and exit code 2.
+    At a stop the node's ``end_input()`` (if it has one) runs, then the readers get
+    ACK_TIMEOUT s to acknowledge what was published.
     """
-    rclpy.init(args=args)
+    stop = StopSignals()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = EXIT_OK
     # One executor holding the node for the whole run, not rclpy.spin_once(node) in the
@@ -46,29 +107,31 @@ def run(name: str, factory: Callable[[], Node], args=None) -> int:
     try:
         node = factory()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, 'finished', False):
-            # a long timeout: each return rebuilds the wait set; the nodes' timers, a
-            # signal (rclpy's handler wakes the wait) and `finished` (set in a callback)
-            # return sooner
-            executor.spin_once(timeout_sec=1.0)
-        if getattr(node, 'finished', False):     # the whole run is published: hand it over
-            short = unacknowledged(node.publishers, ACK_TIMEOUT)
-            if short:
-                node.get_logger().warning(f'after {ACK_TIMEOUT:g} s a reader of '
-                                          + ', '.join(short) + ' still lacked messages')
+        while rclpy.ok() and not stop.count and not getattr(node, 'finished', False):
+            # each return rebuilds the wait set: the nodes' timers and `finished` (set in a
+            # callback) return sooner than the timeout
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+        if not rclpy.ok():      # shut down from outside (rclpy.shutdown): nothing to send on
+            raise ExternalShutdownException()
+        if stop.count:
+            node.get_logger().info(f'{signal.Signals(stop.signum).name}: stopping')
+        if hasattr(node, 'end_input'):
+            node.end_input()
+        # the whole run is published: hand it over (a reliable sample the transport
+        # dropped is resent only while its writer lives)
+        short = wait_for_acknowledgements(node.publishers, ACK_TIMEOUT, stop)
+        if short:
+            node.get_logger().warning(f'at the stop a reader of {", ".join(short)} still '
+                                      'lacked messages')
     except RideComfortError as exc:
         rclpy.logging.get_logger(name).fatal(str(exc))
         code = EXIT_BAD_PARAMETER
-    except KeyboardInterrupt:
-        pass
     except ExternalShutdownException:
         code = EXIT_SHUTDOWN
     finally:
-        try:   # a second Ctrl-C while closing must not turn into a traceback
-            executor.shutdown()
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
-        except KeyboardInterrupt:
-            pass
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+        stop.restore()
     return code
