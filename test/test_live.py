@@ -263,3 +263,101 @@ def test_live_equals_replay_block_for_block_at_rate_factors_1_8_16(tmp_path, bus
         assert c.offline_valid >= 3 * (blocks - 2), (factor, c.line())
         assert c.equal, (factor, c.line(), c.twice[:3], c.missing[:3], c.unknown[:3],
                          c.differ[:3], 'ROS_DOMAIN_ID', os.environ['ROS_DOMAIN_ID'])
+
+
+def _node(module, *parameters):
+    argv = [sys.executable, '-m', f'ride_comfort_ros.nodes.{module}', '--ros-args']
+    for p in parameters:
+        argv += ['-p', p]
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _stopped(process, signum, timeout=30):
+    """Send ``signum``, return (exit code, everything the node printed)."""
+    process.send_signal(signum)
+    try:
+        out, _ = process.communicate(timeout=timeout)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    return process.returncode, out
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_stops_the_estimator_normally_with_its_last_block_published(signum):
+    # issue 20 (4): SIGTERM (systemd, docker stop) ended the node with exit 1 and nothing
+    # computed since the last drain published. Now either signal: exit 0, no traceback, the
+    # block that only the end of input closes (1004: data to 1003.998 s) is published and
+    # the result logged
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu, JointState
+    points = ('centre', 'front', 'rear')
+    estimator = _node('comfort_estimator', 'block_duration:=1.0', 'evaluation_blocks:=5',
+                      'sample_rate:=500.0', "mounting:=['0,0,0']", 'identify_period:=0.0',
+                      *(f'qos_overrides./carbody/{p}/imu.subscription.reliability:=reliable'
+                        for p in points))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('signal_probe', context=context)
+        qos = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
+        imu = {p: node.create_publisher(Imu, f'/carbody/{p}/imu', qos) for p in points}
+        comfort = []
+        node.create_subscription(JointState, '/comfort/n_mv', comfort.append,
+                                 QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + 60
+        while min(pub.get_subscription_count() for pub in imu.values()) < 1 or \
+                node.count_publishers('/comfort/n_mv') < 1:
+            assert time.monotonic() < deadline and estimator.poll() is None
+            executor.spin_once(timeout_sec=0.05)
+        time.sleep(0.5)
+        for k in range(2000):                   # 4 s at 500 Hz: a 4-Hz sinusoid on gravity
+            stamp = 1000 * 10 ** 9 + k * 2_000_000
+            for p in points:
+                msg = Imu()
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10 ** 9)
+                msg.linear_acceleration.z = 9.80665 + 0.4 * np.sin(2 * np.pi * 4 * k / 500)
+                imu[p].publish(msg)
+            if k % 50 == 49:
+                executor.spin_once(timeout_sec=0.0)
+
+        def blocks():
+            return sorted({m.header.stamp.sec for m in comfort})
+        deadline = time.monotonic() + 30
+        while blocks()[-1:] != [1003] and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert blocks()[-1:] == [1003]          # closed by data: 1001..1003
+        code, out = _stopped(estimator, signum)
+        for _ in range(40):
+            executor.spin_once(timeout_sec=0.05)
+        assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, out
+        assert f'{signal.Signals(signum).name}: stopping' in out and 'input ended: N_MV' in out
+        assert blocks() == [1001, 1002, 1003, 1004], out
+        node.destroy_node()
+    finally:
+        if estimator.poll() is None:
+            estimator.kill()
+        context.try_shutdown()
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_stops_the_simulator_normally(signum):
+    # issue 20 (4): SIGTERM gave exit 1, and 1 stop in 5 printed "RCLError: failed to
+    # initialize wait set: the given context is not valid" (rclpy's handler shut the
+    # context down from its own thread mid-spin). Three stops each, at different instants
+    # of the 20-ms publishing cycle
+    for delay in (0.0, 0.37, 1.13):
+        sim = _node('track_vehicle_sim', 'duration:=0.0')
+        deadline = time.monotonic() + 60
+        line = ''
+        while 'running at' not in line:       # built, its timer about to publish
+            line = sim.stdout.readline()
+            assert line and time.monotonic() < deadline, line
+        time.sleep(delay)
+        code, out = _stopped(sim, signum)
+        assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, (delay, out)
+        assert f'{signal.Signals(signum).name}: stopping' in out, out

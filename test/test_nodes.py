@@ -170,6 +170,34 @@ def test_estimator_publishes_rolling_n_mv(context):
     estimator.destroy_node()
 
 
+def test_end_of_input_publishes_every_block_the_estimator_closed(context):
+    # issue 19: 6 s of data in 1-s blocks. Blocks 1001..1005 close as data arrive; 1006
+    # (its last sample 2 ms before its end) only when the input ends, as replay's finish
+    # closes it. After end_input (the stop) every block of every point is out, each once,
+    # under its own stamp
+    estimator, probe = estimator_node(context, stale_timeout=30.0), Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: all(
+        probe.node.count_subscribers(f'/carbody/{p}/imu') >= 1 for p in POINTS))
+    spin_until(executor, lambda: False, timeout=1.0)
+    stream(executor, probe, 6.0)
+
+    def published():
+        return [(m.header.stamp.sec, n.split('/')[0]) for m in probe.comfort
+                for n in m.name if n.endswith('/block_rms')]
+    assert spin_until(executor, lambda: len(published()) >= 15)
+    spin_until(executor, lambda: False, timeout=0.5)
+    assert sorted(published()) == [(s, p) for s in range(1001, 1006) for p in sorted(POINTS)]
+    estimator.end_input()
+    assert spin_until(executor, lambda: len(published()) >= 18, timeout=10)
+    spin_until(executor, lambda: False, timeout=0.5)
+    assert sorted(published()) == [(s, p) for s in range(1001, 1007) for p in sorted(POINTS)]
+    executor.shutdown()
+    estimator.destroy_node()
+
+
 def test_data_problem_is_reported_and_other_points_go_on(context):
     estimator, probe = estimator_node(context), Probe(context)
     executor = SingleThreadedExecutor(context=context)
