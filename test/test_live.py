@@ -361,3 +361,13 @@ def test_a_signal_stops_the_simulator_normally(signum):
         code, out = _stopped(sim, signum)
         assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, (delay, out)
         assert f'{signal.Signals(signum).name}: stopping' in out, out
+
+
+def test_a_misspelt_parameter_is_one_fatal_line_and_exit_2():
+    # issue 20 (2): the node refuses a name it does not have, as the CLI does
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.nodes.comfort_estimator',
+                           '--ros-args', '-p', 'imu_topic:=/imu/data'],
+                          capture_output=True, text=True, timeout=60)
+    lines = (done.stdout + done.stderr).strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1, lines
+    assert '[FATAL]' in lines[0] and "unknown parameter 'imu_topic'" in lines[0], lines

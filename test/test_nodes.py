@@ -306,6 +306,34 @@ def test_simulator_parameters_at_run_time(context):
     sim.destroy_node()
 
 
+def test_integers_are_taken_for_double_parameters(context):
+    # issue 20 (6): `ros2 param set ... speed_kmh 200` and `-p speed_kmh:=200` (YAML: an
+    # integer) were refused as the wrong type; the descriptor's range still applies
+    sim = sim_node(context, speed_kmh=200, duration=0, publish_clock=False)
+    assert sim.sim.speed == pytest.approx(200 / 3.6)
+    assert sim.get_parameter('speed_kmh').type_ == Parameter.Type.DOUBLE
+    assert sim.set_parameters([Parameter('speed_kmh', value=180)])[0].successful
+    assert sim.sim.speed == pytest.approx(180 / 3.6)
+    bad = sim.set_parameters([Parameter('speed_kmh', value=501)])[0]
+    assert not bad.successful and 'out of range' in bad.reason
+    bad = sim.set_parameters([Parameter('speed_kmh', value='200')])[0]
+    assert not bad.successful and 'Wrong parameter type' in bad.reason
+    sim.destroy_node()
+    estimator = estimator_node(context, stale_timeout=3, block_duration=5)
+    assert estimator.stale_timeout == 3.0 and isinstance(estimator.stale_timeout, float)
+    estimator.destroy_node()
+
+
+def test_a_misspelt_parameter_is_refused(context):
+    # issue 20 (2): `imu_topic:` (for imu_topics) was ignored; a parameter of the other
+    # node (a shared /** section) and rclpy's own are not refused
+    with pytest.raises(ParameterError, match="unknown parameter 'imu_topic'"):
+        estimator_node(context, imu_topic='/imu/data')
+    with pytest.raises(ParameterError, match="unknown parameter 'sped_kmh'"):
+        sim_node(context, sped_kmh=200.0)
+    estimator_node(context, speed_kmh=200.0, use_sim_time=False).destroy_node()
+
+
 def test_simulator_rejects_bad_parameters(context):
     with pytest.raises(ParameterError, match="parameter 'carbody_mass': .*range"):
         sim_node(context, carbody_mass=-1.0)                # outside the descriptor's range

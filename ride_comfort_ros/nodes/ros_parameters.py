@@ -64,9 +64,58 @@ def descriptor(spec: ParameterSpec, dynamic: bool) -> ParameterDescriptor:
     return d
 
 
+# set by rclpy or by a subscription's QoSOverridingOptions after the node's own declarations
+ROS_PREFIXES = ('qos_overrides.',)
+
+
+def _given(node: Node) -> dict[str, Parameter]:
+    # The values given to this node (-p, --params-file, launch parameters), by name. rclpy
+    # keeps them in Node._parameter_overrides and has no public reader; declare_parameter
+    # applies them (the only two uses of the private name are here).
+    return node._parameter_overrides
+
+
+def _doubles(parameters: Iterable[Parameter]) -> list[Parameter]:
+    """Integers given for float parameters, as doubles (``speed_kmh:=200`` is 200.0)."""
+    out = []
+    for p in parameters:
+        spec = SPECS.get(p.name)
+        if spec is not None and spec.kind == 'float' and p.type_ == Parameter.Type.INTEGER:
+            p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+        out.append(p)
+    return out
+
+
+def unknown_names(node: Node, names: Iterable[str]) -> list[str]:
+    """
+    Names given to ``node`` that neither of the package's nodes has: typos (``imu_topic``).
+
+    A parameter of the other node is not unknown: a ``/**`` section of a shared file may
+    hand it to both; rclpy's own and ``qos_overrides.*`` are not either.
+    """
+    known = set(names)
+    return sorted(n for n in _given(node) if n not in known and n not in SPECS
+                  and not node.has_parameter(n) and not n.startswith(ROS_PREFIXES))
+
+
 def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
             dynamic: Iterable[str] = ()) -> None:
-    """Declare ``names`` with the package defaults; absent defaults stay unset (typed)."""
+    """
+    Declare ``names`` with the package defaults; absent defaults stay unset (typed).
+
+    Refuses (ParameterError) a given name no node of the package has. An integer given for
+    a float parameter is taken as that number (rclpy's typed descriptor would refuse it),
+    at start-up and in ``ros2 param set``.
+    """
+    names = list(names)
+    typo = unknown_names(node, names)
+    if typo:
+        raise ParameterError(f"node {node.get_name()}: unknown parameter '{typo[0]}' "
+                             f"(this node's parameters: {', '.join(sorted(names))})")
+    given = _given(node)
+    for p in _doubles(given.values()):
+        given[p.name] = p
+    node.add_pre_set_parameters_callback(_doubles)
     dynamic = set(dynamic)
     for name in names:
         spec = SPECS[name]
