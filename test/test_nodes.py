@@ -198,6 +198,51 @@ def test_end_of_input_publishes_every_block_the_estimator_closed(context):
     estimator.destroy_node()
 
 
+def test_a_default_depth_subscriber_gets_every_block_of_the_warm_up_burst(context):
+    # issue 20 (5): with mounting auto nothing is evaluated for 120 s of data, then every
+    # block of the window closes at once (here 1-s blocks: ~120). Published in one go, a
+    # subscriber of the default depth 10 kept 11 of 23 (5-s blocks; here, unpaced, 10 of
+    # 124). Now each one arrives:
+    # as many /comfort/n_mv stamps, /comfort/centre/n_mv values and /comfort/cc seconds as
+    # the estimator closes offline on the same samples
+    from ride_comfort_ros.estimator import ComfortMonitor
+    from ride_comfort_ros.imu import ImuSamples
+    from ride_comfort_ros.messages import ImuEncoder
+    from std_msgs.msg import Float64
+    estimator = estimator_node(context, mounting=['auto'], stale_timeout=30.0)
+    probe = Probe(context)
+    values = []
+    probe.node.create_subscription(Float64, '/comfort/centre/n_mv', values.append, 10)
+    imu = probe.node.create_publisher(Imu, '/carbody/centre/imu', QoSProfile(
+        depth=70000, reliability=ReliabilityPolicy.RELIABLE))
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: imu.get_subscription_count() >= 1 and
+                      probe.node.count_publishers('/comfort/n_mv') >= 1)
+    spin_until(executor, lambda: False, timeout=1.0)
+    t = 1000 * NS + np.arange(125 * 500) * 2_000_000
+    force = np.zeros((len(t), 3))
+    force[:, 2] = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - t[0]) / NS)
+    rows = ImuEncoder('centre').encode(t, ImuSamples(force, np.zeros_like(force)))
+    for i in range(0, len(rows), 250):           # 0.5 s of data, then the estimator drains
+        for row in rows[i:i + 250]:
+            imu.publish(row.tobytes())
+        spin_until(executor, lambda: False, timeout=0.03)
+    offline = ComfortMonitor(['centre'], 500.0, 'en12299', 1.0, 5, {})
+    step = offline.step('centre', t, force)
+    blocks, seconds = len(step.updates), len(step.continuous)
+    assert blocks >= 120 and seconds >= 120              # the burst: the whole window
+    assert spin_until(executor, lambda: len(values) >= blocks and len(probe.cc) >= seconds
+                      and len(probe.comfort) >= blocks, timeout=30), \
+        (blocks, seconds, len(values), len(probe.cc), len(probe.comfort))
+    spin_until(executor, lambda: False, timeout=1.0)   # and no more than that
+    assert [m.header.stamp.sec for m in probe.comfort] == [u.stamp_ns // NS for u in step.updates]
+    assert len(values) == blocks and len(probe.cc) == seconds
+    executor.shutdown()
+    estimator.destroy_node()
+
+
 def test_data_problem_is_reported_and_other_points_go_on(context):
     estimator, probe = estimator_node(context), Probe(context)
     executor = SingleThreadedExecutor(context=context)

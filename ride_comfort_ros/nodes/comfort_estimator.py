@@ -62,6 +62,7 @@ from std_msgs.msg import Float64, String
 
 from . import ros_parameters
 from .drain_schedule import DrainSchedule, FIRST
+from .outbox import Outbox, PACE
 from .recorder import never_called, take_all
 from .runner import run
 from .. import messages
@@ -88,6 +89,7 @@ SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=qos_profile_sensor_data.
 # best effort, so a speed from any driver matches (a reliable publisher matches it too)
 SPEED_QOS = QoSProfile(depth=100, reliability=qos_profile_sensor_data.reliability,
                        durability=qos_profile_sensor_data.durability)
+OUTPUT_DEPTH = 200          # comfort messages a publisher keeps for its readers
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -151,9 +153,11 @@ class ComfortEstimator(Node):
             qos_overriding_options=QoSOverridingOptions.with_default_policies(),
             event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
             for topic, pt in zip(topics, self.points)}
-        self._comfort = self._publisher(JointState, COMFORT_TOPIC, 10)
-        self._cc = self._publisher(JointState, CC_TOPIC, 10)
-        self._per_point = {pt: self._publisher(Float64, point_comfort_topic(pt), 10)
+        # comfort results paced (outbox.py), and a history that holds a whole burst for a
+        # reader behind a dropped sample: 120 s of 1-s blocks
+        self._comfort = self._publisher(JointState, COMFORT_TOPIC, OUTPUT_DEPTH)
+        self._cc = self._publisher(JointState, CC_TOPIC, OUTPUT_DEPTH)
+        self._per_point = {pt: self._publisher(Float64, point_comfort_topic(pt), OUTPUT_DEPTH)
                            for pt in self.points}
         self._diagnostics = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         if self.condition is not None:
@@ -169,6 +173,9 @@ class ComfortEstimator(Node):
         self._schedule = DrainSchedule(self.monitor.estimators[self.points[0]].block_ns)
         self._drain_timer = self.create_timer(FIRST, self._drain, clock=steady)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=steady)
+        self._outbox = Outbox()
+        self._pacing = self.create_timer(PACE, self._pace, clock=steady)
+        self._pacing.cancel()               # armed only while a burst is released
         messages.prepare_codecs((JOINT_STATE_TYPE, FLOAT64_TYPE, DIAGNOSTICS_TYPE,
                                  STRING_TYPE, SPEED_TYPE))
         self._publish_diagnostics()     # STALE "no data yet" at once, not after a period
@@ -273,14 +280,23 @@ class ComfortEstimator(Node):
                  final: bool = False) -> None:
         for u in updates:
             self._latest[u.point] = u
-            self._per_point[u.point].publish(messages.cdr(messages.float64_message(
+            self._outbox.add(self._per_point[u.point], messages.cdr(messages.float64_message(
                 u.n_mv_en12299)))
         blocks = self.collator.add(updates) + (self.collator.flush() if final else [])
         for stamp_ns, block in blocks:
-            self._comfort.publish(messages.cdr(messages.comfort_message(stamp_ns, block)))
+            self._outbox.add(self._comfort,
+                             messages.cdr(messages.comfort_message(stamp_ns, block)))
         seconds = self.cc_collator.add(continuous) + (self.cc_collator.flush() if final else [])
         for stamp_ns, values in seconds:
-            self._cc.publish(messages.cdr(messages.cc_message(stamp_ns, values)))
+            self._outbox.add(self._cc, messages.cdr(messages.cc_message(stamp_ns, values)))
+        if not self._pacing.is_canceled():
+            return                      # a burst is being released: these queue behind it
+        if self._outbox.send():         # the first of each topic at once, the rest paced
+            self._pacing.reset()
+
+    def _pace(self) -> None:
+        if not self._outbox.send():
+            self._pacing.cancel()
 
     def end_input(self) -> None:
         """
@@ -301,6 +317,9 @@ class ComfortEstimator(Node):
                 updates += sorted(result.updates, key=lambda u: u.stamp_ns)
                 continuous += result.continuous
         self._publish(updates, continuous, final=True)
+        self._pacing.cancel()
+        while self._outbox.send():          # the rest at the same pace, no executor now
+            time.sleep(PACE)
         self._publish_diagnostics()
         said = []
         for point in self.points:
