@@ -15,8 +15,12 @@
 """
 What /diagnostics says about a point, as plain data (the node and the bag writer wrap it).
 
-Level from the Table 1 class of the EN 12299 value: OK for very good / good, WARN for
-acceptable, ERROR for poor / very poor, STALE when data stops (diagnostic_msgs levels).
+Levels describe the estimator's health, as a health monitor reads them (diagnostic_msgs):
+OK while data flow and the values are valid, WARN when a data incident (gap, NaN, bad
+stamps) is behind the latest value, ERROR when a point cannot be evaluated (a sample rate
+the weightings cannot serve), STALE when data stop. The ride's comfort class is a value
+(``comfort_class_en12299``) and in the message, never the level: a poor ride is not a
+hardware fault.
 """
 
 from __future__ import annotations
@@ -28,8 +32,6 @@ from .comfort import comfort_class
 from .estimator import ComfortUpdate
 
 OK, WARN, ERROR, STALE = 0, 1, 2, 3          # diagnostic_msgs/DiagnosticStatus levels
-LEVEL_OF_CLASS = {'very good': OK, 'good': OK, 'acceptable': WARN, 'poor': ERROR,
-                  'very poor': ERROR}
 HARDWARE_ID_PREFIX = 'ride_comfort/'
 # comfort_class_en12299 when there is no Table 1 class (yet): said, never left empty
 WARMING_UP, NO_DATA = 'warming up', 'no data'
@@ -76,14 +78,14 @@ def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
                            (('comfort_class_en12299', WARMING_UP), ('warming_up', 'true'),
                             ('valid_blocks', '0')) + tuple(extra))
     n_mv = update.n_mv_en12299
+    level = WARN if problem else OK          # health: an incident since the last valid block
     if not math.isnan(n_mv):
         cls = comfort_class(n_mv)
-        level = LEVEL_OF_CLASS[cls]
         message = f'N_MV {n_mv:.2f} ({cls})'
         if update.warming_up:
             message += f', warming up ({update.valid_blocks} blocks)'
     else:            # blocks closed, none valid yet: WARN when an incident excluded them
-        cls, level = WARMING_UP, WARN if problem else OK
+        cls = WARMING_UP
         message = 'warming up: no valid block yet'
     values = (('n_mv_en12299', f'{n_mv:.4f}'),
               ('n_mv_vertical_en12299', f'{update.n_mv_vertical_en12299:.4f}'),

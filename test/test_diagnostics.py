@@ -75,3 +75,16 @@ def test_first_blocks_warming_up_then_a_class():
 def test_stopped_data_is_stale():
     status = point_status('centre', None, stale=True)
     assert status.level == STALE and status.message == 'data stopped'
+
+
+def test_the_level_is_health_not_the_comfort_class():
+    # issue 20 (5): a poor ride was a diagnostic ERROR, which a health monitor reads as a
+    # hardware fault. Now a valid value is OK whatever its class (the class is a value); an
+    # incident behind it is WARN
+    from ride_comfort_ros.estimator import ComfortUpdate
+    for n_mv, cls in ((1.2, 'good'), (3.0, 'acceptable'), (4.5, 'poor'), (6.0, 'very poor')):
+        u = ComfortUpdate('centre', 1005 * NS, 0.3, n_mv, n_mv, False, 60)
+        status = point_status('centre', u)
+        assert status.level == OK and dict(status.values)['comfort_class_en12299'] == cls
+        assert f'({cls})' in status.message
+        assert point_status('centre', u, problem='gap at 1001.000 s').level == WARN
