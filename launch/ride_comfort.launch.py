@@ -22,13 +22,17 @@ Arguments: speed_kmh, track_quality (low|high), duration (s, 0 = unbounded),
 publish_clock (true: the simulator is the clock source and the estimator and recorder run
 on sim time), rate_factor (simulated seconds per wall second with publish_clock); left
 empty, each comes from the parameter file ``config`` (default: the package's). record
-(default true) runs ``ros2 bag record -s mcap`` of every package topic into ``bag``
-(default rosbag2_<date>-<time>). aggregator:=true also starts diagnostic_aggregator's
-aggregator_node with the package's analyzers (config/diagnostic_aggregator.yaml: every point
-under "Vehicle/Ride comfort" on /diagnostics_agg) when diagnostic_aggregator is installed,
-and says so when it is not. When a finite duration ends, the launch shuts down and the bag
-is closed.
+(default true) runs ``ros2 bag record -s mcap`` of every topic the nodes publish with
+that config into ``bag`` (default rosbag2_<date>-<time>; an existing one is refused before
+anything starts), and the launch ends when the recorder does. The level mounting of the
+simulated IMUs is applied only with the package's own config. aggregator:=true also
+starts diagnostic_aggregator's aggregator_node with the package's analyzers
+(config/diagnostic_aggregator.yaml: every point under "Vehicle/Ride comfort" on
+/diagnostics_agg) when diagnostic_aggregator is installed, and says so when it is not.
+When a finite duration ends, the launch shuts down and the bag is closed.
 """
+
+import os
 
 from launch import LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, ExecuteProcess, LogInfo,
@@ -37,14 +41,10 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from ride_comfort_ros.launch_support import aggregator, config_parameter, package_file
+from ride_comfort_ros.launch_support import (aggregator, config_parameter, is_package_config,
+                                             package_file, recorded_topics)
 
 PACKAGE = 'ride_comfort_ros'
-POINTS = ('centre', 'front', 'rear')
-TOPICS = [f'/carbody/{p}/imu' for p in POINTS] + [
-    '/track/irregularity', '/comfort/n_mv', '/comfort/cc', '/comfort/predicted_n_mv',
-    '/diagnostics', '/clock', '/vehicle/speed', '/vehicle/condition'] + [
-    f'/comfort/{p}/n_mv' for p in POINTS]
 OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,
              'publish_clock': lambda v: v.lower() in ('true', '1'), 'rate_factor': float}
 
@@ -60,11 +60,12 @@ def _actions(context):
                      name='track_vehicle_sim', namespace='', output='screen',
                      emulate_tty=True, parameters=[config, given])
     # the simulator's IMUs sit level in the carbody frame by construction: no 120-s
-    # mounting estimate (the rate is still measured from the stamps, as for any sensor)
+    # mounting estimate (the rate is still measured from the stamps, as for any sensor).
+    # Only with the package's own config: a user's mounting (auto yaw=90) is the user's
+    level = {'mounting': ['0,0,0']} if is_package_config(config) else {}
     estimator = Node(package=PACKAGE, executable='comfort_estimator',
                      name='comfort_estimator', namespace='', output='screen',
-                     emulate_tty=True, parameters=[config, {'use_sim_time': sim_time,
-                                                            'mounting': ['0,0,0']}])
+                     emulate_tty=True, parameters=[config, {'use_sim_time': sim_time, **level}])
     actions = [estimator, simulator, RegisterEventHandler(OnProcessExit(
         target_action=simulator,
         on_exit=[EmitEvent(event=Shutdown(reason='simulation finished'))]))]
@@ -72,9 +73,17 @@ def _actions(context):
         cmd = ['ros2', 'bag', 'record', '-s', 'mcap',
                '--qos-profile-overrides-path', package_file('config', 'record_qos.yaml')]
         bag = LaunchConfiguration('bag').perform(context)
+        if bag and os.path.exists(bag):
+            # refused before anything starts: the recorder would die at once ("Output
+            # folder ... already exists") and the nodes run on, unrecorded
+            raise RuntimeError(f'bag:={bag} already exists; give a new directory')
         cmd += ['-o', bag] if bag else []
         cmd += ['--use-sim-time'] if sim_time else []
-        actions.insert(0, ExecuteProcess(cmd=cmd + TOPICS, output='screen'))
+        # every topic the nodes publish with this config (its points and IMU topics)
+        recorder = ExecuteProcess(cmd=cmd + recorded_topics(config), output='screen')
+        actions[:0] = [recorder, RegisterEventHandler(OnProcessExit(
+            target_action=recorder,
+            on_exit=[EmitEvent(event=Shutdown(reason='recorder stopped'))]))]
     if LaunchConfiguration('aggregator').perform(context).lower() in ('true', '1'):
         node, why = aggregator(sim_time)
         actions.append(Node(**node) if node else LogInfo(msg=why))

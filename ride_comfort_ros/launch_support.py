@@ -24,8 +24,8 @@ import os
 from pathlib import Path
 from typing import Any
 
-from .parameters import (default_config_path, node_view, PACKAGE_NAME, read_document,
-                         read_sections)
+from .parameters import (default_config_path, ESTIMATOR_NODE, node_view, PACKAGE_NAME,
+                         read_document, read_sections)
 
 
 def package_file(*path: str) -> str:
@@ -47,6 +47,25 @@ def config_parameter(config: str, node: str, name: str) -> Any:
         where = f'config file {path}'
         values.update(node_view(read_sections(read_document(path), where), node))
     return values.get(name)
+
+
+def is_package_config(config: str) -> bool:
+    """Tell whether ``config`` is the package's own parameter file (not a user's)."""
+    return Path(config).resolve() == default_config_path().resolve()
+
+
+def recorded_topics(config: str) -> list[str]:
+    """
+    Every topic the launch's nodes publish with ``config``: what its recorder records.
+
+    The simulator's streams (its fixed points), the estimator's outputs for the config's
+    ``point_names`` and the config's ``imu_topics`` (a user's ``/imu/data``, ``cab``).
+    """
+    from .topics import package_topics
+    from .vehicle import POINT_NAMES
+    points = config_parameter(config, ESTIMATOR_NODE, 'point_names') or []
+    imu = config_parameter(config, ESTIMATOR_NODE, 'imu_topics') or []
+    return sorted(set(package_topics(POINT_NAMES)) | set(package_topics(points)) | set(imu))
 
 
 AGGREGATOR_PACKAGE = 'diagnostic_aggregator'

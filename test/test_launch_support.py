@@ -1,0 +1,39 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""What ride_comfort.launch.py takes from a config (issue 20, 3): pure, no launch needed."""
+
+import shutil
+
+from ride_comfort_ros.launch_support import is_package_config, recorded_topics
+from ride_comfort_ros.parameters import default_config_path
+
+
+def test_a_users_config_keeps_its_mounting_and_has_its_topics_recorded(tmp_path):
+    # the launch replaced a user's mounting (auto yaw=90) with the simulator's 0,0,0 and
+    # recorded a fixed list (not /imu/data, not /comfort/cab/n_mv)
+    user = tmp_path / 'user.yaml'
+    user.write_text('comfort_estimator:\n  ros__parameters:\n    imu_topics: [/imu/data]\n'
+                    "    point_names: [cab]\n    mounting: ['auto yaw=90']\n")
+    assert is_package_config(str(default_config_path()))
+    assert not is_package_config(str(user))
+    copy = tmp_path / 'copy.yaml'             # the same values, but the user's file
+    shutil.copy(default_config_path(), copy)
+    assert not is_package_config(str(copy))
+    topics = recorded_topics(str(user))
+    assert {'/imu/data', '/comfort/cab/n_mv', '/comfort/n_mv', '/carbody/centre/imu',
+            '/diagnostics', '/clock'} <= set(topics)
+    assert len(topics) == len(set(topics))
+    package = recorded_topics(str(default_config_path()))
+    assert len(package) == 14 and '/comfort/rear/n_mv' in package   # the former fixed list
