@@ -85,3 +85,24 @@ def test_a_block_given_twice_is_published_once():
     out += c.add([update('rear', B)])              # again, after its release
     out += c.add([update(p, B + 5 * NS) for p in POINTS]) + c.flush()
     assert [(s, len(b)) for s, b in out] == [(B, 3), (B + 5 * NS, 3)]
+
+
+def test_the_outbox_sends_one_message_per_topic_per_call():
+    # nodes/outbox.py: a burst goes out one per topic per PACE tick, oldest first
+    from ride_comfort_ros.nodes.outbox import Outbox
+
+    class Publisher:
+
+        def __init__(self):
+            self.sent = []
+
+        def publish(self, data):
+            self.sent.append(data)
+    a, b = Publisher(), Publisher()
+    box = Outbox()
+    for k in range(3):
+        box.add(a, b'a%d' % k)
+    box.add(b, b'b0')
+    assert box.send() and a.sent == [b'a0'] and b.sent == [b'b0']
+    assert box.send() and a.sent == [b'a0', b'a1']
+    assert not box.send() and a.sent == [b'a0', b'a1', b'a2'] and not box.pending
