@@ -211,9 +211,11 @@ def main() -> None:
         factory = ComfortEstimator if args.node == 'drained' else _callback_node()
         sys.exit(run('comfort_estimator', factory, ros_args))
     use_loopback_dds()
-    print('intake    factor  sim s/wall s  IMU msg/s  gap incidents  estimator CPU  '
-          'latency median / max')
-    for factor in (float(f) for f in args.factors.split(',') if f):
+    factors = [float(f) for f in args.factors.split(',') if f]
+    if factors:
+        print('intake    factor  sim s/wall s  IMU msg/s  gap incidents  estimator CPU  '
+              'latency median / max')
+    for factor in factors:
         # simulated seconds: 30 s at real time, else the given span (a few wall seconds)
         seconds = 30.0 if factor == 1.0 else args.seconds
         # at real time also the drained intake without identification's spectra (the
