@@ -371,3 +371,22 @@ def test_a_misspelt_parameter_is_one_fatal_line_and_exit_2():
     lines = (done.stdout + done.stderr).strip().splitlines()
     assert done.returncode == 2 and len(lines) == 1, lines
     assert '[FATAL]' in lines[0] and "unknown parameter 'imu_topic'" in lines[0], lines
+
+
+def test_sigint_stops_a_node_whose_parent_ignored_it():
+    # issue 20 (4): under a parent that ignores SIGINT (nohup, a shell's &) launch's SIGINT
+    # reached rclpy's handler only, which shut the context down under the running node
+    # (exit 1, "RCLError: Failed to publish: publisher's context is invalid")
+    sim = subprocess.Popen([sys.executable, '-m', 'ride_comfort_ros.nodes.track_vehicle_sim',
+                            '--ros-args', '-p', 'duration:=0.0'],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    deadline = time.monotonic() + 60
+    line = ''
+    while 'running at' not in line:
+        line = sim.stdout.readline()
+        assert line and time.monotonic() < deadline, line
+    time.sleep(0.5)
+    code, out = _stopped(sim, signal.SIGINT)
+    assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, out
+    assert 'SIGINT: stopping' in out, out
