@@ -219,15 +219,16 @@ def main() -> None:
         # simulated seconds: 30 s at real time, else the given span (a few wall seconds)
         seconds = 30.0 if factor == 1.0 else args.seconds
         # at real time also the drained intake without identification's spectra (the
-        # estimator's default keeps them: identify_period 600 s)
-        variants = [('drained', ()), ('callback', ())] + (
+        # simulation launch keeps them: identify_period 600 s; the config's default is 0)
+        identify = ('-p', 'identify_period:=600.0')       # as the simulation launch runs it
+        variants = [('drained', identify), ('callback', identify)] + (
             [('drained', ('-p', 'identify_period:=0.0'))] if factor == 1.0 else [])
         for intake, extra in variants:
             r = case(intake, factor, seconds, extra)
             lat = (f"{1000 * np.median(r['latency']):.0f} / {1000 * max(r['latency']):.0f} ms"
                    if r['latency'] and factor == 1.0 else '-')
             name = 'max' if factor == 0 else f'{factor:g}'
-            label = intake + (', no identify' if extra else '')
+            label = intake + (', no identify' if 'identify_period:=0.0' in extra else '')
             print(f"{label:9s} {name:>6s}  {r['sim_per_wall']:12.1f}  {r['imu_per_s']:9.0f}  "
                   f"{r['gaps']:13d}  {r['cpu']:12.1f} %  {lat}", flush=True)
     compare([float(f) for f in args.compare.split(',') if f], args.seconds)

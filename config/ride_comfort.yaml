@@ -59,7 +59,8 @@ comfort_estimator:
     block_duration: 5.0                   # s, EN 12299 rms block
     evaluation_blocks: 60                 # blocks in one evaluation period (60 x 5 s = 5 min)
     stale_timeout: 2.0                    # s of silence on a topic before its status is STALE
-    identify_period: 600.0                # s of data between identifications of the vehicle (0: none)
+    identify_period: 0.0                  # s of data between identifications of the vehicle (0: none;
+    #                                       the simulation launch and `run` use 600: their baseline is the simulated car)
     identify_baseline: ''                 # YAML of the nominal vehicle and track ('': the package config)
     # Hz, or auto: the nominal rate is measured from the header stamps (first 10 s) and the
     # weightings are designed for it; a number is the rate the data must have.

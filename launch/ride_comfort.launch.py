@@ -42,7 +42,8 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from ride_comfort_ros.launch_support import (aggregator, config_parameter, is_package_config,
-                                             package_file, recorded_topics)
+                                             package_file, recorded_topics,
+                                             SIMULATION_IDENTIFY_PERIOD)
 
 PACKAGE = 'ride_comfort_ros'
 OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,
@@ -62,7 +63,9 @@ def _actions(context):
     # the simulator's IMUs sit level in the carbody frame by construction: no 120-s
     # mounting estimate (the rate is still measured from the stamps, as for any sensor).
     # Only with the package's own config: a user's mounting (auto yaw=90) is the user's
-    level = {'mounting': ['0,0,0']} if is_package_config(config) else {}
+    # So is condition monitoring against the package's vehicle (the simulated car)
+    level = {'mounting': ['0,0,0'], 'identify_period': SIMULATION_IDENTIFY_PERIOD} \
+        if is_package_config(config) else {}
     estimator = Node(package=PACKAGE, executable='comfort_estimator',
                      name='comfort_estimator', namespace='', output='screen',
                      emulate_tty=True, parameters=[config, {'use_sim_time': sim_time, **level}])

@@ -35,6 +35,7 @@ import yaml
 from . import interrupts, outputs, provenance
 from .bag import DEFAULT_COMPRESSION
 from .errors import IdentificationError, ParameterError, RateError, RideComfortError
+from .launch_support import SIMULATION_IDENTIFY_PERIOD
 from .mcap_writer import COMPRESSIONS
 from .outputs import StagedOutput
 from .parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
@@ -272,6 +273,8 @@ def cmd_run(args: argparse.Namespace) -> int:
              # the simulated IMUs sit level in the carbody frame: no 120-s mounting estimate
              # (as ride_comfort.launch.py runs it)
              'mounting': ['0,0,0'],
+             # condition monitoring against the package's vehicle: the simulated car
+             'identify_period': SIMULATION_IDENTIFY_PERIOD,
              # the simulator offers its streams reliable: take them so (lossless under load)
              **{f'qos_overrides.{imu_topic(p)}.subscription.reliability': 'reliable'
                 for p in points}}

@@ -49,6 +49,13 @@ def config_parameter(config: str, node: str, name: str) -> Any:
     return values.get(name)
 
 
+# Condition monitoring in the simulation (ride_comfort.launch.py, `ride-comfort run`): the
+# identification's baseline is the package's vehicle, which is the simulated car. Elsewhere
+# it is off by default (config identify_period 0): against a real vehicle that baseline
+# means nothing, and without /vehicle/speed its status went STALE every period.
+SIMULATION_IDENTIFY_PERIOD = 600.0     # s of data
+
+
 def is_package_config(config: str) -> bool:
     """Tell whether ``config`` is the package's own parameter file (not a user's)."""
     return Path(config).resolve() == default_config_path().resolve()

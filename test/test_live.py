@@ -110,6 +110,14 @@ def test_run_contract(tmp_path):
     for point, text in printed.items():
         assert f"{values['n_mv_en12299'][point]:.3f}" == text
     assert values['provenance']['kind'] == 'live run'
+    # run is the simulation: condition monitoring on (off in the package config)
+    from rosbags.typesys import get_typestore, Stores
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if c.topic == '/diagnostics']
+        names = {s.name for c, _, data in reader.messages(connections)
+                 for s in store.deserialize_cdr(data, c.msgtype).status}
+    assert 'ride_comfort: condition' in names, names
 
 
 def _on_disk(bag_file: Path) -> int:

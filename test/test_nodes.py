@@ -369,6 +369,23 @@ def test_integers_are_taken_for_double_parameters(context):
     estimator.destroy_node()
 
 
+def test_condition_monitoring_is_off_by_default(context):
+    # issue 20 (5): on by default, against the simulated car as baseline, and without
+    # /vehicle/speed its status went STALE every identify_period. Off with the package
+    # config (the simulation launch and `run` turn it on): no condition status at all
+    estimator = ComfortEstimator(context=context)
+    assert estimator.condition is None
+    probe = Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: len(probe.diagnostics) >= 2)
+    names = {s.name for m in probe.diagnostics for s in m.status}
+    assert names == {f'ride_comfort: {p}' for p in POINTS}
+    executor.shutdown()
+    estimator.destroy_node()
+
+
 def test_a_misspelt_parameter_is_refused(context):
     # issue 20 (2): `imu_topic:` (for imu_topics) was ignored; a parameter of the other
     # node (a shared /** section) and rclpy's own are not refused
