@@ -38,6 +38,7 @@ from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
 from mcap.records import Message
 from mcap.stream_reader import StreamReader
+from live_vs_replay import run_and_compare  # noqa: I100
 from ros_required import import_or_skip  # noqa: I100
 from rosbags.rosbag2 import Reader
 
@@ -48,17 +49,9 @@ CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
 IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
 
 
-@pytest.fixture
-def busy_cores():
-    """Keep every core busy with a spinning process for the test's duration."""
-    # what CI's machine did to the live tests once (a reader descheduled, shared memory
-    # dropping samples): every reliable resend path has to work, not only the first send
-    spinners = [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
-                for _ in range(os.cpu_count() or 2)]
-    yield
-    for spinner in spinners:
-        spinner.kill()
-        spinner.wait()
+# busy_cores (conftest.py): what CI's machine did to the live tests once (a reader
+# descheduled, shared memory dropping samples): every reliable resend path has to work,
+# not only the first send
 
 
 def _stamps(bag: Path, topic: str) -> np.ndarray:
@@ -95,7 +88,10 @@ def test_run_contract(tmp_path):
     counts = _counts(bag)
     for topic in IMU:       # measured here: 30 000 each (nothing lost at 8x)
         assert abs(counts[topic] - 30_000) <= 150, counts
-    assert counts['/comfort/n_mv'] == 12 and counts['/diagnostics'] >= 5, counts
+    # 12 blocks; a point's block that closed after the others' goes out in a message of its
+    # own (issue 19), so the stamps are counted, not the messages
+    assert len(set(_stamps(bag, '/comfort/n_mv'))) == 12 and counts['/diagnostics'] >= 5, \
+        counts
     assert counts['/comfort/predicted_n_mv'] == 1
     replayed = subprocess.run(CLI + ['replay', str(bag), '--json'], capture_output=True,
                               text=True, timeout=300)
@@ -106,6 +102,14 @@ def test_run_contract(tmp_path):
     for point, text in printed.items():
         assert f"{values['n_mv_en12299'][point]:.3f}" == text
     assert values['provenance']['kind'] == 'live run'
+    # run is the simulation: condition monitoring on (off in the package config)
+    from rosbags.typesys import get_typestore, Stores
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if c.topic == '/diagnostics']
+        names = {s.name for c, _, data in reader.messages(connections)
+                 for s in store.deserialize_cdr(data, c.msgtype).status}
+    assert 'ride_comfort: condition' in names, names
 
 
 def _on_disk(bag_file: Path) -> int:
@@ -241,3 +245,148 @@ def test_run_hands_its_vehicle_and_track_to_the_nodes(tmp_path):
     message = store.deserialize_cdr(data, connection.msgtype)
     published = {n.split('/')[0]: f'{v:.3f}' for n, v in zip(message.name, message.position)}
     assert published == printed
+
+
+def test_live_equals_replay_block_for_block_at_rate_factors_1_8_16(tmp_path, busy_cores):
+    # issue 19: every (stamp, point) block rms the estimator node published on /comfort/n_mv
+    # against replay of the recorded bag, beside a spinning process per core. Before the
+    # fix a point's block that closed late was published under the next block's stamp
+    # (F = 16: rear's 1055..1065 one stamp off), and the run's last 15-20 s at F = 8 were
+    # never published. Durations: 3 blocks at real time, 8 and 12 blocks sped up (the
+    # run's end, where the blocks were lost, comes in each).
+    for factor, duration in ((1.0, 15.0), (8.0, 40.0), (16.0, 60.0)):
+        c, done = run_and_compare(tmp_path, factor, duration)
+        assert done.returncode == 0, done.stderr
+        # something to compare: every block of every point is valid but the first one or
+        # two (the run starts inside a block, the filters settle: NaN; measured 1 or 2)
+        blocks = int(duration / 5)
+        assert c.offline_valid >= 3 * (blocks - 2), (factor, c.line())
+        assert c.equal, (factor, c.line(), c.twice[:3], c.missing[:3], c.unknown[:3],
+                         c.differ[:3], 'ROS_DOMAIN_ID', os.environ['ROS_DOMAIN_ID'])
+
+
+def _node(module, *parameters):
+    argv = [sys.executable, '-m', f'ride_comfort_ros.nodes.{module}', '--ros-args']
+    for p in parameters:
+        argv += ['-p', p]
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _stopped(process, signum, timeout=30):
+    """Send ``signum``, return (exit code, everything the node printed)."""
+    process.send_signal(signum)
+    try:
+        out, _ = process.communicate(timeout=timeout)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    return process.returncode, out
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_stops_the_estimator_normally_with_its_last_block_published(signum):
+    # issue 20 (4): SIGTERM (systemd, docker stop) ended the node with exit 1 and nothing
+    # computed since the last drain published. Now either signal: exit 0, no traceback, the
+    # block that only the end of input closes (1004: data to 1003.998 s) is published and
+    # the result logged
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import Imu, JointState
+    points = ('centre', 'front', 'rear')
+    estimator = _node('comfort_estimator', 'block_duration:=1.0', 'evaluation_blocks:=5',
+                      'sample_rate:=500.0', "mounting:=['0,0,0']", 'identify_period:=0.0',
+                      *(f'qos_overrides./carbody/{p}/imu.subscription.reliability:=reliable'
+                        for p in points))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('signal_probe', context=context)
+        qos = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
+        imu = {p: node.create_publisher(Imu, f'/carbody/{p}/imu', qos) for p in points}
+        comfort = []
+        node.create_subscription(JointState, '/comfort/n_mv', comfort.append,
+                                 QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + 60
+        while min(pub.get_subscription_count() for pub in imu.values()) < 1 or \
+                node.count_publishers('/comfort/n_mv') < 1:
+            assert time.monotonic() < deadline and estimator.poll() is None
+            executor.spin_once(timeout_sec=0.05)
+        time.sleep(0.5)
+        for k in range(2000):                   # 4 s at 500 Hz: a 4-Hz sinusoid on gravity
+            stamp = 1000 * 10 ** 9 + k * 2_000_000
+            for p in points:
+                msg = Imu()
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10 ** 9)
+                msg.linear_acceleration.z = 9.80665 + 0.4 * np.sin(2 * np.pi * 4 * k / 500)
+                imu[p].publish(msg)
+            if k % 50 == 49:
+                executor.spin_once(timeout_sec=0.0)
+
+        def blocks():
+            return sorted({m.header.stamp.sec for m in comfort})
+        deadline = time.monotonic() + 30
+        while blocks()[-1:] != [1003] and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert blocks()[-1:] == [1003]          # closed by data: 1001..1003
+        code, out = _stopped(estimator, signum)
+        for _ in range(40):
+            executor.spin_once(timeout_sec=0.05)
+        assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, out
+        assert f'{signal.Signals(signum).name}: stopping' in out and 'input ended: N_MV' in out
+        assert blocks() == [1001, 1002, 1003, 1004], out
+        node.destroy_node()
+    finally:
+        if estimator.poll() is None:
+            estimator.kill()
+        context.try_shutdown()
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_stops_the_simulator_normally(signum):
+    # issue 20 (4): SIGTERM gave exit 1, and 1 stop in 5 printed "RCLError: failed to
+    # initialize wait set: the given context is not valid" (rclpy's handler shut the
+    # context down from its own thread mid-spin). Three stops each, at different instants
+    # of the 20-ms publishing cycle
+    for delay in (0.0, 0.37, 1.13):
+        sim = _node('track_vehicle_sim', 'duration:=0.0')
+        deadline = time.monotonic() + 60
+        line = ''
+        while 'running at' not in line:       # built, its timer about to publish
+            line = sim.stdout.readline()
+            assert line and time.monotonic() < deadline, line
+        time.sleep(delay)
+        code, out = _stopped(sim, signum)
+        assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, (delay, out)
+        assert f'{signal.Signals(signum).name}: stopping' in out, out
+
+
+def test_a_misspelt_parameter_is_one_fatal_line_and_exit_2():
+    # issue 20 (2): the node refuses a name it does not have, as the CLI does
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.nodes.comfort_estimator',
+                           '--ros-args', '-p', 'imu_topic:=/imu/data'],
+                          capture_output=True, text=True, timeout=60)
+    lines = (done.stdout + done.stderr).strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1, lines
+    assert '[FATAL]' in lines[0] and "unknown parameter 'imu_topic'" in lines[0], lines
+
+
+def test_sigint_stops_a_node_whose_parent_ignored_it():
+    # issue 20 (4): under a parent that ignores SIGINT (nohup, a shell's &) launch's SIGINT
+    # reached rclpy's handler only, which shut the context down under the running node
+    # (exit 1, "RCLError: Failed to publish: publisher's context is invalid")
+    sim = subprocess.Popen([sys.executable, '-m', 'ride_comfort_ros.nodes.track_vehicle_sim',
+                            '--ros-args', '-p', 'duration:=0.0'],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    deadline = time.monotonic() + 60
+    line = ''
+    while 'running at' not in line:
+        line = sim.stdout.readline()
+        assert line and time.monotonic() < deadline, line
+    time.sleep(0.5)
+    code, out = _stopped(sim, signal.SIGINT)
+    assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, out
+    assert 'SIGINT: stopping' in out, out

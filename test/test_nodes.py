@@ -171,6 +171,79 @@ def test_estimator_publishes_rolling_n_mv(context):
     estimator.destroy_node()
 
 
+def test_end_of_input_publishes_every_block_the_estimator_closed(context):
+    # issue 19: 6 s of data in 1-s blocks. Blocks 1001..1005 close as data arrive; 1006
+    # (its last sample 2 ms before its end) only when the input ends, as replay's finish
+    # closes it. After end_input (the stop) every block of every point is out, each once,
+    # under its own stamp
+    estimator, probe = estimator_node(context, stale_timeout=30.0), Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: all(
+        probe.node.count_subscribers(f'/carbody/{p}/imu') >= 1 for p in POINTS))
+    spin_until(executor, lambda: False, timeout=1.0)
+    stream(executor, probe, 6.0)
+
+    def published():
+        return [(m.header.stamp.sec, n.split('/')[0]) for m in probe.comfort
+                for n in m.name if n.endswith('/block_rms')]
+    assert spin_until(executor, lambda: len(published()) >= 15)
+    spin_until(executor, lambda: False, timeout=0.5)
+    assert sorted(published()) == [(s, p) for s in range(1001, 1006) for p in sorted(POINTS)]
+    estimator.end_input()
+    assert spin_until(executor, lambda: len(published()) >= 18, timeout=10)
+    spin_until(executor, lambda: False, timeout=0.5)
+    assert sorted(published()) == [(s, p) for s in range(1001, 1007) for p in sorted(POINTS)]
+    executor.shutdown()
+    estimator.destroy_node()
+
+
+def test_a_default_depth_subscriber_gets_every_block_of_the_warm_up_burst(context):
+    # issue 20 (5): with mounting auto nothing is evaluated for 120 s of data, then every
+    # block of the window closes at once (here 1-s blocks: ~120). Published in one go, a
+    # subscriber of the default depth 10 kept 11 of 23 (5-s blocks; here, unpaced, 10 of
+    # 124). Now each one arrives:
+    # as many /comfort/n_mv stamps, /comfort/centre/n_mv values and /comfort/cc seconds as
+    # the estimator closes offline on the same samples
+    from ride_comfort_ros.estimator import ComfortMonitor
+    from ride_comfort_ros.imu import ImuSamples
+    from ride_comfort_ros.messages import ImuEncoder
+    from std_msgs.msg import Float64
+    estimator = estimator_node(context, mounting=['auto'], stale_timeout=30.0)
+    probe = Probe(context)
+    values = []
+    probe.node.create_subscription(Float64, '/comfort/centre/n_mv', values.append, 10)
+    imu = probe.node.create_publisher(Imu, '/carbody/centre/imu', QoSProfile(
+        depth=70000, reliability=ReliabilityPolicy.RELIABLE))
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: imu.get_subscription_count() >= 1 and
+                      probe.node.count_publishers('/comfort/n_mv') >= 1)
+    spin_until(executor, lambda: False, timeout=1.0)
+    t = 1000 * NS + np.arange(125 * 500) * 2_000_000
+    force = np.zeros((len(t), 3))
+    force[:, 2] = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - t[0]) / NS)
+    rows = ImuEncoder('centre').encode(t, ImuSamples(force, np.zeros_like(force)))
+    for i in range(0, len(rows), 250):           # 0.5 s of data, then the estimator drains
+        for row in rows[i:i + 250]:
+            imu.publish(row.tobytes())
+        spin_until(executor, lambda: False, timeout=0.03)
+    offline = ComfortMonitor(['centre'], 500.0, 'en12299', 1.0, 5, {})
+    step = offline.step('centre', t, force)
+    blocks, seconds = len(step.updates), len(step.continuous)
+    assert blocks >= 120 and seconds >= 120              # the burst: the whole window
+    assert spin_until(executor, lambda: len(values) >= blocks and len(probe.cc) >= seconds
+                      and len(probe.comfort) >= blocks, timeout=30), \
+        (blocks, seconds, len(values), len(probe.cc), len(probe.comfort))
+    spin_until(executor, lambda: False, timeout=1.0)   # and no more than that
+    assert [m.header.stamp.sec for m in probe.comfort] == [u.stamp_ns // NS for u in step.updates]
+    assert len(values) == blocks and len(probe.cc) == seconds
+    executor.shutdown()
+    estimator.destroy_node()
+
+
 def test_data_problem_is_reported_and_other_points_go_on(context):
     estimator, probe = estimator_node(context), Probe(context)
     executor = SingleThreadedExecutor(context=context)
@@ -297,6 +370,51 @@ def test_simulator_parameters_at_run_time(context):
     assert sim.set_parameters([Parameter('track_quality', value='high')])[0].successful
     assert not sim.set_parameters([Parameter('track_quality', value='mud')])[0].successful
     sim.destroy_node()
+
+
+def test_integers_are_taken_for_double_parameters(context):
+    # issue 20 (6): `ros2 param set ... speed_kmh 200` and `-p speed_kmh:=200` (YAML: an
+    # integer) were refused as the wrong type; the descriptor's range still applies
+    sim = sim_node(context, speed_kmh=200, duration=0, publish_clock=False)
+    assert sim.sim.speed == pytest.approx(200 / 3.6)
+    assert sim.get_parameter('speed_kmh').type_ == Parameter.Type.DOUBLE
+    assert sim.set_parameters([Parameter('speed_kmh', value=180)])[0].successful
+    assert sim.sim.speed == pytest.approx(180 / 3.6)
+    bad = sim.set_parameters([Parameter('speed_kmh', value=501)])[0]
+    assert not bad.successful and 'out of range' in bad.reason
+    bad = sim.set_parameters([Parameter('speed_kmh', value='200')])[0]
+    assert not bad.successful and 'Wrong parameter type' in bad.reason
+    sim.destroy_node()
+    estimator = estimator_node(context, stale_timeout=3, block_duration=5)
+    assert estimator.stale_timeout == 3.0 and isinstance(estimator.stale_timeout, float)
+    estimator.destroy_node()
+
+
+def test_condition_monitoring_is_off_by_default(context):
+    # issue 20 (5): on by default, against the simulated car as baseline, and without
+    # /vehicle/speed its status went STALE every identify_period. Off with the package
+    # config (the simulation launch and `run` turn it on): no condition status at all
+    estimator = ComfortEstimator(context=context)
+    assert estimator.condition is None
+    probe = Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: len(probe.diagnostics) >= 2)
+    names = {s.name for m in probe.diagnostics for s in m.status}
+    assert names == {f'ride_comfort: {p}' for p in POINTS}
+    executor.shutdown()
+    estimator.destroy_node()
+
+
+def test_a_misspelt_parameter_is_refused(context):
+    # issue 20 (2): `imu_topic:` (for imu_topics) was ignored; a parameter of the other
+    # node (a shared /** section) and rclpy's own are not refused
+    with pytest.raises(ParameterError, match="unknown parameter 'imu_topic'"):
+        estimator_node(context, imu_topic='/imu/data')
+    with pytest.raises(ParameterError, match="unknown parameter 'sped_kmh'"):
+        sim_node(context, sped_kmh=200.0)
+    estimator_node(context, speed_kmh=200.0, use_sim_time=False).destroy_node()
 
 
 def test_simulator_rejects_bad_parameters(context):

@@ -62,6 +62,7 @@ from std_msgs.msg import Float64, String
 
 from . import ros_parameters
 from .drain_schedule import DrainSchedule, FIRST
+from .outbox import Outbox, PACE
 from .recorder import never_called, take_all
 from .runner import run
 from .. import messages
@@ -89,6 +90,7 @@ SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=qos_profile_sensor_data.
 # best effort, so a speed from any driver matches (a reliable publisher matches it too)
 SPEED_QOS = QoSProfile(depth=100, reliability=qos_profile_sensor_data.reliability,
                        durability=qos_profile_sensor_data.durability)
+OUTPUT_DEPTH = 200          # comfort messages a publisher keeps for its readers
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -156,9 +158,11 @@ class ComfortEstimator(Node):
             qos_overriding_options=QoSOverridingOptions.with_default_policies(),
             event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
             for topic, pt in zip(topics, self.points)}
-        self._comfort = self._publisher(JointState, COMFORT_TOPIC, 10)
-        self._cc = self._publisher(JointState, CC_TOPIC, 10)
-        self._per_point = {pt: self._publisher(Float64, point_comfort_topic(pt), 10)
+        # comfort results paced (outbox.py), and a history that holds a whole burst for a
+        # reader behind a dropped sample: 120 s of 1-s blocks
+        self._comfort = self._publisher(JointState, COMFORT_TOPIC, OUTPUT_DEPTH)
+        self._cc = self._publisher(JointState, CC_TOPIC, OUTPUT_DEPTH)
+        self._per_point = {pt: self._publisher(Float64, point_comfort_topic(pt), OUTPUT_DEPTH)
                            for pt in self.points}
         self._diagnostics = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         if self.condition is not None:
@@ -174,6 +178,9 @@ class ComfortEstimator(Node):
         self._schedule = DrainSchedule(self.monitor.estimators[self.points[0]].block_ns)
         self._drain_timer = self.create_timer(FIRST, self._drain, clock=steady)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=steady)
+        self._outbox = Outbox()
+        self._pacing = self.create_timer(PACE, self._pace, clock=steady)
+        self._pacing.cancel()               # armed only while a burst is released
         messages.prepare_codecs((JOINT_STATE_TYPE, FLOAT64_TYPE, DIAGNOSTICS_TYPE,
                                  STRING_TYPE, SPEED_TYPE))
         self._publish_diagnostics()     # STALE "no data yet" at once, not after a period
@@ -257,29 +264,81 @@ class ComfortEstimator(Node):
             t, x = taken
             self._newest = max(self._newest or 0, int(t[-1]))
             reached.append(int(t[-1]))
-            try:
-                result = self.monitor.step(point, t, x)
-            except RateError as exc:           # measured, and beyond what W_b/W_d can do
-                self._failure[point] = str(exc)
-                self.get_logger().error(f'{self._topics[point]}: {exc}; point not evaluated')
-                continue
-            if not result.incidents and any(np.isfinite(u.block_rms) for u in result.updates):
-                self._problem[point] = ''     # a valid block since: the problem is over
-            for incident in result.incidents:
-                self._problem[point] = f'{incident.kind} at {incident.stamp_ns / NS:.3f} s'
-                self.get_logger().warning(f'{self._topics[point]}: {incident}')
-            self._report(point)
-            updates += result.updates
-            continuous += result.continuous
+            result = self._evaluate(point, lambda: self.monitor.step(point, t, x))
+            if result is not None:
+                updates += result.updates
+                continuous += result.continuous
+        self._publish(updates, continuous)
+        self._schedule_drain(min(reached) if reached else None)
+
+    def _evaluate(self, point: str, step):
+        """Run ``step`` (the point's estimator on new data), log what it found; None: failed."""
+        try:
+            result = step()
+        except RateError as exc:           # measured, and beyond what W_b/W_d can do
+            self._failure[point] = str(exc)
+            self.get_logger().error(f'{self._topics[point]}: {exc}; point not evaluated')
+            return None
+        if not result.incidents and any(np.isfinite(u.block_rms) for u in result.updates):
+            self._problem[point] = ''     # a valid block since: the problem is over
+        for incident in result.incidents:
+            self._problem[point] = f'{incident.kind} at {incident.stamp_ns / NS:.3f} s'
+            self.get_logger().warning(f'{self._topics[point]}: {incident}')
+        self._report(point)
+        return result
+
+    def _publish(self, updates: list[ComfortUpdate], continuous: list,
+                 final: bool = False) -> None:
         for u in updates:
             self._latest[u.point] = u
-            self._per_point[u.point].publish(messages.cdr(messages.float64_message(
+            self._outbox.add(self._per_point[u.point], messages.cdr(messages.float64_message(
                 u.n_mv_en12299)))
-        for stamp_ns, latest in self.collator.add(updates):
-            self._comfort.publish(messages.cdr(messages.comfort_message(stamp_ns, latest)))
-        for stamp_ns, latest in self.cc_collator.add(continuous):
-            self._cc.publish(messages.cdr(messages.cc_message(stamp_ns, latest)))
-        self._schedule_drain(min(reached) if reached else None)
+        blocks = self.collator.add(updates) + (self.collator.flush() if final else [])
+        for stamp_ns, block in blocks:
+            self._outbox.add(self._comfort,
+                             messages.cdr(messages.comfort_message(stamp_ns, block)))
+        seconds = self.cc_collator.add(continuous) + (self.cc_collator.flush() if final else [])
+        for stamp_ns, values in seconds:
+            self._outbox.add(self._cc, messages.cdr(messages.cc_message(stamp_ns, values)))
+        if not self._pacing.is_canceled():
+            return                      # a burst is being released: these queue behind it
+        if self._outbox.send():         # the first of each topic at once, the rest paced
+            self._pacing.reset()
+
+    def _pace(self) -> None:
+        if not self._outbox.send():
+            self._pacing.cancel()
+
+    def end_input(self) -> None:
+        """
+        End the input (a stop): evaluate everything that arrived, publish it, log it.
+
+        As ``ride-comfort replay`` ends a bag: what waits is taken and weighed, the last
+        block counts if its data reach its end, every block still held by the collators
+        goes out. Called once, by the runner, after the last spin.
+        """
+        self._drain()                       # what arrived since the last drain
+        self._drain_timer.cancel()
+        updates, continuous = [], []
+        for point in self.points:
+            if self._failure[point]:
+                continue
+            result = self._evaluate(point, self.monitor.estimators[point].finish)
+            if result is not None:
+                updates += sorted(result.updates, key=lambda u: u.stamp_ns)
+                continuous += result.continuous
+        self._publish(updates, continuous, final=True)
+        self._pacing.cancel()
+        while self._outbox.send():          # the rest at the same pace, no executor now
+            time.sleep(PACE)
+        self._publish_diagnostics()
+        said = []
+        for point in self.points:
+            u = self._latest.get(point)
+            said.append(f'{point} {u.n_mv_en12299:.3f} ({u.valid_blocks} valid blocks, '
+                        f'stamp {u.stamp_ns / NS:.3f} s)' if u is not None
+                        else f'{point} no block')
+        self.get_logger().info('input ended: N_MV ' + ', '.join(said))
 
     def _schedule_drain(self, reached_ns: int | None) -> None:
         rates = [e.rate for e in self.monitor.estimators.values() if e.rate]
