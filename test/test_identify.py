@@ -266,7 +266,7 @@ def test_a_short_phone_recording_is_refused_in_one_line(tmp_path, cli):
 # --- the track's shape, the adequacy test, the reasons (issue 18) ---------------------------
 
 def _off_ore_ride(omega_c_scale, secondary_scale=1.0, minutes=10.0, seed=21):
-    """The package's vehicle (dampers scaled) at 250 km/h on a track with Omega_c scaled."""
+    """Return the package's vehicle (dampers scaled) at 250 km/h, Omega_c scaled."""
     base = _base()
     truth = nominal_values(base, ROUGHNESS_A['low']) * np.array([1, 1, secondary_scale, 1, 1])
     spectra = ride_spectra(vehicle_with(base, truth), 250 * KMH, truth[4], seed,
@@ -338,7 +338,7 @@ def _spectra_of(signals, rate=RATE):
 
 
 def _gaussian(psd, n, rng, rate=RATE):
-    """A Gaussian record of n samples with one-sided PSD ``psd(f)`` (seeded ``rng``)."""
+    """Return a Gaussian record of n samples with one-sided PSD ``psd(f)`` (``rng``)."""
     f = np.fft.rfftfreq(n, 1.0 / rate)
     amplitude = np.sqrt(psd(f) * rate * n / 4.0)
     z = (rng.standard_normal(len(f)) + 1j * rng.standard_normal(len(f))) * amplitude
@@ -347,7 +347,7 @@ def _gaussian(psd, n, rng, rate=RATE):
 
 
 def _bogie_psd(f):
-    """The bogie-1 frame's vertical acceleration PSD on the low track at 250 km/h."""
+    """Return the bogie-1 frame's vertical acceleration PSD, low track, 250 km/h."""
     model = VehicleModel(_base())
     model.point_displacement = np.tile(np.eye(model.mass.shape[0])[Z_B1], (3, 1))
     return predict(model, 250 * KMH, ROUGHNESS_A['low'], frequency=f,
