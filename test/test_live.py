@@ -295,7 +295,8 @@ def test_a_signal_stops_the_estimator_normally_with_its_last_block_published(sig
     from sensor_msgs.msg import Imu, JointState
     points = ('centre', 'front', 'rear')
     estimator = _node('comfort_estimator', 'block_duration:=1.0', 'evaluation_blocks:=5',
-                      'sample_rate:=500.0', "mounting:=['0,0,0']", 'identify_period:=0.0',
+                      'sample_rate:=500.0', "mounting:=['0,0,0']", 'units:=m/s2',
+                      'identify_period:=0.0',
                       *(f'qos_overrides./carbody/{p}/imu.subscription.reliability:=reliable'
                         for p in points))
     context = rclpy.Context()
