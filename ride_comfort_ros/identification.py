@@ -96,7 +96,8 @@ def nominal_values(vehicle: VehicleParameters, roughness: float) -> np.ndarray:
                      roughness])
 
 
-def vehicle_with(base: VehicleParameters, values: Sequence[float]) -> VehicleParameters:
+def vehicle_with(base: VehicleParameters, values: Sequence[float] | np.ndarray
+                 ) -> VehicleParameters:
     """Return ``base`` with the first four unknowns set (dampers by eq. 48, k and m fixed)."""
     f_b, zeta_b, zeta_c, zeta_p = values[:4]
     v = base.replace(bending_frequency=float(f_b), bending_damping_ratio=float(zeta_b))
@@ -145,7 +146,7 @@ class Estimate:
 
     def contract(self) -> dict:
         """Return the JSON contract's object for this parameter."""
-        if self.value is None:
+        if self.value is None or self.ci95 is None:
             return {'value': None, 'reason': self.reason}
         return {'value': self.value, 'ci95': list(self.ci95)}
 
@@ -194,8 +195,10 @@ class _Likelihood:
             if len(self._responses) > 2 * VEHICLE:
                 self._responses.clear()
             model = VehicleModel(vehicle_with(self.base, np.exp(theta[:VEHICLE])))
-            psd = predict(model, self.speed, 1.0, frequency=self._omega / (2.0 * math.pi),
-                          keep_psd=True).acceleration_psd[0, 0][:, self.points]
+            unit = predict(model, self.speed, 1.0, frequency=self._omega / (2.0 * math.pi),
+                           keep_psd=True).acceleration_psd
+            assert unit is not None, 'predicted with keep_psd'
+            psd = unit[0, 0][:, self.points]
             self._responses[key] = psd / temporal_psd(self._omega, self.speed, 1.0)[:, None]
             self.evaluations += 1
         return self._responses[key]
@@ -555,7 +558,7 @@ ONE_SIDED = {'track_roughness_A'}
 
 def verdict(estimate: Estimate, baseline: float) -> str:
     """'ok', 'degraded' or 'inconclusive' for one estimate against its baseline value."""
-    if estimate.value is None:
+    if estimate.value is None or estimate.ci95 is None:
         return 'inconclusive'
     tol = TOLERANCE[estimate.name]
     low, high = baseline * (1.0 - tol), baseline * (1.0 + tol)
@@ -600,8 +603,8 @@ def contract(estimates: dict[str, Estimate], nominal: dict[str, float], speed_km
     answer.update(
         speed_kmh=float(speed_kmh), duration_s=float(duration_s), verdicts=verdicts,
         warnings=warnings, baseline={n: float(nominal[n]) for n in NAMES},
-        change={n: (estimates[n].value / nominal[n] - 1.0)
-                if estimates[n].value is not None else None for n in NAMES},
+        change={n: (value / nominal[n] - 1.0) if (value := estimates[n].value) is not None
+                else None for n in NAMES},
         segments=int(segments), points=list(points),
         track_shape={n: shape[n].contract() for n in SHAPE_NAMES}, fit=fitted)
     return answer

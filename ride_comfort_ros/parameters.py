@@ -124,6 +124,7 @@ class ParameterSpec:
 
     def range_text(self) -> str:
         """Return the plausible range as text, e.g. ``5000 to 200000 kg``."""
+        assert self.bounds is not None, 'only a bounded parameter has a range'
         lo, hi = self.bounds
         unit = '' if self.unit in ('', '1') else f' {self.unit}'
         return f'{lo:g} to {hi:g}{unit}'
@@ -301,6 +302,7 @@ def _check_bending(vehicle: VehicleParameters, where: str) -> None:
         return
     frequency = bending_modal(vehicle).frequency
     spec = SPECS['bending_frequency']
+    assert spec.bounds is not None
     if not spec.bounds[0] <= frequency <= spec.bounds[1]:
         given = ' and '.join(f"'{n}' = {getattr(vehicle, n):g}"
                              for n in ('EI', 'modal_mass') if getattr(vehicle, n) is not None)

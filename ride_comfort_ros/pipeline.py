@@ -50,6 +50,7 @@ from .stamps import StampChoice
 from .topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE, FLOAT64_TYPE,
                      imu_topic, IMU_TYPE, JOINT_STATE_TYPE, point_comfort_topic, PREDICTED_TOPIC,
                      SPEED_TOPIC, SPEED_TYPE, TRACK_TOPIC)
+from .track import OMEGA_C, OMEGA_R
 from .vehicle import POINT_NAMES
 from .vehicle_parameters import VehicleParameters
 
@@ -458,8 +459,9 @@ def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, see
     if None.
     """
     from .identification import SEGMENT
-    shape = {} if track_shape is None else {'track_shape': tuple(track_shape)}
-    sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS, **shape)
+    omega_c, omega_r = (OMEGA_C, OMEGA_R) if track_shape is None else track_shape
+    sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS,
+                                 (float(omega_c), float(omega_r)))
     points = list(POINT_NAMES)
     monitors = {d: ComfortMonitor(points, spectrum_segment=segment or SEGMENT)
                 for d in durations}

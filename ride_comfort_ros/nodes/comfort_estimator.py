@@ -226,7 +226,7 @@ class ComfortEstimator(Node):
 
     def _take_speeds(self) -> None:
         payloads = [data for data, _ in take_all(self._speed)]
-        if payloads:
+        if payloads and self.condition is not None:
             self.condition.add_speeds(messages.decode_speeds(payloads)[1])
 
     def _identify(self) -> None:
@@ -240,7 +240,7 @@ class ComfortEstimator(Node):
             status = condition_status(answer)
             log = self.get_logger().warning if status.level else self.get_logger().info
             log(f'condition: {status.message}')
-        if self._newest is None or self._identifying is not None:
+        if self._newest is None or self._identifying is not None or self.condition is None:
             return
         period = self.condition.step(self.monitor, self._newest)
         if period is not None:

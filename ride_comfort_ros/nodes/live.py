@@ -327,14 +327,14 @@ class _Player:
         if limit is not None:
             order = order[times[order] <= limit]
         for n, k in enumerate(order):
-            t = int(times[k])
-            self._wait(t)
+            stamp = int(times[k])
+            self._wait(stamp)
             if self.clock_publisher is not None:
                 if self.next_clock is None:
-                    self.next_clock = t
-                if t >= self.next_clock:     # on a 25-ms grid of bag time, not after each
-                    self.clock_publisher.publish(messages.cdr(messages.clock_message(t)))
-                    self.next_clock += self.CLOCK_STEP * (1 + (t - self.next_clock)
+                    self.next_clock = stamp
+                if stamp >= self.next_clock:     # on a 25-ms grid of bag time, not after each
+                    self.clock_publisher.publish(messages.cdr(messages.clock_message(stamp)))
+                    self.next_clock += self.CLOCK_STEP * (1 + (stamp - self.next_clock)
                                                           // self.CLOCK_STEP)
             _, topic, payloads = self.pending[source[k]]
             self.publishers[topic].publish(bytes(payloads[index[k]]))

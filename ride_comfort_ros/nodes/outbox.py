@@ -28,6 +28,7 @@ No ROS: the node hands it its publishers and arms a timer while ``pending``.
 from __future__ import annotations
 
 from collections import deque
+from typing import Any
 
 PACE = 0.02     # s between two messages of one topic while a burst is being released
 
@@ -36,7 +37,7 @@ class Outbox:
     """Per publisher, the serialised messages still to send, oldest first."""
 
     def __init__(self):
-        self._queues: dict[int, tuple[object, deque]] = {}
+        self._queues: dict[int, tuple[Any, deque]] = {}     # id -> (publisher, its queue)
 
     def add(self, publisher, data: bytes) -> None:
         self._queues.setdefault(id(publisher), (publisher, deque()))[1].append(data)
