@@ -60,7 +60,7 @@ from ride_comfort_ros.identification import (contract, fit, fit_spectra, NAMES, 
                                              SEGMENT, vehicle_with, verdict)
 from ride_comfort_ros.parameters import load_config
 from ride_comfort_ros.pipeline import ride_spectra
-from ride_comfort_ros.spectra import WelchSpectrum
+from ride_comfort_ros.spectra import vertical_spectra
 from ride_comfort_ros.spectral import predict
 from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
 from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel, Z_B1
@@ -164,13 +164,8 @@ def _answer(result, base):
 
 
 def _welch(signals):
-    """Point -> WelchSpectrum of a vertical record (x, y zero), as the estimator keeps them."""
-    out = {}
-    for point, z in signals.items():
-        spectrum = WelchSpectrum(RATE, 3, SEGMENT)
-        spectrum.add(np.column_stack([np.zeros_like(z), np.zeros_like(z), z]))
-        out[point] = spectrum
-    return out
+    """Point -> WelchSpectrum of a vertical record, as the estimator keeps them."""
+    return vertical_spectra(signals, RATE, SEGMENT)
 
 
 def _bogie_record(n, rng):

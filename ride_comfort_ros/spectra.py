@@ -95,6 +95,17 @@ class WelchSpectrum:
         return self._sum / self.segments
 
 
+def vertical_spectra(signals: dict, rate: float, segment: float) -> dict[str, WelchSpectrum]:
+    """Point -> WelchSpectrum of a vertical record (x, y zero), as the estimator keeps them."""
+    out = {}
+    for point, z in signals.items():
+        z = np.asarray(z, dtype=float)
+        spectrum = WelchSpectrum(rate, 3, segment)
+        spectrum.add(np.column_stack([np.zeros_like(z), np.zeros_like(z), z]))
+        out[point] = spectrum
+    return out
+
+
 def band_rms(frequency: np.ndarray, psd: np.ndarray, low: float, high: float) -> np.ndarray:
     """Return the rms (unit) of a one-sided PSD's part between ``low`` and ``high`` Hz."""
     inside = (frequency >= low) & (frequency <= high)

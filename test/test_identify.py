@@ -37,7 +37,7 @@ from ride_comfort_ros.identification import (_estimates, contract, Estimate, Exp
 from ride_comfort_ros.imu import imu_samples
 from ride_comfort_ros.pipeline import ride_spectra, START_NS
 from ride_comfort_ros.simulation import TrackVehicleSimulation
-from ride_comfort_ros.spectra import WelchSpectrum
+from ride_comfort_ros.spectra import vertical_spectra
 from ride_comfort_ros.spectral import predict
 from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
 from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel, Z_B1
@@ -328,13 +328,8 @@ def test_a_secondary_damper_loss_is_found_on_a_track_off_the_ore_shape():
 
 
 def _spectra_of(signals, rate=RATE):
-    """Point -> WelchSpectrum of a vertical signal (x, y zero), as the estimator keeps them."""
-    out = {}
-    for point, z in signals.items():
-        spectrum = WelchSpectrum(rate, 3, SEGMENT)
-        spectrum.add(np.column_stack([np.zeros_like(z), np.zeros_like(z), z]))
-        out[point] = spectrum
-    return out
+    """Point -> WelchSpectrum of a vertical signal, as the estimator keeps them."""
+    return vertical_spectra(signals, rate, SEGMENT)
 
 
 def _gaussian(psd, n, rng, rate=RATE):

@@ -106,6 +106,17 @@ def estimator_node(context, **overrides):
     return ComfortEstimator(context=context, parameter_overrides=params)
 
 
+def matched(context, **overrides):
+    """Return an estimator (``estimator_node``), a probe and their executor, matched."""
+    estimator, probe = estimator_node(context, **overrides), Probe(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: probe.node.count_subscribers('/carbody/rear/imu') >= 1)
+    spin_until(executor, lambda: False, timeout=1.0)   # let DDS finish matching endpoints
+    return estimator, probe, executor
+
+
 def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None, level=G):
     """Publish sinusoids (0.4 m/s^2 at 4 Hz on gravity) as fast as the estimator takes them."""
     fs = 500
@@ -263,13 +274,7 @@ def test_data_problem_is_reported_and_other_points_go_on(context):
 def test_a_mis_scaled_sensor_is_a_diagnostic_error_and_no_n_mv(context):
     # units auto (issue 18): a median |f| of 3.24 is neither 9.81 m/s^2 nor 1 g: after the
     # 10 s the units are read over, every point is ERROR with the median, and no N_MV
-    estimator, probe = estimator_node(context, units='auto', stale_timeout=30.0), \
-        Probe(context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(estimator)
-    executor.add_node(probe.node)
-    assert spin_until(executor, lambda: probe.node.count_subscribers('/carbody/rear/imu') >= 1)
-    spin_until(executor, lambda: False, timeout=1.0)
+    estimator, probe, executor = matched(context, units='auto', stale_timeout=30.0)
     stream(executor, probe, 12.0, level=3.24)
     seen = len(probe.diagnostics)
     assert spin_until(executor, lambda: len(probe.diagnostics) > seen + 1)
@@ -284,13 +289,7 @@ def test_measured_rate_too_low_is_a_diagnostic_error(context):
     # rate measured from the stamps (auto): 50 Hz on the rear IMU cannot carry 30 Hz, so
     # that point goes to ERROR with the reason and is no longer evaluated; the node and the
     # other points go on
-    estimator, probe = estimator_node(context, sample_rate='auto', stale_timeout=30.0), \
-        Probe(context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(estimator)
-    executor.add_node(probe.node)
-    assert spin_until(executor, lambda: probe.node.count_subscribers('/carbody/rear/imu') >= 1)
-    spin_until(executor, lambda: False, timeout=1.0)
+    estimator, probe, executor = matched(context, sample_rate='auto', stale_timeout=30.0)
     for k in range(50 * 12):                       # 12 s at 50 Hz
         probe.publish('rear', 1000 * NS + k * 20_000_000, G)
         if k % 25 == 0:
