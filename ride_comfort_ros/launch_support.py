@@ -34,18 +34,19 @@ def package_file(*path: str) -> str:
     return os.path.join(get_package_share_directory(PACKAGE_NAME), *path)
 
 
-def config_parameter(config: str, node: str, name: str) -> Any:
+def config_parameter(config: str, node: str, name: str, namespace: str = '/') -> Any:
     """
-    Look a parameter up as ``node`` will see it: ``config`` over the package's own file.
+    Look a parameter up as ``namespace``/``node`` will see it: ``config`` over the package's.
 
     The node declares the package values as defaults and the launch file passes ``config``
     (which may hold only some values), so the package file is read first, then ``config``,
-    each through the resolver the command line uses (``parameters.node_view``).
+    each through the resolver the command line uses (``parameters.node_view``: sections
+    matched as rclpy matches them, wildcards included).
     """
     values: dict[str, Any] = {}
     for path in (default_config_path(), Path(config)):
         where = f'config file {path}'
-        values.update(node_view(read_sections(read_document(path), where), node))
+        values.update(node_view(read_sections(read_document(path), where), node, namespace))
     return values.get(name)
 
 

@@ -26,8 +26,9 @@ import dataclasses
 from dataclasses import dataclass
 import math
 from pathlib import Path
+import re
 import sys
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Sequence
 
 import yaml
 
@@ -42,6 +43,7 @@ PACKAGE_NAME = 'ride_comfort_ros'
 CONFIG_FILE_NAME = 'ride_comfort.yaml'
 SIMULATOR_NODE = 'track_vehicle_sim'
 ESTIMATOR_NODE = 'comfort_estimator'
+NODES = (SIMULATOR_NODE, ESTIMATOR_NODE)
 ALL_NODES = '/**'
 AUTO = 'auto'
 
@@ -405,7 +407,7 @@ def load_config(path: str | Path | None = None) -> Config:
                                      f"(section '{node}' or '/**')")
         nodes[node] = values
     vehicle = vehicle_from_mapping(
-        {k: v for k, v in raw[SIMULATOR_NODE].items() if k in VEHICLE_NAMES}, where)
+        {k: v for k, v in node_view(raw, SIMULATOR_NODE).items() if k in VEHICLE_NAMES}, where)
     if nodes[SIMULATOR_NODE]['sample_rate'] is None:
         raise ParameterError(f"{where} ({SIMULATOR_NODE}): parameter 'sample_rate' = auto: "
                              'the simulator needs a rate in Hz (auto is for the estimator)')
@@ -415,41 +417,73 @@ def load_config(path: str | Path | None = None) -> Config:
     return Config(vehicle=vehicle, nodes=nodes, path=path)
 
 
-def read_sections(document: Any, where: str) -> dict[str, dict[str, Any]]:
-    """
-    Section name -> its ``ros__parameters``, every section and name known (else one line).
+# A section key as rclpy matches it against a node's fully qualified name (rclpy's
+# node.cpp, _populate_node_parameters_from_rcl_params): a leading '/' is added, then every
+# '/*' becomes '(/\w+)', so '/*' is one name token and '/**' any number of them
+# ('/**/comfort_estimator' matches it in any namespace, 'comfort_estimator' at the root
+# only); the sections that match apply in the file's order, a later value over an earlier.
+_TOKEN = re.compile(r'^(/(\w+|\*|\*\*))+$')
 
-    A node's section may be written ``/name`` as well as ``name``, as ROS 2 accepts both.
+
+def section_matches(key: str, fully_qualified_name: str) -> bool:
+    """Tell whether the section ``key`` applies to the node ``fully_qualified_name``."""
+    name = key if key.startswith('/') else '/' + key
+    return re.fullmatch(name.replace('/*', r'(/\w+)'), fully_qualified_name) is not None
+
+
+def read_sections(document: Any, where: str) -> list[tuple[str, dict[str, Any]]]:
+    """
+    Return the (key, ``ros__parameters``) sections in file order, each checked (else one line).
+
+    A key is a node name, ``/`` and namespaces before it, with ``*`` and ``**`` as ROS 2
+    allows (``section_matches``); it must be able to name one of the package's nodes, and
+    its parameters must be ones every node it can name has.
     """
     if not isinstance(document, dict):
         raise ParameterError(f'{where}: expected a mapping of node sections')
-    raw: dict[str, dict[str, Any]] = {name: {} for name in SECTIONS}
+    sections = []
     for given, body in document.items():
-        section = given[1:] if isinstance(given, str) and given != ALL_NODES \
-            and given.startswith('/') else given
-        if section not in SECTIONS:
+        nodes = _named_nodes(given)
+        if not nodes:
             raise ParameterError(
-                f"{where}: unknown section '{given}' (expected " + ', '.join(SECTIONS) + ')')
+                f"{where}: unknown section '{given}' (expected a section for "
+                f"{', '.join(NODES)} or all nodes, e.g. {', '.join(SECTIONS)}, "
+                f'/**/{ESTIMATOR_NODE}, /train_1/{ESTIMATOR_NODE})')
         params = body.get('ros__parameters') if isinstance(body, dict) else None
         if not isinstance(params, dict):
             raise ParameterError(f"{where}: section '{given}' has no ros__parameters mapping")
-        allowed = {s.name for s in SECTIONS[section]}
-        for name, value in params.items():
+        allowed = {s.name for s in SECTIONS[nodes[0] if len(nodes) == 1 else ALL_NODES]}
+        for name in params:
             if name not in allowed:
                 raise ParameterError(
                     f"{where}: unknown parameter '{name}' in section '{given}'")
-            raw[section][name] = value
-    return raw
+        sections.append((given, dict(params)))
+    return sections
 
 
-def node_view(sections: Mapping[str, Mapping[str, Any]], node: str) -> dict[str, Any]:
+def _named_nodes(key: Any) -> tuple[str, ...]:
+    """Return the package's nodes a section key can name, any namespace ((): none)."""
+    if not isinstance(key, str) or not _TOKEN.match(key if key.startswith('/') else '/' + key):
+        return ()
+    last = key.rsplit('/', 1)[-1]
+    return NODES if last in ('*', '**') else (last,) if last in NODES else ()
+
+
+def node_view(sections: Sequence[tuple[str, Mapping[str, Any]]], node: str,
+              namespace: str = '/') -> dict[str, Any]:
     """
-    Return what ``node`` sees of a parameters file: its own section over ``/**``.
+    Return what the node ``namespace``/``node`` sees of a parameters file, as rclpy does.
 
-    The one resolver for the command line (``load_config``) and the launch files
-    (``launch_support.config_parameter``); ROS 2 applies a file the same way.
+    Every section that matches its fully qualified name, in file order, a later value over
+    an earlier. The one resolver for the command line (``load_config``) and the launch
+    files (``launch_support.config_parameter``).
     """
-    return {**sections.get(ALL_NODES, {}), **sections.get(node, {})}
+    name = namespace.rstrip('/') + '/' + node
+    values: dict[str, Any] = {}
+    for key, params in sections:
+        if section_matches(key, name):
+            values.update(params)
+    return values
 
 
 def check_mountings(mountings: list[str], points: list[str], where: str) -> list:

@@ -218,3 +218,45 @@ def test_launch_helper_reads_a_partial_file_over_the_package_one(tmp_path):
     path.write_text('track_vehicle_sim:\n  ros__parameters:\n    wheel_radius: 0.46\n')
     with pytest.raises(ParameterError, match="unknown parameter 'wheel_radius'"):
         config_parameter(str(path), SIMULATOR_NODE, 'publish_clock')
+
+
+@pytest.mark.parametrize('key,matched', [
+    # the node's fully qualified names: root, one namespace, two, and the other node
+    ('comfort_estimator', (True, False, False, False)),          # no '/': at the root
+    ('/comfort_estimator', (True, False, False, False)),
+    ('/**/comfort_estimator', (True, True, True, False)),        # any namespace
+    ('/*/comfort_estimator', (False, True, False, False)),       # exactly one
+    ('/veh1/comfort_estimator', (False, True, False, False)),
+    ('veh1/comfort_estimator', (False, True, False, False)),
+    ('/**', (True, True, True, True)),
+    ('/veh1/*', (False, True, False, True)),
+])
+def test_sections_match_node_names_as_rclpy_does(key, matched):
+    # rclpy's node.cpp: a leading '/' added, '/*' -> '(/\w+)' ('/**' -> '(/\w+)*'), the
+    # whole fully qualified name matched
+    from ride_comfort_ros.parameters import section_matches
+    names = ('/comfort_estimator', '/veh1/comfort_estimator', '/a/b/comfort_estimator',
+             '/veh1/track_vehicle_sim')
+    assert tuple(section_matches(key, n) for n in names) == matched
+
+
+def test_a_wildcard_section_applies_in_file_order_to_cli_and_launch(tmp_path, cli):
+    # issue 20: '/**/comfort_estimator' was refused everywhere; a section for one namespace
+    # reaches only that vehicle, and a later matching section wins over an earlier one
+    from ride_comfort_ros.launch_support import config_parameter
+    path = tmp_path / 'vehicles.yaml'
+    path.write_text(default_config_path().read_text() + (
+        '/**/comfort_estimator:\n  ros__parameters:\n    stale_timeout: 7.0\n'
+        '/veh1/comfort_estimator:\n  ros__parameters:\n    stale_timeout: 9.0\n'))
+    assert load_config(path).node(ESTIMATOR_NODE)['stale_timeout'] == 7.0      # root
+    assert config_parameter(str(path), ESTIMATOR_NODE, 'stale_timeout') == 7.0
+    assert config_parameter(str(path), ESTIMATOR_NODE, 'stale_timeout', '/veh1') == 9.0
+    assert config_parameter(str(path), ESTIMATOR_NODE, 'stale_timeout', '/veh2') == 7.0
+    path.write_text(default_config_path().read_text()
+                    + '/**/comfort_estimator:\n  ros__parameters:\n    speed_kmh: 3.0\n')
+    code, _, err = cli(['predict', '--speed', '200', '--config', path])
+    assert code == 2 and "unknown parameter 'speed_kmh' in section '/**/comfort_estimator'" \
+        in err
+    path.write_text('/veh1/other_node:\n  ros__parameters:\n    a: 1\n')
+    code, _, err = cli(['predict', '--speed', '200', '--config', path])
+    assert code == 2 and "unknown section '/veh1/other_node'" in err
