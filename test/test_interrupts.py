@@ -363,7 +363,7 @@ def test_sigint_in_replays_first_second_never_a_traceback_nor_a_data_error(
     bag = tmp_path / 'run'
     proc = _simulate(bag, duration=60)
     proc.communicate(timeout=300)
-    for k, delay in enumerate((0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.6, 2.0)):
+    for k, delay in enumerate((0.3, 0.6, 0.9, 1.3, 2.0)):     # start-up, set-up, reading
         out = tmp_path / f'eval{k}'
         proc = subprocess.Popen(ENTRY + ['replay', str(bag), '--out', str(out)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -382,6 +382,33 @@ def test_sigint_in_replays_first_second_never_a_traceback_nor_a_data_error(
             assert 'interrupted by SIGINT after' in err, (delay, err)
             _check_complete_readable(out / 'comfort_bag')
             assert (out / 'comfort_series.csv').read_text().startswith('stamp_s,point,')
+
+
+def test_a_signal_inside_an_estimator_step_waits_for_the_step(tmp_path, monkeypatch, cli):
+    # deterministic form of the above: SIGINT lands inside the first estimator step (while
+    # the weightings are designed for the measured rate). Held there, it ends the reading
+    # at the next check; before, it left the step half-way (no rate yet) and the
+    # evaluation of what was read failed on it (TypeError, 'int' / 'NoneType'): a traceback.
+    # 50 s: 25 000 messages a topic, so the first step comes while reading (at 20 000)
+    from ride_comfort_ros import estimator
+    assert cli(['simulate', '--speed', '250', '--duration', '50', '--out',
+                tmp_path / 'run'])[0] == 0
+    real, fired = estimator.CarbodyWeighting, []
+
+    def weighting(*args, **kwargs):
+        if not fired:
+            fired.append(True)
+            os.kill(os.getpid(), signal.SIGINT)     # handled here, inside the step
+        return real(*args, **kwargs)
+    monkeypatch.setattr(estimator, 'CarbodyWeighting', weighting)
+    # a given mounting: the rate (and units) from 10 s, so the first drain measures
+    code, _, err = cli(['replay', tmp_path / 'run', '--out', tmp_path / 'eval', '--mounting',
+                        '0,0,0'])
+    assert fired and code == 130, err
+    assert err.startswith('ride-comfort: interrupted by SIGINT after ') and \
+        'cover what was read' in err
+    assert (tmp_path / 'eval' / 'comfort_series.csv').read_text().startswith('stamp_s,')
+    _check_complete_readable(tmp_path / 'eval' / 'comfort_bag')
 
 
 def _bytes_read(pid: int) -> int:

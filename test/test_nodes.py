@@ -275,7 +275,7 @@ def test_a_mis_scaled_sensor_is_a_diagnostic_error_and_no_n_mv(context):
     # units auto (issue 18): a median |f| of 3.24 is neither 9.81 m/s^2 nor 1 g: after the
     # 10 s the units are read over, every point is ERROR with the median, and no N_MV
     estimator, probe, executor = matched(context, units='auto', stale_timeout=30.0)
-    stream(executor, probe, 12.0, level=3.24)
+    stream(executor, probe, 11.0, level=3.24)
     seen = len(probe.diagnostics)
     assert spin_until(executor, lambda: len(probe.diagnostics) > seen + 1)
     for s in probe.diagnostics[-1].status:
