@@ -534,7 +534,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
         with interrupts.held():     # what was evaluated is written whole, then a signal counts
             written = write_rolling(record, stage.partial)
             out = stage.commit()
-        record.interrupted = record.interrupted or (interrupts.take() or 0)
+        record.interrupted = record.interrupted or interrupts.take()
         for path in [out / 'comfort_bag'] + [out / p.relative_to(stage.partial)
                                              for p in written]:
             print(path, file=sys.stderr if args.json else sys.stdout)

@@ -141,11 +141,11 @@ def held():
         _depth -= 1
 
 
-def take() -> int | None:
-    """Return the signal held so far (None if none) without raising it; it is gone."""
+def take() -> int:
+    """Return the signal held so far (0 if none) without raising it; it is gone."""
     global _pending
     signum, _pending = _pending, None
-    return signum
+    return signum or 0
 
 
 def ignore() -> None:

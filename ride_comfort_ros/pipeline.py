@@ -224,7 +224,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
             outputs.flush()
             _add_summary(writer, monitor, predicted=dict(zip(points, map(float, predicted))))
             writer.close()
-    record.interrupted = record.interrupted or (interrupts.take() or 0)
+    record.interrupted = record.interrupted or interrupts.take()
     record.messages_written = writer.count
     _conclude(record, monitor, estimator)
     record.warnings += _closing(writer)
@@ -391,7 +391,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
                 writer.close()
                 record.messages_written = writer.count
                 problems += _closing(writer)
-    record.interrupted = record.interrupted or (interrupts.take() or 0)
+    record.interrupted = record.interrupted or interrupts.take()
     if spans:
         record.duration = (max(s[1] for s in spans) - min(s[0] for s in spans)) / NS
     if not any(counts.values()) and not record.interrupted:   # a Ctrl-C is no data error

@@ -87,32 +87,46 @@ def _envelope(log: np.ndarray, period: float) -> np.ndarray:
     return log[0] + np.round(line + np.min((log - log[0]) - line)).astype(np.int64)
 
 
+NONE = (np.zeros(0, np.int64), np.zeros((0, 3)))     # no stamps, no samples
+
+
+class _Held:
+    """Messages held in order (stamp arrays and samples, a row each) until taken whole."""
+
+    def __init__(self):
+        self._parts: list[tuple[np.ndarray, ...]] = []
+        self.count = 0
+
+    def add(self, *columns: np.ndarray) -> None:
+        self._parts.append(columns)
+        self.count += len(columns[0])
+
+    def take(self) -> tuple[np.ndarray, ...]:
+        columns = tuple(np.concatenate(c) for c in zip(*self._parts))
+        self._parts, self.count = [], 0
+        return columns
+
+
 class LogClock:
     """``regular_times`` streamed: GROUP messages at a time, the rest at ``finish``."""
 
     def __init__(self):
-        self._held: list[tuple[np.ndarray, np.ndarray]] = []
-        self._count = 0
+        self._held = _Held()
 
     def add(self, log: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        self._held.append((np.asarray(log, np.int64), values))
-        self._count += len(log)
-        if self._count < GROUP:
-            return np.zeros(0, np.int64), values[:0]
-        log = np.concatenate([t for t, _ in self._held])
-        values = np.concatenate([v for _, v in self._held])
+        self._held.add(np.asarray(log, np.int64), values)
+        if self._held.count < GROUP:
+            return NONE
+        log, values = self._held.take()
         whole = len(log) // GROUP * GROUP
-        self._held = [(log[whole:], values[whole:])]
-        self._count = len(log) - whole
+        self._held.add(log[whole:], values[whole:])
         times = [regular_times(log[g:g + GROUP]) for g in range(0, whole, GROUP)]
         return np.concatenate(times), values[:whole]
 
     def finish(self) -> tuple[np.ndarray, np.ndarray]:
-        log = np.concatenate([t for t, _ in self._held]) if self._held \
-            else np.zeros(0, np.int64)
-        values = np.concatenate([v for _, v in self._held]) if self._held \
-            else np.zeros((0, 3))
-        self._held, self._count = [], 0
+        if not self._held.count:
+            return NONE
+        log, values = self._held.take()
         return regular_times(log), values
 
 
@@ -145,34 +159,29 @@ class StampChoice:
         self.fallback = fallback
         self.use_log: bool | None = None if mode == 'auto' else mode == 'log'
         self.note = ''
-        self._held: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        self._count = 0
+        self._held = _Held()
         self._clock = LogClock()
 
     def add(self, header: np.ndarray, log: np.ndarray, values: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray]:
         if self.use_log is not None:
             return self._clock.add(log, values) if self.use_log else (header, values)
-        self._held.append((np.asarray(header, np.int64), np.asarray(log, np.int64), values))
-        self._count += len(header)
-        if self._count < DECIDE_MESSAGES:
-            return np.zeros(0, np.int64), values[:0]
+        self._held.add(np.asarray(header, np.int64), np.asarray(log, np.int64), values)
+        if self._held.count < DECIDE_MESSAGES:
+            return NONE
         return self._release()
 
     def finish(self) -> tuple[np.ndarray, np.ndarray]:
         """Release what is held (a topic with fewer messages than the decision needs)."""
-        parts = [self._release()] if self.use_log is None and self._held else []
+        parts = [self._release()] if self.use_log is None and self._held.count else []
         if self.use_log:
             parts.append(self._clock.finish())
         if not parts:
-            return np.zeros(0, np.int64), np.zeros((0, 3))
+            return NONE
         return np.concatenate([t for t, _ in parts]), np.concatenate([v for _, v in parts])
 
     def _release(self) -> tuple[np.ndarray, np.ndarray]:
-        header = np.concatenate([h for h, _, _ in self._held])
-        log = np.concatenate([t for _, t, _ in self._held])
-        values = np.concatenate([v for _, _, v in self._held])
-        self._held = []
+        header, log, values = self._held.take()
         problem = header_problem(header[:DECIDE_MESSAGES])
         self.use_log = bool(problem)
         if problem:
