@@ -71,7 +71,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'ride-comfort = ride_comfort_ros.command:main',
+            'ride-comfort = ride_comfort_ros.cli.command:main',
             'track_vehicle_sim = ride_comfort_ros.nodes.track_vehicle_sim:main',
             'comfort_estimator = ride_comfort_ros.nodes.comfort_estimator:main',
         ],

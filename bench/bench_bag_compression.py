@@ -29,12 +29,13 @@ from pathlib import Path
 import tempfile
 import time
 
-from ride_comfort_ros.mcap_writer import COMPRESSIONS
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import replay, simulate
-from ride_comfort_ros.topics import imu_topic
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES
+from ride_comfort_ros.bags.mcap_writer import COMPRESSIONS
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.interface.topics import imu_topic
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES
+from ride_comfort_ros.pipeline.replay import replay
+from ride_comfort_ros.pipeline.simulate import simulate
 
 
 def main() -> None:

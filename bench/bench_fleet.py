@@ -35,15 +35,15 @@ import shutil
 import tempfile
 import time
 
-from ride_comfort_ros.bag import package_version
-from ride_comfort_ros.fleet import bag_rows, find_bags, FleetSettings
-from ride_comfort_ros.fleet_engines import open_engine, run_fleet
-from ride_comfort_ros.fleet_results import read_results, ResultsStore
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import simulate
-from ride_comfort_ros.topics import imu_topic
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES
+from ride_comfort_ros.bags.writer import package_version
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.fleet.engines import open_engine, run_fleet
+from ride_comfort_ros.fleet.results import read_results, ResultsStore
+from ride_comfort_ros.fleet.rows import bag_rows, find_bags, FleetSettings
+from ride_comfort_ros.interface.topics import imu_topic
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES
+from ride_comfort_ros.pipeline.simulate import simulate
 
 DAY_MESSAGES = 100 * 12 * 3600 * 3 * 500      # the fleet day: 6.48e9
 IMU_BYTES = 332                              # one serialised carbody Imu message

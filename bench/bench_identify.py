@@ -34,13 +34,15 @@ from pathlib import Path
 import tempfile
 
 import numpy as np
-from ride_comfort_ros.cli import main as cli
-from ride_comfort_ros.identification import _Likelihood, fit_spectra, nominal_values, SEGMENT
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import EstimatorSettings, replay
-from ride_comfort_ros.topics import imu_topic
-from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A, temporal_psd
-from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel
+from ride_comfort_ros.cli.main import main as cli
+from ride_comfort_ros.condition.identification import (_Likelihood, fit_spectra, nominal_values,
+                                                       SEGMENT)
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.interface.topics import imu_topic
+from ride_comfort_ros.model.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A, temporal_psd
+from ride_comfort_ros.model.vehicle import POINT_NAMES, VehicleModel
+from ride_comfort_ros.pipeline.records import EstimatorSettings
+from ride_comfort_ros.pipeline.replay import replay
 
 from bench_spectral import best_of  # noqa: I100 - the script beside this one, in bench/
 
@@ -104,7 +106,7 @@ def main() -> None:
     model = VehicleModel(config.vehicle)
     t_solve, baseline = best_of(lambda: solve_loop_psd(model, speed, ROUGHNESS_A['low'], grid),
                                 3)
-    from ride_comfort_ros.spectral import predict
+    from ride_comfort_ros.model.prediction import predict
     ours = predict(model, speed, ROUGHNESS_A['low'], frequency=grid,
                    keep_psd=True).acceleration_psd[0, 0]
     worst = float(np.max(np.abs(ours - baseline) / np.maximum(baseline, 1e-30 + baseline.max()

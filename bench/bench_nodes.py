@@ -110,8 +110,8 @@ def _cpu_seconds(pid: int) -> float:
 def case(intake: str, factor: float, seconds: float, extra: tuple[str, ...] = ()) -> dict:
     import rclpy
     from rclpy.signals import SignalHandlerOptions
+    from ride_comfort_ros.interface.topics import RELIABLE, SENSOR
     from ride_comfort_ros.nodes.recorder import QOS, stamp_ns, take_all
-    from ride_comfort_ros.topics import RELIABLE, SENSOR
     from sensor_msgs.msg import Imu, JointState
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)

@@ -29,11 +29,13 @@ from pathlib import Path
 import tempfile
 import time
 
-from ride_comfort_ros.bag_reader import iter_batches, open_bag
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import EstimatorSettings, replay, simulate
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES
+from ride_comfort_ros.bags.reader import iter_batches, open_bag
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES
+from ride_comfort_ros.pipeline.records import EstimatorSettings
+from ride_comfort_ros.pipeline.replay import replay
+from ride_comfort_ros.pipeline.simulate import simulate
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2 import Writer as Writer2

@@ -35,11 +35,12 @@ import tempfile
 import time
 
 import numpy as np
-from ride_comfort_ros.estimator import ComfortMonitor, NS
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import ComfortRecord, simulate
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES
+from ride_comfort_ros.comfort.estimator import ComfortMonitor, NS
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES
+from ride_comfort_ros.pipeline.records import ComfortRecord
+from ride_comfort_ros.pipeline.simulate import simulate
 
 MARKS = (0.1, 0.5, 1.0)
 FS = 500.0

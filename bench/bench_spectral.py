@@ -25,11 +25,11 @@ under 1 s; >= 100x faster per point. Run: python bench/bench_spectral.py
 import time
 
 import numpy as np
-from ride_comfort_ros import study
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.spectral import frequency_grid, gaussian_n_mv, reference_predict
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import VehicleModel, with_secondary_damping_ratio
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.model import study
+from ride_comfort_ros.model.prediction import frequency_grid, gaussian_n_mv, reference_predict
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import VehicleModel, with_secondary_damping_ratio
 
 SPEEDS = np.arange(150.0, 301.0, 10.0)                # 16 speeds, km/h
 RATIOS = np.linspace(0.02, 0.5, 40)

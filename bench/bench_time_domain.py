@@ -33,16 +33,18 @@ import tempfile
 import time
 
 import numpy as np
-from ride_comfort_ros.bag import typestore
-from ride_comfort_ros.bag_reader import iter_batches, open_bag
-from ride_comfort_ros.estimator import ComfortMonitor
-from ride_comfort_ros.imu import imu_samples
-from ride_comfort_ros.messages import imu_template, ImuEncoder
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import EstimatorSettings, replay, simulate
-from ride_comfort_ros.simulation import TrackVehicleSimulation
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES
+from ride_comfort_ros.bags.reader import iter_batches, open_bag
+from ride_comfort_ros.bags.writer import typestore
+from ride_comfort_ros.comfort.estimator import ComfortMonitor
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.interface.messages import imu_template, ImuEncoder
+from ride_comfort_ros.model.imu import imu_samples
+from ride_comfort_ros.model.simulation import TrackVehicleSimulation
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES
+from ride_comfort_ros.pipeline.records import EstimatorSettings
+from ride_comfort_ros.pipeline.replay import replay
+from ride_comfort_ros.pipeline.simulate import simulate
 from rosbags.rosbag2 import Reader
 from scipy import signal
 
@@ -74,7 +76,7 @@ def core(vehicle, seconds):
 
 def serialisation(n=20000):
     rng = np.random.default_rng(0)
-    from ride_comfort_ros.imu import ImuSamples
+    from ride_comfort_ros.model.imu import ImuSamples
     samples = ImuSamples(rng.normal(size=(n, 3)), rng.normal(size=(n, 3)))
     stamps = np.arange(n, dtype=np.int64) * 2_000_000
     encoder = ImuEncoder('centre')

@@ -56,14 +56,15 @@ import sys
 import time
 
 import numpy as np
-from ride_comfort_ros.identification import (contract, fit, fit_spectra, NAMES, nominal_values,
-                                             SEGMENT, vehicle_with, verdict)
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.pipeline import ride_spectra
-from ride_comfort_ros.spectra import vertical_spectra
-from ride_comfort_ros.spectral import predict
-from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel, Z_B1
+from ride_comfort_ros.comfort.spectra import vertical_spectra
+from ride_comfort_ros.condition.identification import (contract, fit, fit_spectra, NAMES,
+                                                       nominal_values, SEGMENT, vehicle_with,
+                                                       verdict)
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.model.prediction import predict
+from ride_comfort_ros.model.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES, VehicleModel, Z_B1
+from ride_comfort_ros.pipeline.simulate import ride_spectra
 
 RATE = 500.0
 SHORT = {'bending_frequency': 'f_b', 'bending_damping_ratio': 'zeta_mc',
@@ -315,7 +316,7 @@ def main() -> None:
     print(f"| off-ORE tracks, corners held at ORE's: {len(held)} | "
           f"{sum(o['held']['fit']['adequate'] is False for o in held)} |")
 
-    from ride_comfort_ros.figures import pyplot, save
+    from ride_comfort_ros.reports.figures import pyplot, save
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
     for n in NAMES:
@@ -367,7 +368,7 @@ def _print_signals(signals):
 
 
 def verdict_of(result, base) -> str:
-    from ride_comfort_ros.identification import Estimate
+    from ride_comfort_ros.condition.identification import Estimate
     value, ci = result['secondary_damping_ratio']
     return verdict(Estimate('secondary_damping_ratio', value, ci), base[2])
 

@@ -31,7 +31,7 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from ride_comfort_ros.launch_support import config_parameter, package_file
+from ride_comfort_ros.config.launch_support import config_parameter, package_file
 
 PACKAGE = 'ride_comfort_ros'
 

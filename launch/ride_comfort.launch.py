@@ -41,9 +41,9 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from ride_comfort_ros.launch_support import (aggregator, config_parameter, is_package_config,
-                                             package_file, recorded_topics,
-                                             SIMULATION_IDENTIFY_PERIOD)
+from ride_comfort_ros.config.launch_support import (aggregator, config_parameter,
+                                                    is_package_config, package_file,
+                                                    recorded_topics, SIMULATION_IDENTIFY_PERIOD)
 
 PACKAGE = 'ride_comfort_ros'
 OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,

@@ -26,9 +26,9 @@ import sys
 
 from loopback_dds import use_loopback_dds
 import pytest
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.track import ROUGHNESS_A
-from ride_comfort_ros.vehicle import VehicleModel
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.model.track import ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import VehicleModel
 
 use_loopback_dds()
 
@@ -41,7 +41,7 @@ def cli(capsys):
     In-process saves an interpreter start per case (~1.6 s). Anything that escapes main()
     other than argparse's exit would be a traceback in a shell, and fails the test here.
     """
-    from ride_comfort_ros.cli import main
+    from ride_comfort_ros.cli.main import main
 
     def run(argv):
         capsys.readouterr()

@@ -21,11 +21,11 @@ import sys
 
 import numpy as np
 import pytest
-from ride_comfort_ros.bag import typestore
-from ride_comfort_ros.cli import main
-from ride_comfort_ros.imu import ImuSamples
-from ride_comfort_ros.messages import imu_template, ImuEncoder, TrackEncoder
-from ride_comfort_ros.topics import GRAVITY
+from ride_comfort_ros.bags.writer import typestore
+from ride_comfort_ros.cli.main import main
+from ride_comfort_ros.comfort.specific_force import G0 as GRAVITY
+from ride_comfort_ros.interface.messages import imu_template, ImuEncoder, TrackEncoder
+from ride_comfort_ros.model.imu import ImuSamples
 from rosbags.rosbag2 import Reader
 import yaml
 
@@ -240,7 +240,7 @@ def test_bad_input_exits_2_without_traceback(cli, simulated, tmp_path, argv, mes
 
 def test_a_bad_input_in_a_shell_is_one_line(tmp_path):
     """The cases above run in-process; one runs as a user's shell does (the console entry)."""
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay',
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', 'replay',
                            str(tmp_path / 'nothing')], capture_output=True, text=True)
     assert done.returncode == 2 and done.stdout == ''
     (line,) = done.stderr.splitlines()

@@ -26,7 +26,7 @@ import shutil
 from mcap.reader import make_reader
 import numpy as np
 import pytest
-from ride_comfort_ros.cli import main
+from ride_comfort_ros.cli.main import main
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import Writer as Writer2
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
@@ -224,7 +224,7 @@ def test_bag_with_metadata_missing_a_file_is_refused(records, tmp_path):
 def test_batch_decoders_equal_rosbags(encoding):
     # the hand-written batch layouts (CDR and ROS 1) against rosbags' own deserialisers,
     # message by message, for frame ids of several lengths (each its own layout)
-    from ride_comfort_ros.messages import ImuDecoder
+    from ride_comfort_ros.interface.messages import ImuDecoder
     store = STORE1 if encoding == 'ros1' else STORE2
     rng = np.random.default_rng(7)
     raw, expected = [], []

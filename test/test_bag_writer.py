@@ -31,11 +31,11 @@ from mcap.writer import CompressionType, Writer
 import numpy as np
 import pytest
 from ride_comfort_ros import interrupts
-from ride_comfort_ros.bag import BagWriter
+from ride_comfort_ros.bags.mcap_writer import McapWriter
+from ride_comfort_ros.bags.writer import BagWriter
 from ride_comfort_ros.errors import BagError, OutputError
-from ride_comfort_ros.mcap_writer import McapWriter
-from ride_comfort_ros.messages import float64_message
-from ride_comfort_ros.topics import FLOAT64_TYPE
+from ride_comfort_ros.interface.messages import float64_message
+from ride_comfort_ros.interface.topics import FLOAT64_TYPE
 from rosbags.rosbag2 import Reader
 import yaml
 
@@ -182,7 +182,7 @@ def test_chunk_crc_is_that_of_its_records():
 
 def test_a_chunk_reaches_the_file_within_the_flush_interval(monkeypatch):
     clock = [100.0]
-    monkeypatch.setattr('ride_comfort_ros.mcap_writer.time.monotonic', lambda: clock[0])
+    monkeypatch.setattr('ride_comfort_ros.bags.mcap_writer.time.monotonic', lambda: clock[0])
     out = io.BytesIO()
     w = McapWriter(out, 'ros2', LIBRARY, 'none', flush_interval=1.0)
     c = w.add_channel('/a', 'cdr', w.add_schema('T', 'ros2msg', b''), {})
@@ -200,7 +200,7 @@ def test_a_chunk_reaches_the_file_within_the_flush_interval(monkeypatch):
 def test_a_paused_stream_reaches_the_file_without_another_write(monkeypatch, tmp_path):
     """The recorder asks between writes: what waits in a chunk is on disk within 1 s."""
     clock = [100.0]
-    monkeypatch.setattr('ride_comfort_ros.mcap_writer.time.monotonic', lambda: clock[0])
+    monkeypatch.setattr('ride_comfort_ros.bags.mcap_writer.time.monotonic', lambda: clock[0])
     writer = BagWriter(tmp_path / 'bag', compression='none')
     writer.add_topic('/a', FLOAT64_TYPE)
     for k in range(5):
@@ -339,7 +339,7 @@ def test_signal_inside_a_write_waits_for_its_end():
 
 def test_the_metadata_inside_the_mcap_counts_the_last_chunk(tmp_path):
     # no custom_data: nothing else closes the last chunk before rosbag2's record is made
-    from ride_comfort_ros.messages import float64_message
+    from ride_comfort_ros.interface.messages import float64_message
     with BagWriter(tmp_path / 'b') as w:
         w.add_topic('/x', 'std_msgs/msg/Float64')
         for i in range(10):

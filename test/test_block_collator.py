@@ -16,7 +16,7 @@
 
 import random
 
-from ride_comfort_ros.estimator import BlockCollator, ComfortUpdate
+from ride_comfort_ros.comfort.estimator import BlockCollator, ComfortUpdate
 
 NS = 1_000_000_000
 POINTS = ['centre', 'front', 'rear']

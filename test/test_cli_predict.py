@@ -18,8 +18,8 @@ import json
 
 import numpy as np
 import pytest
-from ride_comfort_ros import paper
-from ride_comfort_ros.cli import main
+from ride_comfort_ros.cli.main import main
+from ride_comfort_ros.model import paper
 
 
 def run_json(capsys, *argv):

@@ -15,9 +15,9 @@
 """What /diagnostics says before, during and after the warm-up (ROS-free)."""
 
 import numpy as np
-from ride_comfort_ros.diagnostics import OK, point_status, STALE, WARN
-from ride_comfort_ros.estimator import ComfortMonitor, NS
-from ride_comfort_ros.mounting import parse_mounting
+from ride_comfort_ros.comfort.estimator import ComfortMonitor, NS
+from ride_comfort_ros.comfort.mounting import parse_mounting
+from ride_comfort_ros.interface.diagnostics import OK, point_status, STALE, WARN
 
 G = 9.80665
 
@@ -81,7 +81,7 @@ def test_the_level_is_health_not_the_comfort_class():
     # issue 20 (5): a poor ride was a diagnostic ERROR, which a health monitor reads as a
     # hardware fault. Now a valid value is OK whatever its class (the class is a value); an
     # incident behind it is WARN
-    from ride_comfort_ros.estimator import ComfortUpdate
+    from ride_comfort_ros.comfort.estimator import ComfortUpdate
     for n_mv, cls in ((1.2, 'good'), (3.0, 'acceptable'), (4.5, 'poor'), (6.0, 'very poor')):
         u = ComfortUpdate('centre', 1005 * NS, 0.3, n_mv, n_mv, False, 60)
         status = point_status('centre', u)

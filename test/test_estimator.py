@@ -23,11 +23,11 @@ import math
 
 import numpy as np
 import pytest
+from ride_comfort_ros.comfort.estimator import (a_p95, ComfortMonitor, n_mv_en12299,
+                                                n_mv_vertical_en12299, PointEstimator)
+from ride_comfort_ros.comfort.mounting import MountingSpec
+from ride_comfort_ros.comfort.weighting import weighting_magnitude
 from ride_comfort_ros.errors import RateError
-from ride_comfort_ros.estimator import (a_p95, ComfortMonitor, n_mv_en12299,
-                                        n_mv_vertical_en12299, PointEstimator)
-from ride_comfort_ros.mounting import MountingSpec
-from ride_comfort_ros.weighting import weighting_magnitude
 from scipy.spatial.transform import Rotation
 
 FS = 500.0
@@ -496,13 +496,13 @@ def test_a_run_of_bad_stamps_across_chunks_is_counted_whole():
 
 
 def _update(point, stamp):
-    from ride_comfort_ros.estimator import ComfortUpdate
+    from ride_comfort_ros.comfort.estimator import ComfortUpdate
     nan = float('nan')
     return ComfortUpdate(point, stamp, nan, nan, nan, True, 0)
 
 
 def test_a_point_ahead_then_stopped_does_not_hold_the_others_back():
-    from ride_comfort_ros.estimator import BlockCollator
+    from ride_comfort_ros.comfort.estimator import BlockCollator
     c = BlockCollator(['centre', 'front', 'rear'], 5.0)
     b = 1000 * NS
     released = c.add([_update('front', b + 3600 * NS), _update('front', b + 3605 * NS)])
@@ -516,7 +516,7 @@ def test_a_point_ahead_then_stopped_does_not_hold_the_others_back():
 
 
 def test_a_point_a_little_behind_is_waited_for_and_a_silent_one_is_not():
-    from ride_comfort_ros.estimator import BlockCollator
+    from ride_comfort_ros.comfort.estimator import BlockCollator
     c = BlockCollator(['centre', 'front', 'rear'], 5.0)
     b = 1000 * NS
     assert c.add([_update(p, b) for p in ('centre', 'front', 'rear')])[0][0] == b

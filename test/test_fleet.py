@@ -36,15 +36,15 @@ from mcap.reader import make_reader
 from mcap.writer import Writer as McapWriter
 import pyarrow.parquet as pq
 import pytest
-from ride_comfort_ros.cli import main
-from ride_comfort_ros.fleet import COLUMN_NAMES
-from ride_comfort_ros.fleet_results import read_results
-from ride_comfort_ros.parameters import default_config_path
+from ride_comfort_ros.cli.main import main
+from ride_comfort_ros.config.parameters import default_config_path
+from ride_comfort_ros.fleet.results import read_results
+from ride_comfort_ros.fleet.rows import COLUMN_NAMES
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 import yaml
 
-CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
+CLI = [sys.executable, '-m', 'ride_comfort_ros.cli.main']
 NS = 1_000_000_000
 BLOCKS = 4                          # blocks per evaluation period in the fleet's config
 IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
@@ -362,7 +362,7 @@ def test_dask_listens_on_loopback_only():
     # every listening socket of the engine: the scheduler (this process) and each worker
     # and nanny process (its children) binds 127.0.0.1, nothing else
     psutil = pytest.importorskip('psutil')
-    from ride_comfort_ros.fleet_engines import DaskEngine
+    from ride_comfort_ros.fleet.engines import DaskEngine
     engine = DaskEngine(2)
     try:
         assert all(a.startswith('tcp://127.0.0.1:') for a in engine.listeners())
@@ -431,7 +431,7 @@ def test_fleet_report_shows_the_distributions_and_the_worst_periods(fleet, refer
 
 
 def test_symlinked_bag_directories_are_followed_and_a_loop_is_entered_once(tmp_path):
-    from ride_comfort_ros.fleet import find_bags
+    from ride_comfort_ros.fleet.rows import find_bags
     store, fleet = tmp_path / 'store', tmp_path / 'fleet'
     (store / 'run2').mkdir(parents=True)
     (store / 'run2' / 'metadata.yaml').write_text('rosbag2_bagfile_information: {}\n')

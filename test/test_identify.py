@@ -26,21 +26,23 @@ import re
 
 import numpy as np
 import pytest
-from ride_comfort_ros import identification
-from ride_comfort_ros.condition import ConditionMonitor
-from ride_comfort_ros.diagnostics import condition_status, OK, STALE, WARN
-from ride_comfort_ros.estimator import ComfortMonitor
-from ride_comfort_ros.identification import (_estimates, contract, Estimate, ExpectedWelch, fit,
-                                             fit_spectra, model_adequacy, NAMES, nominal_values,
-                                             NOT_DESCRIBED, PARAMETERS, SEGMENT, vehicle_with,
-                                             verdict)
-from ride_comfort_ros.imu import imu_samples
-from ride_comfort_ros.pipeline import ride_spectra, START_NS
-from ride_comfort_ros.simulation import TrackVehicleSimulation
-from ride_comfort_ros.spectra import vertical_spectra
-from ride_comfort_ros.spectral import predict
-from ride_comfort_ros.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel, Z_B1
+from ride_comfort_ros.comfort.estimator import ComfortMonitor
+from ride_comfort_ros.comfort.spectra import vertical_spectra
+from ride_comfort_ros.condition import identification
+from ride_comfort_ros.condition.identification import (_estimates, contract, Estimate,
+                                                       ExpectedWelch, fit, fit_spectra,
+                                                       model_adequacy, NAMES, nominal_values,
+                                                       NOT_DESCRIBED, PARAMETERS, SEGMENT,
+                                                       vehicle_with, verdict)
+from ride_comfort_ros.condition.monitor import ConditionMonitor
+from ride_comfort_ros.interface.diagnostics import condition_status, OK, STALE, WARN
+from ride_comfort_ros.model.imu import imu_samples
+from ride_comfort_ros.model.prediction import predict
+from ride_comfort_ros.model.simulation import TrackVehicleSimulation
+from ride_comfort_ros.model.track import KMH, OMEGA_C, OMEGA_R, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES, VehicleModel, Z_B1
+from ride_comfort_ros.pipeline.records import START_NS
+from ride_comfort_ros.pipeline.simulate import ride_spectra
 from scipy import signal
 import yaml
 
@@ -78,7 +80,7 @@ def changed():
 
 
 def _base():
-    from ride_comfort_ros.parameters import load_config
+    from ride_comfort_ros.config.parameters import load_config
     return load_config().vehicle
 
 
@@ -134,7 +136,7 @@ def test_no_value_is_inconclusive():
 @pytest.fixture(scope='module')
 def bag(tmp_path_factory):
     """Simulate 310 s into a bag: one whole evaluation period, with /vehicle/speed."""
-    from ride_comfort_ros.cli import main
+    from ride_comfort_ros.cli.main import main
     tmp = tmp_path_factory.mktemp('identify')
     path = tmp / 'sim'
     assert main(['simulate', '--speed', '230', '--duration', '310', '--seed', '3',
@@ -171,7 +173,7 @@ def test_json_contract_and_outputs(bag, cli):
 def test_the_bag_gives_what_the_bagless_ride_gives(bag, cli):
     """The study's path (``ride_spectra``, no bag) gives what identify gives on the bag."""
     tmp, path = bag
-    from ride_comfort_ros.parameters import load_config
+    from ride_comfort_ros.config.parameters import load_config
     config = load_config()
     spectra = ride_spectra(config.vehicle, 230 * KMH, ROUGHNESS_A['low'], 3, [310.0])[310.0]
     direct = fit_spectra(spectra, config.vehicle, 230 * KMH, ROUGHNESS_A['low'])
@@ -186,7 +188,7 @@ def test_the_bag_gives_what_the_bagless_ride_gives(bag, cli):
 def test_a_degraded_secondary_damper_against_the_baseline(bag, cli, tmp_path):
     """The baseline says the dampers are 1.6 x stronger: the ride's are degraded (-37 %)."""
     _, path = bag
-    from ride_comfort_ros.parameters import default_config_path
+    from ride_comfort_ros.config.parameters import default_config_path
     document = yaml.safe_load(default_config_path().read_text())
     section = document['track_vehicle_sim']['ros__parameters']
     section['secondary_vertical_damping'] *= 1.6
@@ -440,7 +442,7 @@ def test_identify_of_a_sine_bag_written_by_rosbags(tmp_path, cli):
     from rosbags.rosbag2 import Writer
     from rosbags.rosbag2.enums import StoragePlugin
     from rosbags.typesys import get_typestore, Stores
-    from ride_comfort_ros.topics import imu_topic
+    from ride_comfort_ros.interface.topics import imu_topic
     store = get_typestore(Stores.ROS2_JAZZY)
     T = store.types
     rate, seconds = 200.0, 200
@@ -494,7 +496,7 @@ def test_a_record_the_model_does_not_describe_is_no_condition_alarm():
     # every value far off its baseline with a tight interval ('degraded' if the model
     # fitted), but the adequacy test rejected the fit: the status is OK with no verdict and
     # the reason, never the WARN of a damper alarm
-    from ride_comfort_ros.identification import Adequacy, contract, Estimate, NAMES
+    from ride_comfort_ros.condition.identification import Adequacy, contract, Estimate, NAMES
     nominal = dict.fromkeys(NAMES, 1.0)
     estimates = {n: Estimate(n, 2.0, (1.9, 2.1)) for n in NAMES}
     rejected = Adequacy(False, 40.0, 3.59, 'at centre, 2.0-3.0 Hz, the measured PSD is '

@@ -43,7 +43,7 @@ from rosbags.rosbag2 import Reader
 import yaml
 
 ENTRY = [sys.executable, '-c',
-         'import sys; from ride_comfort_ros.command import main; sys.exit(main())']
+         'import sys; from ride_comfort_ros.cli.command import main; sys.exit(main())']
 START_NS = 1000 * 10 ** 9
 STEP_NS = 2_000_000         # 500 Hz
 IMU = '/carbody/centre/imu'
@@ -390,7 +390,7 @@ def test_a_signal_inside_an_estimator_step_waits_for_the_step(tmp_path, monkeypa
     # at the next check; before, it left the step half-way (no rate yet) and the
     # evaluation of what was read failed on it (TypeError, 'int' / 'NoneType'): a traceback.
     # 50 s: 25 000 messages a topic, so the first step comes while reading (at 20 000)
-    from ride_comfort_ros import estimator
+    from ride_comfort_ros.comfort import estimator
     assert cli(['simulate', '--speed', '250', '--duration', '50', '--out',
                 tmp_path / 'run'])[0] == 0
     real, fired = estimator.CarbodyWeighting, []

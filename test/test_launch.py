@@ -95,7 +95,8 @@ class TestAfterShutdown(unittest.TestCase):
         launch_testing.asserts.assertExitCodes(proc_info)
 
     def test_bag_is_closed_and_readable(self):
-        from ride_comfort_ros.pipeline import EstimatorSettings, replay
+        from ride_comfort_ros.pipeline.records import EstimatorSettings
+        from ride_comfort_ros.pipeline.replay import replay
         self.assertTrue(os.path.isfile(os.path.join(BAG, 'metadata.yaml')))
         record = replay(__import__('pathlib').Path(BAG),
                         [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')],

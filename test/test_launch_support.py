@@ -16,8 +16,8 @@
 
 import shutil
 
-from ride_comfort_ros.launch_support import is_package_config, recorded_topics
-from ride_comfort_ros.parameters import default_config_path
+from ride_comfort_ros.config.launch_support import is_package_config, recorded_topics
+from ride_comfort_ros.config.parameters import default_config_path
 
 
 def test_a_users_config_keeps_its_mounting_and_has_its_topics_recorded(tmp_path):

@@ -45,7 +45,7 @@ from rosbags.rosbag2 import Reader
 use_loopback_dds()      # inherited by every process started below
 import_or_skip('rclpy', 'rclpy not importable: no ROS 2 install here')
 
-CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
+CLI = [sys.executable, '-m', 'ride_comfort_ros.cli.main']
 IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
 
 
@@ -224,7 +224,7 @@ def test_run_hands_its_vehicle_and_track_to_the_nodes(tmp_path):
     # (from its own vehicle) is the one run prints from the command's, to 3 decimals. (The
     # nodes used to start from the package's config and got only the --set changes.)
     import yaml
-    from ride_comfort_ros.parameters import default_config_path
+    from ride_comfort_ros.config.parameters import default_config_path
     from rosbags.typesys import get_typestore, Stores
     document = yaml.safe_load(default_config_path().read_text())
     document['track_vehicle_sim']['ros__parameters']['secondary_vertical_damping'] = 20000.0

@@ -40,10 +40,10 @@ from rclpy.parameter import Parameter  # noqa: E402, I100
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402, I100
 from sensor_msgs.msg import Imu, JointState  # noqa: E402, I100
 
+from ride_comfort_ros.comfort.weighting import weighting_magnitude  # noqa: E402, I100
 from ride_comfort_ros.errors import ParameterError, RateError  # noqa: E402, I100
 from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator  # noqa: E402, I100
 from ride_comfort_ros.nodes.track_vehicle_sim import TrackVehicleSim  # noqa: E402, I100
-from ride_comfort_ros.weighting import weighting_magnitude  # noqa: E402, I100
 
 NS = 10 ** 9
 G = 9.80665
@@ -217,9 +217,9 @@ def test_a_default_depth_subscriber_gets_every_block_of_the_warm_up_burst(contex
     # 124). Now each one arrives:
     # as many /comfort/n_mv stamps, /comfort/centre/n_mv values and /comfort/cc seconds as
     # the estimator closes offline on the same samples
-    from ride_comfort_ros.estimator import ComfortMonitor
-    from ride_comfort_ros.imu import ImuSamples
-    from ride_comfort_ros.messages import ImuEncoder
+    from ride_comfort_ros.comfort.estimator import ComfortMonitor
+    from ride_comfort_ros.interface.messages import ImuEncoder
+    from ride_comfort_ros.model.imu import ImuSamples
     from std_msgs.msg import Float64
     estimator = estimator_node(context, mounting=['auto'], stale_timeout=30.0)
     probe = Probe(context)
@@ -436,7 +436,7 @@ def test_estimator_identifies_a_weak_secondary_damper_and_warns(context):
     """Simulator (secondary damping halved) -> estimator with a 60-s identify_period."""
     from geometry_msgs.msg import TwistStamped
     from std_msgs.msg import String
-    from ride_comfort_ros.parameters import load_config
+    from ride_comfort_ros.config.parameters import load_config
     damping = load_config().vehicle.secondary_vertical_damping
     sim = sim_node(context, duration=75.0, rate_factor=16.0,
                    secondary_vertical_damping=damping / 2, wait_for_subscribers=1)

@@ -23,8 +23,8 @@ Table 4, which are used here.
 
 import numpy as np
 import pytest
-from ride_comfort_ros import paper, study
-from ride_comfort_ros.track import KMH
+from ride_comfort_ros.model import paper, study
+from ride_comfort_ros.model.track import KMH
 
 N_MV_TOLERANCE = 0.02        # issue 2 acceptance; the reading of the paper expects ~0.01
 TABLE4_TOLERANCE = 0.035     # issue 2 acceptance; the reading of the paper expects ~0.03
@@ -69,6 +69,6 @@ def test_table6_primary_damping(vehicle, low_track):
 
 def test_table2_damping_ratios(vehicle):
     # eq. (48) with Table 2: zeta_zc = 0.12 and zeta_zb = 0.22 (printed to two decimals)
-    from ride_comfort_ros.vehicle import primary_damping_ratio, secondary_damping_ratio
+    from ride_comfort_ros.model.vehicle import primary_damping_ratio, secondary_damping_ratio
     assert secondary_damping_ratio(vehicle) == pytest.approx(0.12, abs=0.005)
     assert primary_damping_ratio(vehicle) == pytest.approx(0.22, abs=0.005)

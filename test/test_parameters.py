@@ -20,14 +20,14 @@ import re
 
 import numpy as np
 import pytest
+from ride_comfort_ros.config.parameters import (default_config_path, ESTIMATOR_NODE, load_config,
+                                                replace_vehicle, SIMULATOR_NODE, SPECS,
+                                                VEHICLE_PARAMETERS)
 from ride_comfort_ros.errors import ModelError, ParameterError
-from ride_comfort_ros.parameters import (default_config_path, ESTIMATOR_NODE, load_config,
-                                         replace_vehicle, SIMULATOR_NODE, SPECS,
-                                         VEHICLE_PARAMETERS)
-from ride_comfort_ros.spectral import predict
-from ride_comfort_ros.state_space import DiscreteVehicle, minimum_sample_rate
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import VehicleModel
+from ride_comfort_ros.model.prediction import predict
+from ride_comfort_ros.model.state_space import DiscreteVehicle, minimum_sample_rate
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import VehicleModel
 import yaml
 
 TABLE2 = {  # the paper's Table 2 in the contract's names (per-bogie conventions)
@@ -186,7 +186,7 @@ def test_cli_and_launch_resolve_a_file_alike(tmp_path):
     # the issue's case: sample_rate only in the estimator's section (written '/name', as
     # ROS 2 allows), a shared value in '/**' overridden by one node's own section. The
     # command line (load_config) and the launch helper read the same values for each node.
-    from ride_comfort_ros.launch_support import config_parameter
+    from ride_comfort_ros.config.launch_support import config_parameter
 
     def mutate(p, d):
         d['/comfort_estimator'] = d.pop(ESTIMATOR_NODE)
@@ -209,7 +209,7 @@ def test_cli_and_launch_resolve_a_file_alike(tmp_path):
 
 def test_launch_helper_reads_a_partial_file_over_the_package_one(tmp_path):
     # a node takes a partial file over its package defaults; so does the launch helper
-    from ride_comfort_ros.launch_support import config_parameter
+    from ride_comfort_ros.config.launch_support import config_parameter
     path = tmp_path / 'partial.yaml'
     path.write_text('track_vehicle_sim:\n  ros__parameters:\n    publish_clock: true\n')
     assert config_parameter(str(path), SIMULATOR_NODE, 'publish_clock') is True
@@ -234,7 +234,7 @@ def test_launch_helper_reads_a_partial_file_over_the_package_one(tmp_path):
 def test_sections_match_node_names_as_rclpy_does(key, matched):
     # rclpy's node.cpp: a leading '/' added, '/*' -> '(/\w+)' ('/**' -> '(/\w+)*'), the
     # whole fully qualified name matched
-    from ride_comfort_ros.parameters import section_matches
+    from ride_comfort_ros.config.parameters import section_matches
     names = ('/comfort_estimator', '/veh1/comfort_estimator', '/a/b/comfort_estimator',
              '/veh1/track_vehicle_sim')
     assert tuple(section_matches(key, n) for n in names) == matched
@@ -243,7 +243,7 @@ def test_sections_match_node_names_as_rclpy_does(key, matched):
 def test_a_wildcard_section_applies_in_file_order_to_cli_and_launch(tmp_path, cli):
     # issue 20: '/**/comfort_estimator' was refused everywhere; a section for one namespace
     # reaches only that vehicle, and a later matching section wins over an earlier one
-    from ride_comfort_ros.launch_support import config_parameter
+    from ride_comfort_ros.config.launch_support import config_parameter
     path = tmp_path / 'vehicles.yaml'
     path.write_text(default_config_path().read_text() + (
         '/**/comfort_estimator:\n  ros__parameters:\n    stale_timeout: 7.0\n'

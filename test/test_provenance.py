@@ -23,12 +23,12 @@ import sys
 
 from mcap.reader import make_reader
 import pytest
-from ride_comfort_ros.bag import BagWriter
-from ride_comfort_ros.bag_reader import custom_data, open_bag
-from ride_comfort_ros.cli import main
-from ride_comfort_ros.messages import float64_message
-from ride_comfort_ros.parameters import load_config
-from ride_comfort_ros.provenance import parse
+from ride_comfort_ros.bags.reader import custom_data, open_bag
+from ride_comfort_ros.bags.writer import BagWriter
+from ride_comfort_ros.cli.main import main
+from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.interface.messages import float64_message
+from ride_comfort_ros.interface.provenance import parse
 from rosbags.rosbag2 import Reader
 import yaml
 
@@ -41,7 +41,7 @@ def run(tmp_path_factory):
     argv = ['simulate', '--speed', '230', '--duration', '40', '--seed', '7', '--track',
             'high', '--out', str(bag)]
     assert main(argv) == 0
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay', str(bag),
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', 'replay', str(bag),
                            '--out', str(out), '--json'], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return bag, out, argv, json.loads(done.stdout)
@@ -87,7 +87,7 @@ def test_replay_shows_it_and_its_comfort_bag_carries_its_own(run):
     made = parse(info['custom_data'])
     assert made['kind'] == 'evaluation' and made['source_bag'] == str(bag)
     assert made['summary']['n_mv_en12299'] == replayed['n_mv_en12299']
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay', str(bag)],
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', 'replay', str(bag)],
                           capture_output=True, text=True)
     assert f"  made by ride_comfort_ros {made['version']}: ride-comfort simulate " in done.stdout
     assert '(speed_kmh 230, seed 7, track high, weighting en12299)' in done.stdout
@@ -116,7 +116,7 @@ def test_a_bag_from_elsewhere_has_none(tmp_path):
 
 
 def test_version():
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', '--version'],
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', '--version'],
                           capture_output=True, text=True)
     assert done.returncode == 0 and done.stdout.startswith('ride-comfort ')
     version = done.stdout.split()[1]

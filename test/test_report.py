@@ -24,7 +24,7 @@ import re
 
 from mcap.reader import make_reader
 import pytest
-from ride_comfort_ros.cli import main
+from ride_comfort_ros.cli.main import main
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 

@@ -16,8 +16,8 @@
 
 import numpy as np
 import pytest
-from ride_comfort_ros.sampling import (lagrange_weights, measure_rate, round_rate,
-                                       UniformResampler)
+from ride_comfort_ros.comfort.sampling import (lagrange_weights, measure_rate, round_rate,
+                                               UniformResampler)
 from scipy.interpolate import BarycentricInterpolator
 
 NS = 10 ** 9

@@ -18,8 +18,8 @@
 import math
 
 import numpy as np
-from ride_comfort_ros.estimator import ComfortUpdate, ContinuousComfort
-from ride_comfort_ros.series import ContinuousSeries, UpdateSeries
+from ride_comfort_ros.comfort.estimator import ComfortUpdate, ContinuousComfort
+from ride_comfort_ros.comfort.series import ContinuousSeries, UpdateSeries
 
 
 def _updates(rng, n):

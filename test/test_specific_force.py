@@ -25,10 +25,10 @@ import math
 from imu_bags import G, uniform_stamps, vertical_sine, write_imu_bag
 import numpy as np
 import pytest
-from ride_comfort_ros.estimator import PointEstimator
-from ride_comfort_ros.mounting import MountingSpec
-from ride_comfort_ros.specific_force import assess_units, median_magnitude
-from ride_comfort_ros.weighting import weighting_magnitude
+from ride_comfort_ros.comfort.estimator import PointEstimator
+from ride_comfort_ros.comfort.mounting import MountingSpec
+from ride_comfort_ros.comfort.specific_force import assess_units, median_magnitude
+from ride_comfort_ros.comfort.weighting import weighting_magnitude
 
 FS = 100.0
 SECONDS = 130               # the 120-s mounting window and two blocks after it

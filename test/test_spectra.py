@@ -16,9 +16,9 @@
 
 import numpy as np
 import pytest
-from ride_comfort_ros.estimator import PointEstimator
-from ride_comfort_ros.mounting import MountingSpec
-from ride_comfort_ros.spectra import band_rms, WelchSpectrum
+from ride_comfort_ros.comfort.estimator import PointEstimator
+from ride_comfort_ros.comfort.mounting import MountingSpec
+from ride_comfort_ros.comfort.spectra import band_rms, WelchSpectrum
 from scipy import signal
 
 RATE = 500.0

@@ -19,8 +19,8 @@ import json
 from imu_bags import NS, uniform_stamps, write_imu_bag
 import numpy as np
 import pytest
-from ride_comfort_ros.stamps import (DECIDE_MESSAGES, GROUP, header_problem, regular_times,
-                                     StampChoice)
+from ride_comfort_ros.comfort.stamps import (DECIDE_MESSAGES, GROUP, header_problem, regular_times,
+                                             StampChoice)
 
 FS = 200.0
 SECONDS = 70        # auto rate, level mounting given: 60 s of blocks after the rate window

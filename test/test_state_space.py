@@ -17,9 +17,9 @@
 import numpy as np
 import pytest
 from ride_comfort_ros.errors import ModelError
-from ride_comfort_ros.spectral import ModalResponse
-from ride_comfort_ros.state_space import DiscreteVehicle, minimum_sample_rate
-from ride_comfort_ros.track import KMH
+from ride_comfort_ros.model.prediction import ModalResponse
+from ride_comfort_ros.model.state_space import DiscreteVehicle, minimum_sample_rate
+from ride_comfort_ros.model.track import KMH
 from scipy import signal
 
 

@@ -16,13 +16,13 @@
 
 import numpy as np
 import pytest
-from ride_comfort_ros.estimator import ComfortMonitor
-from ride_comfort_ros.imu import imu_samples
-from ride_comfort_ros.simulation import TrackVehicleSimulation
-from ride_comfort_ros.spectral import predict, trapezoid_weights
-from ride_comfort_ros.state_space import MINIMUM_SAMPLE_RATE
-from ride_comfort_ros.track import KMH, LONGEST_WAVELENGTH, MAX_SPEED_KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import POINT_NAMES, VehicleModel
+from ride_comfort_ros.comfort.estimator import ComfortMonitor
+from ride_comfort_ros.model.imu import imu_samples
+from ride_comfort_ros.model.prediction import predict, trapezoid_weights
+from ride_comfort_ros.model.simulation import TrackVehicleSimulation
+from ride_comfort_ros.model.state_space import MINIMUM_SAMPLE_RATE
+from ride_comfort_ros.model.track import KMH, LONGEST_WAVELENGTH, MAX_SPEED_KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import POINT_NAMES, VehicleModel
 
 SEEDS = (0, 1, 2)
 

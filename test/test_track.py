@@ -16,8 +16,8 @@
 
 import numpy as np
 import pytest
-from ride_comfort_ros.track import (AxleTrackInput, KMH, ROUGHNESS_A, spatial_psd, TrackProfile,
-                                    variance)
+from ride_comfort_ros.model.track import (AxleTrackInput, KMH, ROUGHNESS_A, spatial_psd,
+                                          TrackProfile, variance)
 from scipy import signal
 
 AXLES = np.array([10.78, 8.22, -8.22, -10.78])   # Table 2 geometry, m ahead of centre

@@ -18,10 +18,11 @@ import math
 
 import numpy as np
 import pytest
-from ride_comfort_ros.mode_shape import BendingModeShape, first_free_free_root
-from ride_comfort_ros.spectral import frequency_grid, ModalResponse, predict, reference_predict
-from ride_comfort_ros.track import KMH, ROUGHNESS_A
-from ride_comfort_ros.vehicle import VehicleModel
+from ride_comfort_ros.model.mode_shape import BendingModeShape, first_free_free_root
+from ride_comfort_ros.model.prediction import (frequency_grid, ModalResponse, predict,
+                                               reference_predict)
+from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
+from ride_comfort_ros.model.vehicle import VehicleModel
 
 
 def test_mode_shape_constants(vehicle):
@@ -156,8 +157,8 @@ def test_stiff_carbody_tends_to_rigid_carbody(vehicle, low_track):
     r, p = rigid.track_stiffness[keep], rigid.track_damping[keep]
     speed = 250 * KMH
     f = frequency_grid()
-    from ride_comfort_ros.track import temporal_psd
-    from ride_comfort_ros.weighting import weighting_magnitude
+    from ride_comfort_ros.comfort.weighting import weighting_magnitude
+    from ride_comfort_ros.model.track import temporal_psd
     w = 2 * np.pi * f
     dyn = -w[:, None, None] ** 2 * m + 1j * w[:, None, None] * c + k
     eta = np.exp(1j * w[:, None] * rigid.axle_positions[None, :] / speed)
@@ -195,7 +196,7 @@ def test_speed_sweep_reuses_one_decomposition(model, low_track):
 @pytest.mark.parametrize('ratio', [0.12, 1.5])
 def test_modal_method_with_and_without_conjugate_pairs(vehicle, low_track, ratio):
     # zeta_zc = 1.5 makes four poles real: the general per-pole sum must take over
-    from ride_comfort_ros.vehicle import with_secondary_damping_ratio
+    from ride_comfort_ros.model.vehicle import with_secondary_damping_ratio
     model = VehicleModel(with_secondary_damping_ratio(vehicle, ratio))
     assert ModalResponse(model)._paired == (ratio < 1.0)
     f = frequency_grid(40.0)

@@ -21,13 +21,13 @@ import re
 import xml.etree.ElementTree as ElementTree
 
 import pytest
-from ride_comfort_ros import messages
-from ride_comfort_ros.diagnostics import point_status
-from ride_comfort_ros.estimator import ComfortUpdate, ContinuousComfort
-from ride_comfort_ros.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, FLOAT64_TYPE,
-                                     IMU_TYPE, JOINT_STATE_TYPE, package_topics,
-                                     PREDICTED_TOPIC)
-from ride_comfort_ros.vehicle import POINT_NAMES
+from ride_comfort_ros.comfort.estimator import ComfortUpdate, ContinuousComfort
+from ride_comfort_ros.interface import messages
+from ride_comfort_ros.interface.diagnostics import point_status
+from ride_comfort_ros.interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC,
+                                               FLOAT64_TYPE, IMU_TYPE, JOINT_STATE_TYPE,
+                                               package_topics, PREDICTED_TOPIC)
+from ride_comfort_ros.model.vehicle import POINT_NAMES
 import yaml
 
 from ros_required import import_or_skip  # noqa: I100
@@ -108,7 +108,7 @@ def test_launch_starts_the_aggregator_only_where_it_is_installed(tmp_path, monke
                                                                  installed):
     """aggregator:=true: the node on the package's analyzers, or one line saying why not."""
     import_or_skip('ament_index_python', 'ament_index_python not importable: no ROS 2 here')
-    from ride_comfort_ros.launch_support import aggregator
+    from ride_comfort_ros.config.launch_support import aggregator
     index = tmp_path / 'share' / 'ament_index' / 'resource_index' / 'packages'
     index.mkdir(parents=True)
     for package in ['ride_comfort_ros'] + (['diagnostic_aggregator'] if installed else []):

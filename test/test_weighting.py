@@ -18,10 +18,11 @@ import math
 
 import numpy as np
 import pytest
+from ride_comfort_ros.comfort.weighting import (_bilinear, digital_sos, rate_assessment,
+                                                sections_response, wb_sections,
+                                                weighting_magnitude, weighting_sections,
+                                                WeightingFilter)
 from ride_comfort_ros.errors import ParameterError, RateError
-from ride_comfort_ros.weighting import (_bilinear, digital_sos, rate_assessment,
-                                        sections_response, wb_sections, weighting_magnitude,
-                                        weighting_sections, WeightingFilter)
 from scipy import signal
 
 

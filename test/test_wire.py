@@ -34,11 +34,11 @@ import_or_skip('rclpy', 'rclpy not importable: no ROS 2 install here')
 from builtin_interfaces.msg import Time  # noqa: E402, I100
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402, I100
-from ride_comfort_ros import messages  # noqa: E402, I100
-from ride_comfort_ros.diagnostics import point_status  # noqa: E402
-from ride_comfort_ros.estimator import ComfortUpdate, ContinuousComfort  # noqa: E402
-from ride_comfort_ros.imu import ImuSamples, NOT_PROVIDED, UNKNOWN  # noqa: E402
-from ride_comfort_ros.topics import AXLE_NAMES, frame_id  # noqa: E402
+from ride_comfort_ros.comfort.estimator import ComfortUpdate, ContinuousComfort  # noqa: E402
+from ride_comfort_ros.interface import messages  # noqa: E402, I100
+from ride_comfort_ros.interface.diagnostics import point_status  # noqa: E402
+from ride_comfort_ros.interface.topics import AXLE_NAMES, frame_id  # noqa: E402
+from ride_comfort_ros.model.imu import ImuSamples, NOT_PROVIDED, UNKNOWN  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402, I100
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402

@@ -65,21 +65,22 @@ from .drain_schedule import DrainSchedule, FIRST
 from .outbox import Outbox, PACE
 from .recorder import never_called, take_all
 from .runner import run
-from .. import messages
-from ..condition import ConditionMonitor
-from ..diagnostics import condition_status, point_status
+from ..comfort.estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
+from ..comfort.stamps import StampChoice
+from ..condition.identification import NAMES, nominal_values, SEGMENT
+from ..condition.monitor import ConditionMonitor
+from ..config.parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
+                                 ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
 from ..errors import RateError
-from ..estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
-from ..identification import NAMES, nominal_values, SEGMENT
-from ..messages import ImuDecoder
+from ..interface import messages
+from ..interface.diagnostics import condition_status, point_status
+from ..interface.messages import ImuDecoder
+from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
+                                DIAGNOSTICS_TYPE, FLOAT64_TYPE, JOINT_STATE_TYPE,
+                                point_comfort_topic, SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH,
+                                STRING_TYPE)
+from ..model.track import roughness_for
 from ..outputs import strict_json
-from ..parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
-                          ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
-from ..stamps import StampChoice
-from ..topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
-                      DIAGNOSTICS_TYPE, FLOAT64_TYPE, JOINT_STATE_TYPE, point_comfort_topic,
-                      SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH, STRING_TYPE)
-from ..track import roughness_for
 
 NS = 1_000_000_000
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages

@@ -47,11 +47,12 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from .recorder import ACK_TIMEOUT, message_class, QOS, Recorder, unacknowledged
-from .. import interrupts, messages
-from ..bag import BagWriter
-from ..bag_reader import iter_batches, open_bag
+from .. import interrupts
+from ..bags.reader import iter_batches, open_bag
+from ..bags.writer import BagWriter
 from ..errors import RideComfortError
-from ..topics import CLOCK_TOPIC, CLOCK_TYPE, imu_topic, package_topics, RELIABLE
+from ..interface import messages
+from ..interface.topics import CLOCK_TOPIC, CLOCK_TYPE, imu_topic, package_topics, RELIABLE
 
 NS = 1_000_000_000
 # s of wall time the estimator gets, once the simulator is done, to evaluate the samples it

@@ -39,8 +39,8 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from ..bag import BagWriter
-from ..topics import CLOCK_TOPIC, CLOCK_TYPE, LATCHED, RELIABLE, SENSOR, STREAM_DEPTH
+from ..bags.writer import BagWriter
+from ..interface.topics import CLOCK_TOPIC, CLOCK_TYPE, LATCHED, RELIABLE, SENSOR, STREAM_DEPTH
 
 NS = 1_000_000_000
 ACK_TIMEOUT = 10.0      # s a finished publisher waits for its readers' acknowledgements

@@ -31,8 +31,8 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from ..config.parameters import ParameterSpec, SPECS
 from ..errors import ParameterError
-from ..parameters import ParameterSpec, SPECS
 
 LARGEST = 1.0e15
 _TYPES = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER,

@@ -37,16 +37,16 @@ from sensor_msgs.msg import Imu, JointState
 
 from . import ros_parameters
 from .runner import run
-from .. import messages
+from ..config.parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE,
+                                 SPECS, vehicle_from_mapping, VEHICLE_NAMES)
 from ..errors import ParameterError
-from ..imu import imu_samples
-from ..parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE,
-                          SPECS, vehicle_from_mapping, VEHICLE_NAMES)
-from ..simulation import TrackVehicleSimulation
-from ..spectral import predict
-from ..topics import imu_topic, PREDICTED_TOPIC, SPEED_TOPIC, STREAM_DEPTH, TRACK_TOPIC
-from ..track import KMH, roughness_for
-from ..vehicle import POINT_NAMES
+from ..interface import messages
+from ..interface.topics import imu_topic, PREDICTED_TOPIC, SPEED_TOPIC, STREAM_DEPTH, TRACK_TOPIC
+from ..model.imu import imu_samples
+from ..model.prediction import predict
+from ..model.simulation import TrackVehicleSimulation
+from ..model.track import KMH, roughness_for
+from ..model.vehicle import POINT_NAMES
 
 BURST = 10                  # samples per publication burst (50 Hz at 500 Hz)
 MAX_BURST_SECONDS = 0.1     # catch-up limit per timer tick, simulated seconds

@@ -1,0 +1,964 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Rolling comfort of one carbody point from its stamped three-axis specific force.
+
+Per point, in order:
+
+* **Screening**: non-finite samples and stamps not after every earlier one are dropped and
+  reported.
+* **Sample rate**: given, or measured from the first ``RATE_WINDOW`` s of stamps
+  (``sampling.measure_rate``); the weightings are designed for it (``rate_assessment``
+  refuses rates where they leave ISO 8041's tolerance and warns above 2 %). In auto mode a
+  5-s block whose sample count is more than 5 % off the nominal rate, or SLOW_STEPS gap
+  steps in a row, starts a new measurement (``rate_change``, reported once).
+* **Units and gravity** (``specific_force``): from the magnitude of the median specific
+  force over the mounting window (``RATE_WINDOW`` with a given mounting): m/s^2 or g
+  (scaled), or no value where it is neither, or where gravity is missing and the mounting
+  was to come from it (``refusal``); the point then drops every sample.
+* **Resampling** onto a uniform grid at the nominal rate (``sampling.UniformResampler``).
+* **Mounting**: a constant rotation into the carbody frame, given or estimated from the
+  median specific force of the first ``MOUNTING_WINDOW`` s (``mounting``), then frozen.
+* **Weighting**: W_d on x and y, W_ab on z (``weighting.WeightingFilter``), causal.
+* **Blocks** of ``block_duration`` (5 s) by stamp, aligned to multiples of the block length
+  so that every point shares the same boundaries; per axis the 95th percentile (numpy's
+  linear interpolation) of the last ``evaluation_blocks`` (60 = 5 min) valid block rms
+  values: ``N_MV = 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)`` (EN 12299 standard method),
+  ``6 a_ZP95`` (its vertical part) and the paper's eq. (47) over the same window (vertical).
+* **Continuous comfort** Cc_x, Cc_y, Cc_z: rms over the last 5 s, every whole second.
+* Data problems (non-finite samples, out-of-order or duplicate stamps, gaps longer than
+  two sample periods, a rate other than the given one, a rate change) are reported once
+  per incident with the point and stamp, and the blocks they touch are excluded.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .columns import GrowingTable
+from .indices import comfort_class, gaussian_n_mv
+from .mounting import estimate_mounting, Mounting, MountingSpec
+from .sampling import measure_rate, UniformResampler
+from .specific_force import assess_units, ForceUnits, given_units, median_magnitude
+from .spectra import WelchSpectrum
+from .weighting import AXES, CarbodyWeighting, rate_assessment
+
+NS = 1_000_000_000
+GAP_PERIODS = 2.0            # a stamp step longer than this many sample periods is a gap
+JITTER_ALLOWANCE = 1.1       # ... with 10 % allowance for stamp jitter
+RATE_TOLERANCE = 0.02        # given rate: a block whose sample count is off by 2 % is wrong
+# measured rate: a block off by 5 % is a new rate (phone stamps wander by ~1 % per block,
+# so 2 % would flag jitter)
+RATE_CHANGE = 0.05
+SLOW_STEPS = 5               # gap steps in a row: the stream is slower than the rate
+SETTLE_TIME = 3.0            # s after a (re)start excluded: 5 time constants of the 0.4 Hz HP
+RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
+MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
+CC_WINDOW, CC_STEP = 5, 1    # s: continuous comfort, 5-s rms every second (EN 12299)
+# a time jump (a sim clock reset, a bag replayed again, one stamp far in the future): this
+# many samples in a row before the newest stamp, each after the one before by at most
+# JUMP_STEP, are a new timeline rather than stray late samples
+JUMP_SAMPLES = 20
+JUMP_STEP = 1.0              # s
+
+
+@dataclass(frozen=True)
+class DataIncident:
+    """A data problem on one point, reported once, with the stamp where it starts."""
+
+    point: str
+    kind: str    # non_finite | out_of_order | duplicate | gap | rate_mismatch | rate_change |
+    #              time_jump
+    stamp_ns: int
+    detail: str
+
+    def __str__(self) -> str:
+        return f'{self.point}: {self.kind} at t = {self.stamp_ns / NS:.6f} s: {self.detail}'
+
+
+@dataclass(frozen=True)
+class ComfortUpdate:
+    """The state of one point after a completed block."""
+
+    point: str
+    stamp_ns: int                 # end of the block just completed
+    block_rms: float              # m/s^2, vertical W_ab weighted; NaN for an excluded block
+    n_mv_en12299: float           # standard method, three axes; NaN until a valid block
+    n_mv_gaussian: float          # eq. (47), vertical
+    warming_up: bool              # fewer than evaluation_blocks valid blocks in the window
+    valid_blocks: int             # valid blocks in the evaluation window
+    n_mv_vertical_en12299: float = math.nan     # 6 a_ZP95
+    a_p95: tuple[float, float, float] = (math.nan, math.nan, math.nan)   # m/s^2, x y z
+
+    @property
+    def class_en12299(self) -> str:
+        return comfort_class(self.n_mv_en12299)
+
+    @property
+    def class_gaussian(self) -> str:
+        return comfort_class(self.n_mv_gaussian)
+
+
+@dataclass(frozen=True)
+class ContinuousComfort:
+    """Cc_x, Cc_y, Cc_z (m/s^2): weighted rms of the 5 s before ``stamp_ns``; NaN if invalid."""
+
+    point: str
+    stamp_ns: int
+    cc: tuple[float, float, float]
+
+
+class StepResult(NamedTuple):
+    """What one ``step`` produced."""
+
+    updates: list[ComfortUpdate]
+    incidents: list[DataIncident]
+    continuous: list[ContinuousComfort]
+
+    def extend(self, other: 'StepResult') -> None:
+        self.updates.extend(other.updates)
+        self.incidents.extend(other.incidents)
+        self.continuous.extend(other.continuous)
+
+
+def triple(values) -> tuple[float, float, float]:
+    """Return three per-axis values (x, y, z) as floats."""
+    x, y, z = values
+    return float(x), float(y), float(z)
+
+
+def a_p95(block_rms: np.ndarray) -> np.ndarray:
+    """Per-axis 95th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
+    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, 3)
+    return np.percentile(block_rms, 95.0, axis=0) if len(block_rms) else np.full(3, math.nan)
+
+
+def n_mv_en12299(p95: np.ndarray) -> float:
+    """EN 12299 standard method: 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)."""
+    return 6.0 * float(np.sqrt(np.sum(np.square(p95))))
+
+
+def n_mv_vertical_en12299(block_rms_z: np.ndarray) -> float:
+    """Return the vertical part: 6 x the 95th percentile of vertical 5-s block rms values."""
+    return 6.0 * float(np.percentile(block_rms_z, 95.0)) if len(block_rms_z) else math.nan
+
+
+def n_mv_gaussian_of_blocks(block_rms: np.ndarray) -> float:
+    """Eq. (47) over equal blocks: the window rms is the rms of the block rms values."""
+    return gaussian_n_mv(float(np.sqrt(np.mean(np.square(block_rms))))) if len(block_rms) \
+        else math.nan
+
+
+def comfort_of_blocks(block_rms: np.ndarray) -> dict:
+    """N_MV (three ways), a_P95 per axis (m/s^2) and the count of valid blocks (m, 3)."""
+    blocks = np.asarray(block_rms, dtype=float).reshape(-1, 3)
+    p95 = a_p95(blocks)
+    return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
+            'n_mv_vertical_en12299': 6.0 * float(p95[2]),
+            'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks[:, 2]),
+            'a_p95': dict(zip(AXES, map(float, p95))),
+            'valid_blocks': int(len(blocks))}
+
+
+@dataclass
+class _Bin:
+    index: int
+    squares: list[np.ndarray] = field(default_factory=list)   # (n, 3) pieces
+    count: int = 0
+    excluded: bool = False
+
+    _total: np.ndarray | None = None       # cached sum, valid for _counted pieces
+    _counted: int = -1
+
+    @property
+    def sum_squares(self) -> np.ndarray:
+        """Per-axis sum over the whole bin at once: the same bits however it was chunked."""
+        if self._counted != len(self.squares):
+            self._total = np.concatenate(self.squares).sum(axis=0) if self.squares \
+                else np.zeros(3)
+            self._counted = len(self.squares)
+        assert self._total is not None
+        return self._total
+
+
+class _Bins:
+    """Per-axis sums of squares over time bins of ``width_ns`` (blocks, seconds)."""
+
+    def __init__(self, width_ns: int):
+        self.width = int(width_ns)
+        self.open: _Bin | None = None
+        self._excluded: set[int] = set()      # indices excluded before they open
+
+    def exclude(self, stamp: int) -> None:
+        """Exclude the bin holding ``stamp`` (open now, or opening later)."""
+        index = int(stamp) // self.width
+        if self.open is not None and self.open.index == index:
+            self.open.excluded = True
+        elif self.open is None or index > self.open.index:
+            self._excluded.add(index)
+
+    def exclude_stamps(self, stamps: np.ndarray) -> None:
+        for index in np.unique(np.asarray(stamps, dtype=np.int64) // self.width):
+            self.exclude(int(index) * self.width)
+
+    def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray) -> list[_Bin]:
+        """Accumulate squared weighted samples (n, 3); return the bins this closed."""
+        closed = []
+        index = stamps // self.width
+        cuts = np.flatnonzero(np.diff(index)) + 1
+        for lo, hi in zip([0, *cuts.tolist()], [*cuts.tolist(), len(stamps)]):
+            b = int(index[lo])
+            if self.open is None or self.open.index != b:
+                if self.open is not None:
+                    closed.append(self.open)
+                self.open = _Bin(b, excluded=b in self._excluded)
+                self._excluded = {i for i in self._excluded if i > b}
+            if settling[lo:hi].any():
+                self.open.excluded = True
+            self.open.squares.append(squares[lo:hi])
+            self.open.count += hi - lo
+        return closed
+
+    def take_open(self) -> _Bin | None:
+        block, self.open = self.open, None
+        return block
+
+
+class PointEstimator:
+    """
+    Streaming estimator for one point: ``step(stamps_ns, force) -> StepResult``.
+
+    ``force`` is the specific force in the sensor frame, (n, 3) in m/s^2 (gravity included
+    or not: the weightings remove any constant); a 1-D array is taken as z alone. Stamps
+    are int nanoseconds (header stamps). ``sample_rate`` None measures it from the stamps;
+    ``mounting`` None is ``auto`` with yaw 0. ``units``: 'auto' (m/s^2 or g, read off the
+    median |f|), 'm/s2' or 'g'.
+    """
+
+    def __init__(self, point: str, sample_rate: float | None = None,
+                 weighting: str = 'en12299', block_duration: float = 5.0,
+                 evaluation_blocks: int = 60, mounting: MountingSpec | None = None,
+                 mounting_window: float = MOUNTING_WINDOW, rate_window: float = RATE_WINDOW,
+                 spectrum_segment: float | None = None, units: str = 'auto'):
+        self.point = point
+        self.weighting = weighting
+        self.fixed_rate = float(sample_rate) if sample_rate is not None else None
+        self.block_duration = float(block_duration)
+        self.block_ns = int(round(block_duration * NS))
+        self.evaluation_blocks = int(evaluation_blocks)
+        self.mounting_spec = mounting if mounting is not None else MountingSpec()
+        self.mounting: Mounting | None = None if self.mounting_spec.auto \
+            else self.mounting_spec.given()
+        self._rotation = self.mounting.matrix() if self.mounting else None
+        self.units = units
+        # known at once only when nothing is to be read off the data; else measured with
+        # the mounting (or over the rate window), and with it the refusal, if any
+        self.force_units: ForceUnits | None = given_units(units) if self.mounting else None
+        self.refusal = ''                          # why this point has no value ('' : none)
+        self._mounting_ns = int(mounting_window * NS)
+        self._rate_ns = int(rate_window * NS)
+        self.rate: float | None = None             # nominal rate in use (Hz)
+        self.rates: list[float] = []               # every rate used, in order
+        self.notes: list[str] = []                 # warnings that are not incidents
+        self._filters: CarbodyWeighting | None = None
+        self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
+        self._remeasure = False                    # a rate change: measure again
+        self._settle_until = 0
+        self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
+        # every closed block: its end, per-axis rms (NaN when excluded) and validity, for
+        # the whole-record P95 and the evaluation periods (an exact percentile needs them
+        # all): 33 bytes per block, 0.6 MB per point and day
+        self.history = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?')])
+        self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
+        self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]
+        # with ``spectrum_segment`` (s): the Welch PSD of the carbody-frame specific force on
+        # the resampler's grid, per rate used (the report's measured spectra)
+        self._spectrum_segment = spectrum_segment
+        self.spectra: dict[float, WelchSpectrum] = {}
+        self._spectrum: WelchSpectrum | None = None
+        self._start_timeline()
+        if self.fixed_rate is not None:
+            self._set_rate(self.fixed_rate)
+            if self.mounting is not None and self.force_units is not None:
+                self._pending = None
+
+    def _start_timeline(self) -> None:
+        """Set everything that depends on where the stamps are (at the start, after a jump)."""
+        self._resampler: UniformResampler | None = None
+        self._last_stamp: int | None = None        # last sample run through the chain
+        self._screened: int | None = None          # last sample accepted by screening
+        self._late_run = 0                         # consistent late samples in a row
+        self._late_last: int | None = None         # the last of them
+        self._gap_run = 0                          # consecutive gap steps so far
+        self._pending_gap: DataIncident | None = None   # reported when its run ends
+        self._blocks = _Bins(self.block_ns)
+        self._seconds = _Bins(CC_STEP * NS)
+        self._raw_block: int | None = None         # block of the latest raw sample
+        self._raw_count = 0
+        self._raw_gap = False                      # the raw block holds a gap
+        self._raw_full = False                     # the raw block was entered at its start
+        self._dropped = np.zeros(0, np.int64)      # stamps of dropped non-finite samples
+        self._cc.clear()
+        self._active: dict[str, bool] = {}         # incident kind -> its run is still going
+
+    # -- rate and mounting ------------------------------------------------------------
+    def _set_rate(self, rate: float) -> None:
+        """Design the weightings for ``rate`` (RateError outside ISO 8041's tolerance)."""
+        _, warning = rate_assessment(self.weighting, rate)
+        if warning and f'{self.point}: {warning}' not in self.notes:
+            self.notes.append(f'{self.point}: {warning}')
+        self.rate = float(rate)
+        if rate not in self.rates:
+            self.rates.append(float(rate))
+        self._filters = CarbodyWeighting(self.weighting, rate)
+
+    @property
+    def _known_rate(self) -> float:
+        """Return the nominal rate (Hz), on the paths where it is known."""
+        assert self.rate is not None, 'a rate is measured or given before samples run'
+        return self.rate
+
+    @property
+    def _period_ns(self) -> float:
+        return NS / self._known_rate
+
+    def _measuring(self) -> bool:
+        return self._pending is not None
+
+    def warm_up(self) -> str:
+        """Say what the point waits for before its first block (for diagnostics)."""
+        if self._pending:
+            first = self._pending[0][0][0]
+            last = self._pending[-1][0][-1]
+            what = ' and '.join(name for name, wanted in (
+                ('sample rate', self.rate is None or self.fixed_rate is None
+                 and self._remeasure), ('mounting', self.mounting is None),
+                ('units', self.mounting is not None and self.force_units is None))
+                if wanted)
+            return (f'measuring the {what}: {(last - first) / NS:.0f} of '
+                    f'{self._need() / NS:.0f} s of data')
+        return (f'filters settling ({SETTLE_TIME:g} s), then the first '
+                f'{self.block_duration:g}-s block')
+
+    def _need(self) -> int:
+        """Return the ns of samples the pending measurements need (rate and/or mounting)."""
+        need = 0
+        if self.rate is None or self.fixed_rate is None and self._remeasure:
+            need = self._rate_ns
+        if self.mounting is None:
+            need = max(need, self._mounting_ns)
+        elif self.force_units is None:      # the units from the rate window's samples
+            need = max(need, self._rate_ns)
+        return need
+
+    def _ready(self, span: int) -> bool:
+        return span >= self._need()
+
+    def _wait(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        """Hold samples for a measurement; measure and run them once the window is full."""
+        self._pending = [(stamps, values)]
+        if self._ready(int(stamps[-1] - stamps[0])):
+            self._release(out)
+
+    def _measure_again(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        """Measure a new rate from ``stamps[0]`` on: block counts start afresh, then wait."""
+        self._raw_block = None
+        self._remeasure = True
+        self._wait(stamps, values, out)
+
+    def _release(self, out: StepResult, final: bool = False) -> None:
+        """
+        Measure what is pending (rate, mounting) and run the buffered samples.
+
+        A window too sparse for a rate (a stray sample, then a long silence) loses its
+        leading samples, reported as a gap, and the rest waits for more; at the end of
+        data what cannot be measured is dropped.
+        """
+        chunks, self._pending = self._pending, None
+        if not chunks:
+            return
+        t = np.concatenate([c[0] for c in chunks])
+        f = np.concatenate([c[1] for c in chunks])
+        # measure on the window's samples only, so that chunking cannot change the result
+        window = t < t[0] + self._need()
+        if self.rate is None or (self.fixed_rate is None and self._remeasure):
+            rate = measure_rate(t[window])
+            if not math.isfinite(rate):
+                if final or len(t) == 1:
+                    if not final:
+                        self._pending = [(t, f)]
+                    return
+                k = int(np.argmax(np.diff(t))) + 1      # after the longest silence
+                out.incidents.append(DataIncident(
+                    self.point, 'gap', int(t[k - 1]),
+                    f'{k} sample(s) before {(t[k] - t[k - 1]) / NS:.3f} s without data '
+                    'dropped: too few to measure a sample rate'))
+                self._wait(t[k:], f[k:], out)
+                return
+            if self.rate is not None and abs(rate / self.rate - 1.0) > RATE_CHANGE:
+                out.incidents.append(DataIncident(
+                    self.point, 'rate_change', int(t[0]),
+                    f'{rate:g} Hz measured from the stamps, was {self.rate:g} Hz; '
+                    'weightings designed anew'))
+            if rate != self.rate:
+                self._set_rate(rate)
+            self._remeasure = False
+        if self.force_units is None:    # only the first window's samples are unscaled
+            self.force_units = assess_units(median_magnitude(f[window]), self.units,
+                                            self.mounting is None)
+            if self.force_units.note:
+                self.notes.append(f'{self.point}: {self.force_units.note}')
+            if self.force_units.refusal:
+                self._refuse(self.force_units.refusal)
+                return
+            if self.force_units.scale != 1.0:
+                f = f * self.force_units.scale
+        if self.mounting is None:
+            self.mounting = estimate_mounting(f[window], self.mounting_spec.yaw_deg)
+            self._rotation = self.mounting.matrix()
+        self._run(t, f, out)
+
+    # -- main entry -------------------------------------------------------------------
+    def step(self, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:
+        stamps = np.asarray(stamps_ns, dtype=np.int64)
+        values = np.asarray(force, dtype=float)
+        if values.ndim == 1:
+            values = np.stack([np.zeros_like(values), np.zeros_like(values), values], axis=1)
+        out = StepResult([], [], [])
+        if stamps.size == 0 or self.refusal:
+            return out
+        if self.force_units is not None and self.force_units.scale != 1.0:
+            values = values * self.force_units.scale
+        finite = np.isfinite(values).all(axis=1)
+        running = self._newest_before(stamps, finite)
+        late = finite & (stamps <= running)
+        jump = self._find_jump(stamps, finite, late)
+        if jump is not None:        # the old timeline up to the jump, then the new one
+            out.extend(self.step(stamps[:jump], values[:jump]))
+            self._reanchor(int(stamps[jump]), out)
+            out.extend(self.step(stamps[jump:], values[jump:]))
+            return out
+        keep = self._screen(stamps, finite, running, late, out.incidents)
+        stamps, values = stamps[keep], values[keep]
+        if stamps.size == 0:
+            return out
+        if self._pending is not None:       # measuring: held until the window is full
+            self._pending.append((stamps, values))
+            if self._ready(int(stamps[-1] - self._pending[0][0][0])):
+                self._release(out)
+            return out
+        self._run(stamps, values, out)
+        return out
+
+    def _refuse(self, reason: str) -> None:
+        """Give this point no value from here on (its data break an assumption)."""
+        self.refusal = reason
+        self._pending = None
+        self.notes.append(f'{self.point}: no value: {reason}')
+
+    def _newest_before(self, stamps: np.ndarray, finite: np.ndarray) -> np.ndarray:
+        """Return the newest finite sample's stamp before each sample (earlier chunks too)."""
+        start = self._screened if self._screened is not None else np.iinfo(np.int64).min
+        ahead = np.where(finite, stamps, np.iinfo(np.int64).min)
+        return np.maximum.accumulate(np.concatenate([[start], ahead]))[:-1]
+
+    def _screen(self, stamps: np.ndarray, finite: np.ndarray, running: np.ndarray,
+                late: np.ndarray, incidents: list) -> np.ndarray:
+        """
+        Mask of samples to use: finite values, stamps strictly after every earlier one.
+
+        ``running`` is ``_newest_before``; ``late`` the finite samples not after it.
+        """
+        bad = ~finite
+        ended: list[tuple[int, DataIncident]] = []      # (where the run ended, incident)
+        self._count_runs('non_finite', bad, stamps, None, ended)
+        self._exclude_stamps(stamps[bad])
+        # keep the dropped stamps the chain has not passed yet (samples may wait for a
+        # measurement): the holes they leave are that incident, not gaps
+        kept = self._dropped[self._dropped >= self._last_stamp] if self._last_stamp is not None \
+            else self._dropped
+        self._dropped = np.sort(np.concatenate([kept, stamps[bad]]))
+        self._count_runs('late', late, stamps, running, ended)
+        # in the order the runs ended, as they would be reported sample by sample
+        incidents.extend(i for _, i in sorted(ended, key=lambda e: e[0]))
+        self._exclude_stamps(running[late])
+        good = ~bad & ~late
+        if good.any():
+            self._screened = int(stamps[good][-1])
+        return good
+
+    def _count_runs(self, key: str, mask: np.ndarray, stamps: np.ndarray,
+                    running: np.ndarray | None, incidents: list) -> None:
+        """
+        One incident per run of dropped samples, reported when the run ends (with its end).
+
+        A run carries over chunk boundaries, so its count (and whether it is one run or
+        two) is the same however the data are chunked.
+        """
+        open_run = self._open_runs.get(key)
+        edges = np.flatnonzero(np.diff(np.concatenate([[open_run is not None], mask])
+                                       .astype(np.int8)))
+        bounds = [0, *edges.tolist(), len(mask)]
+        for lo, hi in zip(bounds[:-1], bounds[1:]):
+            if lo == hi:
+                continue
+            if mask[lo]:
+                if open_run is None:            # a run starts here
+                    kind = key if running is None else \
+                        'duplicate' if stamps[lo] == running[lo] else 'out_of_order'
+                    after = None if running is None else int(running[lo])
+                    open_run = self._open_runs[key] = [kind, int(stamps[lo]), after, 0]
+                open_run[3] += hi - lo
+            elif open_run is not None:          # ... and ends here
+                incidents.append((lo, self._run_incident(self._open_runs.pop(key))))
+                open_run = None
+
+    def _run_incident(self, run: list) -> DataIncident:
+        kind, stamp, after, count = run
+        if kind == 'non_finite':
+            return DataIncident(self.point, kind, stamp, f'{count} NaN/inf sample(s) dropped')
+        return DataIncident(self.point, kind, stamp, f'{count} sample(s) not after the '
+                            f'previous stamp ({after / NS:.6f} s) dropped')
+
+    # -- time jumps ---------------------------------------------------------------------
+    def _find_jump(self, stamps: np.ndarray, finite: np.ndarray,
+                   late: np.ndarray) -> int | None:
+        """
+        Index of the first sample of a new timeline in this chunk, or None.
+
+        Late samples (not after the newest stamp) that follow one another like a sampled
+        signal, JUMP_SAMPLES in a row, are a jump back in time (or the newest stamp was a
+        stray one far ahead): the samples after them start afresh. Counted across chunks.
+        """
+        if self._late_run >= JUMP_SAMPLES:      # confirmed by the last chunk's last sample
+            self._late_run, self._late_last = 0, None
+            return 0
+        on_time = np.cumsum(finite & ~late)     # an on-time sample ends a run of late ones
+        run, last, seen = self._late_run, self._late_last, 0
+        limit = int(JUMP_STEP * NS)
+        for k in np.flatnonzero(late).tolist():     # few, except at a jump
+            t = int(stamps[k])
+            together = last is not None and on_time[k] == seen
+            run = run + 1 if together and last is not None and 0 < t - last <= limit else 1
+            last, seen = t, on_time[k]
+            if run >= JUMP_SAMPLES:
+                if k + 1 == len(stamps):
+                    break           # the new timeline starts with the next chunk
+                self._late_run, self._late_last = 0, None
+                return k + 1
+        if on_time[-1] != seen:     # on time after the last late sample: no run carries over
+            run, last = 0, None
+        self._late_run, self._late_last = run, last
+        return None
+
+    def _reanchor(self, stamp: int, out: StepResult) -> None:
+        """Start a new timeline at ``stamp``: time state afresh, rate/mounting/window kept."""
+        run = self._open_runs.pop('late', None)
+        jumped_from = self._screened
+        assert jumped_from is not None, 'a jump is from an accepted sample'
+        dropped = run[3] if run else 0
+        self._flush(out)
+        if self._measuring():
+            self._pending = []          # measure on the new timeline
+        # a pending gap (to a stray stamp ahead) was the jump itself: it goes with the rest
+        self._start_timeline()
+        out.incidents.append(DataIncident(
+            self.point, 'time_jump', stamp,
+            f'stamps went from {jumped_from / NS:.6f} s to {stamp / NS:.6f} s; '
+            f'{dropped} sample(s) before the new timeline was confirmed dropped, the open '
+            'block too; evaluation carries on'))
+
+    def _exclude_stamps(self, stamps: np.ndarray) -> None:
+        if len(stamps):
+            self._blocks.exclude_stamps(stamps)
+            self._seconds.exclude_stamps(stamps)
+
+    def _exclude_stamp(self, stamp: int) -> None:
+        self._blocks.exclude(stamp)
+        self._seconds.exclude(stamp)
+
+    # -- the rate-known path ----------------------------------------------------------
+    def _run(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        """Run samples of known rate and mounting: gaps, raw block counts, then the chain."""
+        previous = np.concatenate([[self._last_stamp if self._last_stamp is not None
+                                    else stamps[0]], stamps[:-1]])
+        step = stamps - previous
+        threshold = GAP_PERIODS * JITTER_ALLOWANCE * self._period_ns
+        gap = step > threshold
+        # consecutive gap steps ending at each sample, carried across chunks: SLOW_STEPS in a
+        # row are a stream slower than the rate, not gaps (decided per sample, so the
+        # answer does not depend on chunking)
+        run = self._gap_steps(gap)
+        slow = run >= SLOW_STEPS
+        if slow.any():
+            k = int(np.argmax(slow))
+            self._pending_gap = None        # not a gap: a rate
+            if self.fixed_rate is None:
+                if k:
+                    self._run(stamps[:k], values[:k], out)
+                self._pending_gap = None    # the run's first step was slowness, not a gap
+                # a new rate, measured anew from here (the slower samples before it made
+                # one-sample segments, which give nothing)
+                self._restart(int(stamps[k]) - 1, out)
+                self._gap_run = 0
+                self._measure_again(stamps[k:], values[k:], out)
+                return
+            if not self._active.get('slow_rate'):
+                rate = NS / float(step[k])
+                out.incidents.append(DataIncident(
+                    self.point, 'rate_mismatch', int(previous[k]),
+                    f'{rate:.1f} Hz from the stamps, {self.fixed_rate:g} Hz given'))
+            self._active['slow_rate'] = True
+        elif not gap[-1]:
+            self._active['slow_rate'] = False
+        # a hole left by dropped NaN samples is that incident, not a second one
+        i = np.searchsorted(self._dropped, previous, side='right')
+        explained = (i < len(self._dropped)) & \
+            (self._dropped[np.minimum(i, len(self._dropped) - 1)] < stamps) \
+            if len(self._dropped) else np.zeros(len(stamps), bool)
+        self._report_gaps(gap & ~explained, gap, run, previous, step, out)
+        self._gap_run = int(run[-1])
+        # pieces: cut at gaps and at raw block boundaries (where the count is checked)
+        block = stamps // self.block_ns
+        cuts = np.flatnonzero(gap | (block != np.concatenate([[self._raw_block
+                                                               if self._raw_block is not None
+                                                               else block[0]], block[:-1]])))
+        bounds = sorted({0, *cuts.tolist(), len(stamps)})
+        for lo, hi in zip(bounds[:-1], bounds[1:]):
+            if gap[lo]:   # the chain restarts after a gap; the blocks it touches go
+                self._restart(int(previous[lo]), out)
+                self._raw_gap = True
+            if self._raw_block is not None and block[lo] != self._raw_block:
+                if self._raw_block_done(out, int(stamps[lo])):
+                    self._measure_again(stamps[lo:], values[lo:], out)
+                    return
+            if self._raw_block is None or block[lo] != self._raw_block:
+                self._raw_block, self._raw_count = int(block[lo]), 0
+                # a block entered mid-way (start, restart) has too few samples to judge
+                self._raw_full = stamps[lo] - block[lo] * self.block_ns <= 1.5 * self._period_ns
+            self._raw_count += hi - lo
+            self._last_stamp = int(stamps[hi - 1])
+            self._chain(stamps[lo:hi], values[lo:hi], out)
+
+    def _gap_steps(self, gap: np.ndarray) -> np.ndarray:
+        """Count the consecutive gap steps ending at each sample (carried over chunks)."""
+        index = np.arange(len(gap))
+        last_normal = np.maximum.accumulate(np.where(gap, -1 - self._gap_run, index))
+        return np.where(gap, index - last_normal, 0)
+
+    def _report_gaps(self, unexplained: np.ndarray, gap: np.ndarray, run: np.ndarray,
+                     previous: np.ndarray, step: np.ndarray, out: StepResult) -> None:
+        """
+        Report one ``gap`` per run of gap steps, once the run is known not to be slowness.
+
+        The incident of a run's first step waits until a normal step ends the run (or the
+        data end); a run that reaches SLOW_STEPS is a rate instead and drops it.
+        """
+        after_gap = np.concatenate([[True], gap[:-1]])
+        for k in np.flatnonzero(gap | after_gap):       # only where a run starts or ends
+            if not gap[k] and self._pending_gap is not None:
+                out.incidents.append(self._pending_gap)
+                self._pending_gap = None
+            if gap[k] and run[k] == 1 and unexplained[k] and not self._active.get('slow_rate'):
+                self._pending_gap = DataIncident(
+                    self.point, 'gap', int(previous[k]),
+                    f'no samples for {step[k] / NS:.3f} s (until t = '
+                    f'{(previous[k] + step[k]) / NS:.6f} s)')
+            if run[k] >= SLOW_STEPS:
+                self._pending_gap = None
+
+    def _raw_block_done(self, out: StepResult, next_stamp: int | None) -> bool:
+        """
+        Check the finished raw block's sample count; True if a new rate must be measured.
+
+        ``next_stamp`` None: the end of data (the block is judged, nothing restarts).
+        """
+        expected = self.block_duration * self._known_rate
+        count, gapped = self._raw_count, self._raw_gap or not self._raw_full
+        self._raw_gap = False
+        deviation = abs(count - expected) / expected
+        assert self._raw_block is not None, 'judged only once a raw block was entered'
+        start = self._raw_block * self.block_ns
+        if self.fixed_rate is None:
+            if not gapped and deviation > RATE_CHANGE:
+                self._blocks.exclude(start)
+                if next_stamp is None:
+                    return False
+                self._restart(next_stamp - 1, out)
+                return True
+            return False
+        wrong = not gapped and deviation > RATE_TOLERANCE
+        if wrong:
+            self._blocks.exclude(start)
+            if not self._active.get('rate_mismatch'):
+                out.incidents.append(DataIncident(
+                    self.point, 'rate_mismatch', start,
+                    f'{count / self.block_duration:.1f} Hz measured over a block, '
+                    f'{self.fixed_rate:g} Hz given'))
+        if not gapped:
+            self._active['rate_mismatch'] = wrong
+        return False
+
+    def _restart(self, stamp: int, out: StepResult) -> None:
+        """End the running segment (flush its resampler) and start afresh at the next sample."""
+        self._flush(out)
+        self._exclude_stamp(stamp)
+        self._resampler = None
+
+    def _flush(self, out: StepResult) -> None:
+        if self._resampler is not None:
+            g, v = self._resampler.finish()
+            self._weigh(g, v, out)
+
+    def _chain(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        if self._resampler is None:
+            self._resampler = UniformResampler(self._known_rate, 3)
+            assert self._filters is not None, 'designed with the rate'
+            self._filters.reset()
+            if self._spectrum_segment is not None:
+                rate = self._known_rate
+                if rate not in self.spectra:
+                    self.spectra[rate] = WelchSpectrum(rate, 3, self._spectrum_segment)
+                self._spectrum = self.spectra[rate]
+                self._spectrum.restart()       # a new resampler segment: not contiguous
+            self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
+        g, v = self._resampler.step(stamps, values)
+        self._weigh(g, v, out)
+
+    def _weigh(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
+        if len(stamps) == 0:
+            return
+        # R f row by row, element-wise: a BLAS product picks another kernel for one-row
+        # chunks and would change the last bits with the chunking
+        r = self._rotation
+        assert r is not None and self._filters is not None, 'mounting and rate are known'
+        carbody = values[:, 0:1] * r[:, 0] + values[:, 1:2] * r[:, 1] + values[:, 2:3] * r[:, 2]
+        if self._spectrum is not None:
+            self._spectrum.add(carbody)
+        squares = np.square(self._filters.step(carbody))
+        settling = stamps < self._settle_until
+        for b in self._blocks.add(stamps, squares, settling):
+            self._close_block(b, out)
+        for s in self._seconds.add(stamps, squares, settling):
+            self._close_second(s, out)
+
+    # -- blocks -----------------------------------------------------------------------
+    def _close_block(self, block: _Bin, out: StepResult) -> None:
+        end = (block.index + 1) * self.block_ns
+        expected = self.block_duration * self._known_rate
+        valid = not block.excluded and block.count and \
+            abs(block.count - expected) <= RATE_TOLERANCE * expected
+        rms = np.sqrt(block.sum_squares / block.count) if valid else np.full(3, math.nan)
+        if valid:
+            self._window.append(rms)
+        self.history.append([(end, rms, bool(valid))])
+        window = np.array(self._window).reshape(-1, 3)
+        p95 = a_p95(window)
+        out.updates.append(ComfortUpdate(
+            point=self.point, stamp_ns=end, block_rms=float(rms[2]),
+            n_mv_en12299=n_mv_en12299(p95) if len(window) else math.nan,
+            n_mv_gaussian=n_mv_gaussian_of_blocks(window[:, 2]),
+            warming_up=len(window) < self.evaluation_blocks, valid_blocks=len(window),
+            n_mv_vertical_en12299=6.0 * float(p95[2]), a_p95=triple(p95)))
+
+    def _close_second(self, second: _Bin, out: StepResult) -> None:
+        self._cc.append(second)
+        window = list(self._cc)
+        contiguous = len(window) == self._cc.maxlen and \
+            window[-1].index - window[0].index == len(window) - 1
+        expected = CC_STEP * self._known_rate
+        valid = contiguous and all(not s.excluded and abs(s.count - expected) <=
+                                   max(1.0, RATE_TOLERANCE * expected) for s in window)
+        cc = np.sqrt(np.sum([s.sum_squares for s in window], axis=0)
+                     / sum(s.count for s in window)) if valid else np.full(3, math.nan)
+        out.continuous.append(ContinuousComfort(self.point, (second.index + 1) * CC_STEP * NS,
+                                                triple(cc)))
+
+    def finish(self) -> StepResult:
+        """
+        End of data: run what waits, flush the resampler, close the last block if complete.
+
+        What waits for a measurement is measured with what there is; the open block (and
+        second) counts if its data reach its end, else it is dropped.
+
+        A block closes when a sample of the next block arrives, so without this the last
+        complete block of a record would never count.
+        """
+        out = StepResult([], [], [])
+        for key in list(self._open_runs):       # runs of dropped samples still open
+            out.incidents.append(self._run_incident(self._open_runs.pop(key)))
+        while self._measuring():                 # a release may find a rate change
+            self._release(out, final=True)
+        if self._pending_gap is not None:
+            out.incidents.append(self._pending_gap)
+            self._pending_gap = None
+        if self._raw_block is not None and self._last_stamp is not None and \
+                (self._raw_block + 1) * self.block_ns - self._last_stamp <= 1.5 * self._period_ns:
+            self._raw_block_done(out, None)      # the last block's count is judged too
+        self._flush(out)
+        self._resampler = None
+        if self._last_stamp is not None and self.rate is not None:
+            for bins, close in ((self._blocks, self._close_block),
+                                (self._seconds, self._close_second)):
+                b = bins.take_open()
+                if b is not None and \
+                        (b.index + 1) * bins.width - self._last_stamp <= 1.5 * self._period_ns:
+                    close(b, out)
+        return out
+
+    def take_spectrum(self) -> WelchSpectrum | None:
+        """Return the spectrum measured since the last take, at the rate in use."""
+        return self._spectrum.take() if self._spectrum is not None else None
+
+    def record_summary(self) -> dict:
+        """Whole-record values over every valid block (what ``replay --json`` reports)."""
+        rows = self.history.rows
+        return {**comfort_of_blocks(rows['rms'][rows['valid']]),
+                'sample_rate': self.rate if self.rate is not None else math.nan,
+                'mounting': self.mounting.as_dict() if self.mounting else None}
+
+    def first_valid_block_start(self) -> int | None:
+        """Stamp (ns) where this point's first valid block began; None without one."""
+        ends = self.history.rows['end_ns'][self.history.rows['valid']]
+        return int(ends[0]) - self.block_ns if len(ends) else None
+
+    def periods(self, origin_ns: int) -> list[dict]:
+        """
+        Return the values of every evaluation period this point has a closed block in.
+
+        Periods are ``evaluation_blocks`` blocks long (5 min), one after the other from
+        ``origin_ns`` (a block boundary: the record's first valid block, shared by every
+        point; the filters' settling before it belongs to no period). Each period's values
+        are over its own valid blocks only (the rolling value at its end may reach back
+        into the period before).
+        """
+        rows = self.history.rows
+        rows = rows[rows['end_ns'] - self.block_ns >= origin_ns]
+        if not len(rows):
+            return []
+        period_ns = self.evaluation_blocks * self.block_ns
+        index = (rows['end_ns'] - self.block_ns - origin_ns) // period_ns
+        starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
+        out = []
+        for lo, hi in zip(starts, np.r_[starts[1:], len(rows)]):
+            part = rows[lo:hi]
+            begin = origin_ns + int(index[lo]) * period_ns
+            # the end of its last closed block: start + 5 min unless the record ends first
+            out.append({'period_start': begin, 'period_end': int(part['end_ns'][-1]),
+                        **comfort_of_blocks(part['rms'][part['valid']])})
+        return out
+
+
+@dataclass
+class ComfortMonitor:
+    """Any number of points, each with its own estimator; one point's problems stay its own."""
+
+    points: list[str]
+    sample_rate: float | None = None              # None: measured per point from its stamps
+    weighting: str = 'en12299'
+    block_duration: float = 5.0
+    evaluation_blocks: int = 60
+    mountings: dict[str, MountingSpec] = field(default_factory=dict)   # absent: auto
+    spectrum_segment: float | None = None         # s; None: no measured spectra
+    units: str = 'auto'                           # of the samples: auto, m/s2 or g
+    estimators: dict[str, PointEstimator] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.estimators = {p: PointEstimator(p, self.sample_rate, self.weighting,
+                                             self.block_duration, self.evaluation_blocks,
+                                             self.mountings.get(p),
+                                             spectrum_segment=self.spectrum_segment,
+                                             units=self.units)
+                           for p in self.points}
+
+    def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:
+        return self.estimators[point].step(stamps_ns, force)
+
+    def finish(self) -> StepResult:
+        """End of data on every point (see ``PointEstimator.finish``)."""
+        out = StepResult([], [], [])
+        for estimator in self.estimators.values():
+            out.extend(estimator.finish())
+        return out
+
+
+class BlockCollator:
+    """
+    Groups per-point updates by block, so one comfort message carries every point.
+
+    A released message carries, for its stamp, only the updates of that stamp: a value is
+    never published under another block's stamp, and each (stamp, point) exactly once.
+
+    Each point keeps its own watermark (its newest stamp). A block is released when every
+    point has reported it, has moved past it, or is more than one ``step`` (s) behind it
+    (silent or stalled), and at the latest when a point that reported it reports the next
+    block: a point that stops, or whose clock runs ahead, cannot hold the others back, and
+    one lagging by less than a block is waited for, for one block at most. An update that
+    comes after its block was released goes out in a message of its own, with its own
+    stamp (a later message, an earlier stamp); a second update of a (stamp, point) already
+    released is dropped (the estimator closes each block once).
+    """
+
+    RELEASED_KEPT = 1024          # blocks remembered as released (85 min of 5-s blocks)
+
+    def __init__(self, points: list[str], step: float = 5.0):
+        self.points = list(points)
+        self.step_ns = int(round(step * NS))
+        self._pending: dict[int, dict[str, ComfortUpdate]] = {}
+        self._newest: dict[str, int] = {}
+        # stamp -> the points released under it; insertion-ordered, bounded
+        self._released: dict[int, set[str]] = {}
+
+    def add(self, updates: list) -> list[tuple[int, list]]:
+        """Take updates; return the messages now complete: (stamp, that stamp's updates)."""
+        late: dict[int, dict[str, ComfortUpdate]] = {}
+        for u in updates:
+            self._newest[u.point] = max(self._newest.get(u.point, u.stamp_ns), u.stamp_ns)
+            released = self._released.get(u.stamp_ns)
+            if released is None:
+                self._pending.setdefault(u.stamp_ns, {})[u.point] = u
+            elif u.point not in released:   # too late for its block: a message of its own
+                late.setdefault(u.stamp_ns, {})[u.point] = u
+        out = [self._release(s, late.pop(s)) for s in sorted(late)]
+        out += [self._release(s, self._pending.pop(s)) for s in sorted(self._pending)
+                if self._ready(s)]
+        return sorted(out, key=lambda m: m[0])
+
+    def _ready(self, stamp: int) -> bool:
+        reported = self._pending[stamp]
+        if max(self._newest[q] for q in reported) >= stamp + self.step_ns:
+            return True         # a point that reported it is a block further: wait no more
+        for p in self.points:
+            newest = self._newest.get(p)
+            if p in reported or newest is None:
+                continue
+            if stamp - self.step_ns <= newest < stamp:      # just behind: it will come
+                return False
+        return True
+
+    def flush(self) -> list[tuple[int, list]]:
+        """Release every block still waiting (end of data)."""
+        return [self._release(s, self._pending.pop(s)) for s in sorted(self._pending)]
+
+    def _release(self, stamp: int, block: dict[str, ComfortUpdate]) -> tuple[int, list]:
+        self._released.setdefault(stamp, set()).update(block)
+        if len(self._released) > self.RELEASED_KEPT:
+            del self._released[next(iter(self._released))]
+        return stamp, [block[p] for p in self.points if p in block]

@@ -1,0 +1,24 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The one configuration contract: the YAML file, its parameters and their bounds.
+
+What lives here: every user-set parameter with its unit, default and bounds, the resolution of
+a parameters file's sections (``parameters``), and what the launch files take from it
+(``launch_support``).
+
+It may import everything below it (base, science, bags, interface); never pipeline, the CLI
+or ROS (the nodes turn this contract into ROS parameters).
+"""

@@ -1,0 +1,99 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What the launch files need to know about the package: its files and a config's values.
+
+Used by ``launch/*.launch.py``; kept here so both launch files share one lookup.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from .parameters import (default_config_path, ESTIMATOR_NODE, node_view, PACKAGE_NAME,
+                         read_document, read_sections)
+
+
+def package_file(*path: str) -> str:
+    """Return the installed path of a file of this package (ament index share directory)."""
+    from ament_index_python.packages import get_package_share_directory
+    return os.path.join(get_package_share_directory(PACKAGE_NAME), *path)
+
+
+def config_parameter(config: str, node: str, name: str, namespace: str = '/') -> Any:
+    """
+    Look a parameter up as ``namespace``/``node`` will see it: ``config`` over the package's.
+
+    The node declares the package values as defaults and the launch file passes ``config``
+    (which may hold only some values), so the package file is read first, then ``config``,
+    each through the resolver the command line uses (``parameters.node_view``: sections
+    matched as rclpy matches them, wildcards included).
+    """
+    values: dict[str, Any] = {}
+    for path in (default_config_path(), Path(config)):
+        where = f'config file {path}'
+        values.update(node_view(read_sections(read_document(path), where), node, namespace))
+    return values.get(name)
+
+
+# Condition monitoring in the simulation (ride_comfort.launch.py, `ride-comfort run`): the
+# identification's baseline is the package's vehicle, which is the simulated car. Elsewhere
+# it is off by default (config identify_period 0): against a real vehicle that baseline
+# means nothing, and without /vehicle/speed its status went STALE every period.
+SIMULATION_IDENTIFY_PERIOD = 600.0     # s of data
+
+
+def is_package_config(config: str) -> bool:
+    """Tell whether ``config`` is the package's own parameter file (not a user's)."""
+    return Path(config).resolve() == default_config_path().resolve()
+
+
+def recorded_topics(config: str) -> list[str]:
+    """
+    Every topic the launch's nodes publish with ``config``: what its recorder records.
+
+    The simulator's streams (its fixed points), the estimator's outputs for the config's
+    ``point_names`` and the config's ``imu_topics`` (a user's ``/imu/data``, ``cab``).
+    """
+    from ..interface.topics import package_topics
+    from ..model.vehicle import POINT_NAMES
+    points = config_parameter(config, ESTIMATOR_NODE, 'point_names') or []
+    imu = config_parameter(config, ESTIMATOR_NODE, 'imu_topics') or []
+    return sorted(set(package_topics(POINT_NAMES)) | set(package_topics(points)) | set(imu))
+
+
+AGGREGATOR_PACKAGE = 'diagnostic_aggregator'
+
+
+def aggregator(sim_time: bool) -> tuple[dict[str, Any] | None, str]:
+    """
+    Return the aggregator node's launch_ros ``Node`` arguments, or None and why not.
+
+    diagnostic_aggregator is optional (not an exec_depend: the package works without it),
+    so ``aggregator:=true`` where it is missing is a log line, not a failed launch.
+    """
+    from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
+    try:
+        get_package_share_directory(AGGREGATOR_PACKAGE)
+    except PackageNotFoundError:
+        return None, (f'aggregator:=true: {AGGREGATOR_PACKAGE} is not installed (apt install '
+                      'ros-jazzy-diagnostic-aggregator); not started')
+    # the analyzers file's top key is the node name the file is written for
+    return {'package': AGGREGATOR_PACKAGE, 'executable': 'aggregator_node',
+            'name': 'analyzers', 'output': 'screen',
+            'parameters': [package_file('config', 'diagnostic_aggregator.yaml'),
+                           {'use_sim_time': sim_time}]}, ''

@@ -1,0 +1,136 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``ride-comfort fleet-report``: a fleet's RESULTS as PNG figures and one Markdown page.
+
+The distributions are over whole evaluation periods (``valid_blocks`` equal to
+``evaluation_blocks``): a short period (the end of a record, or one cut by excluded
+blocks) is counted, but its N_MV is over fewer blocks than EN 12299's 5 min and is left
+out of the figures and the worst-periods table.
+"""
+
+from __future__ import annotations
+
+import csv
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from .results import read_results
+from .rows import BAG, PERIOD
+from ..comfort.indices import comfort_class
+from ..reports.figures import comfort_bands, pyplot, save
+
+NS = 1_000_000_000
+WORST = 20                  # rows of the worst-periods table
+NO_VEHICLE = '(none)'       # the label of rows without a vehicle id
+
+
+def _utc(stamp_ns: int) -> str:
+    return datetime.fromtimestamp(stamp_ns / NS, timezone.utc).strftime('%Y-%m-%d %H:%M:%S')
+
+
+def _whole(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [r for r in rows if r['kind'] == PERIOD and r['n_mv_en12299'] is not None
+            and r['valid_blocks'] == r['evaluation_blocks']]
+
+
+def _stats(values: Sequence[float]) -> list[str]:
+    v = np.asarray(values, dtype=float)
+    return [str(len(v))] + [f'{x:.3f}' for x in (np.median(v), np.percentile(v, 95), v.max())]
+
+
+def _groups(rows, key) -> dict[str, list[float]]:
+    out: dict[str, list[float]] = {}
+    for r in rows:
+        out.setdefault(key(r), []).append(r['n_mv_en12299'])
+    return dict(sorted(out.items()))
+
+
+def _boxes(groups: dict[str, list[float]], title: str, xlabel: str, path: Path) -> Path:
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(groups) + 3), 4.6),
+                           constrained_layout=True)
+    names = list(groups)
+    ax.boxplot([groups[n] for n in names], whis=(5, 95), showfliers=True)
+    ax.set_xticks(range(1, len(names) + 1), names, rotation=30 if len(names) > 6 else 0)
+    top = max(max(v) for v in groups.values())
+    ax.set_ylim(0.0, max(1.2 * top, 1.0))
+    comfort_bands(ax, labels=True)
+    ax.set_title(title + ' (box: quartiles; whiskers: 5th-95th percentile)', fontsize=10)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel('N_MV, EN 12299 standard method (5-min periods)')
+    ax.grid(True, axis='y', alpha=0.3)
+    return save(fig, path)
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    def cells(values):
+        return '| ' + ' | '.join(str(v).replace('|', '\\|') for v in values) + ' |'
+    return [cells(header), '|' + '---|' * len(header)] + [cells(r) for r in rows]
+
+
+def write_report(results: str | Path, out: Path) -> list[Path]:
+    """Write the figures, ``worst_periods.csv`` and ``report.md`` into ``out``."""
+    rows = read_results(results).to_pylist()
+    periods = [r for r in rows if r['kind'] == PERIOD]
+    whole = _whole(rows)
+    bags = {r['bag'] for r in rows}
+    failed = [r for r in rows if r['kind'] == BAG and r['error']]
+    written: list[Path] = []
+    lines = [f'# Fleet ride comfort: {results}', '',
+             f'{len(bags)} bags ({len(failed)} could not be evaluated), {len(periods)} '
+             f'evaluation periods, {len(whole)} of them whole (the figures and tables use '
+             f'those; {len(periods) - len(whole)} short ones are left out).', '']
+    header = ['', 'whole periods', 'median N_MV', 'P95 N_MV', 'max N_MV']
+    if whole:
+        by_point = _groups(whole, lambda r: r['point'])
+        by_vehicle = _groups(whole, lambda r: r['vehicle'] or NO_VEHICLE)
+        written.append(_boxes(by_point, 'N_MV per carbody point', 'point',
+                              out / 'n_mv_by_point.png'))
+        written.append(_boxes(by_vehicle, 'N_MV per vehicle (every point)', 'vehicle',
+                              out / 'n_mv_by_vehicle.png'))
+        lines += ['## Per point', '', '![N_MV per point](n_mv_by_point.png)', '']
+        lines += _table(['point'] + header[1:], [[k] + _stats(v) for k, v in by_point.items()])
+        lines += ['', '## Per vehicle', '', '![N_MV per vehicle](n_mv_by_vehicle.png)', '']
+        lines += _table(['vehicle'] + header[1:],
+                        [[k] + _stats(v) for k, v in by_vehicle.items()])
+        worst = sorted(whole, key=lambda r: (-r['n_mv_en12299'], r['bag'], r['point'],
+                                             r['period_start']))[:WORST]
+        columns = ['N_MV', 'class', 'vehicle', 'point', 'start (UTC)', 'bag', 'warnings']
+        table = [[f"{r['n_mv_en12299']:.3f}", comfort_class(r['n_mv_en12299']),
+                  r['vehicle'] or NO_VEHICLE, r['point'], _utc(r['period_start']), r['bag'],
+                  str(r['warning_count'])] for r in worst]
+        lines += ['', f'## The {len(worst)} worst periods', ''] + _table(columns, table)
+        with (out / 'worst_periods.csv').open('w', newline='') as f:
+            writer = csv.writer(f)
+            writer.writerow(['n_mv_en12299', 'class', 'vehicle', 'point', 'period_start_ns',
+                             'period_end_ns', 'bag', 'content_key', 'warning_count'])
+            for r in worst:
+                writer.writerow([repr(r['n_mv_en12299']), comfort_class(r['n_mv_en12299']),
+                                 r['vehicle'] or '', r['point'], r['period_start'],
+                                 r['period_end'], r['bag'], r['content_key'],
+                                 r['warning_count']])
+        written.append(out / 'worst_periods.csv')
+    else:
+        lines += ['No whole evaluation period: nothing to plot.']
+    if failed:
+        lines += ['', '## Bags that could not be evaluated', '']
+        lines += _table(['bag', 'error'], [[r['bag'], r['error']] for r in failed])
+    (out / 'report.md').write_text('\n'.join(lines) + '\n')
+    written.append(out / 'report.md')
+    return written

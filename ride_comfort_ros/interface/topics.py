@@ -1,0 +1,112 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Topic names, message types and frame ids: the package's ROS interface, in one place.
+
+The offline command line writes bags with exactly these, and the nodes publish them.
+
+* ``/carbody/<point>/imu`` (sensor_msgs/msg/Imu), frame ``carbody_<point>``: REP 145
+  specific force (z up, +9.80665 m/s^2 at rest), pitch rate on y; no orientation.
+* ``/track/irregularity`` (sensor_msgs/msg/JointState): ``name`` = axle_1..axle_4 (axle 1
+  leads), ``position`` = vertical irregularity under the axle (m, up positive),
+  ``velocity`` = its time derivative (m/s); ``effort`` empty.
+* ``/comfort/n_mv`` (sensor_msgs/msg/JointState), stamped with the end of the latest block:
+  for every point, ``name`` entries ``<point>/n_mv_en12299``, ``<point>/n_mv_gaussian``,
+  ``<point>/warming_up`` (1 while the 5-min window is incomplete, else 0) and
+  ``<point>/block_rms`` (W_ab-weighted vertical rms of the last 5-s block, m/s^2; NaN if
+  excluded), ``<point>/n_mv_vertical_en12299`` (6 a_ZP95, the vertical part), values in
+  ``position``. ``n_mv_en12299`` is the standard method over three axes.
+* ``/comfort/cc`` (sensor_msgs/msg/JointState), every second of data: continuous comfort,
+  names ``<point>/cc_x``, ``<point>/cc_y``, ``<point>/cc_z`` (5-s weighted rms, m/s^2; NaN
+  while not valid), values in ``position``.
+* ``/comfort/<point>/n_mv`` (std_msgs/msg/Float64): the EN 12299 value alone, for plotting.
+* ``/comfort/predicted_n_mv`` (sensor_msgs/msg/JointState, transient local): the spectral
+  model's eq. (47) value, names ``<point>/n_mv_gaussian``.
+* ``/diagnostics`` (diagnostic_msgs/msg/DiagnosticArray): one status per point, and
+  ``ride_comfort: condition`` when the estimator identifies the vehicle.
+* ``/vehicle/speed`` (geometry_msgs/msg/TwistStamped), frame ``carbody``, 10 Hz of data:
+  the running speed in ``twist.linear.x`` (m/s, forward positive), the rest zero.
+  ``identify`` and the estimator read it (any publisher of this type and meaning will do).
+* ``/vehicle/condition`` (std_msgs/msg/String, transient local): the estimator's latest
+  identification as one JSON object, the ``identify --json`` contract.
+"""
+
+from __future__ import annotations
+
+
+IMU_TYPE = 'sensor_msgs/msg/Imu'
+JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
+FLOAT64_TYPE = 'std_msgs/msg/Float64'
+DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
+CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
+SPEED_TYPE = 'geometry_msgs/msg/TwistStamped'
+STRING_TYPE = 'std_msgs/msg/String'
+
+TRACK_TOPIC = '/track/irregularity'
+COMFORT_TOPIC = '/comfort/n_mv'
+CC_TOPIC = '/comfort/cc'
+PREDICTED_TOPIC = '/comfort/predicted_n_mv'
+DIAGNOSTICS_TOPIC = '/diagnostics'
+CLOCK_TOPIC = '/clock'
+SPEED_TOPIC = '/vehicle/speed'
+CONDITION_TOPIC = '/vehicle/condition'
+SPEED_FRAME = 'carbody'
+SPEED_STEP = 0.1             # s of data between /vehicle/speed messages
+AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
+COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
+                  'n_mv_vertical_en12299')
+CC_FIELDS = ('cc_x', 'cc_y', 'cc_z')
+
+
+def imu_topic(point: str) -> str:
+    """IMU topic of a carbody point."""
+    return f'/carbody/{point}/imu'
+
+
+def frame_id(point: str) -> str:
+    """Frame id of a carbody point's IMU."""
+    return f'carbody_{point}'
+
+
+def point_comfort_topic(point: str) -> str:
+    """Plain-number EN 12299 N_MV topic of a point."""
+    return f'/comfort/{point}/n_mv'
+
+
+# how a topic is offered, all reliable: SENSOR (the 500 Hz streams, keep last STREAM_DEPTH),
+# RELIABLE, LATCHED (transient local too: published once, handed to late subscribers)
+SENSOR, RELIABLE, LATCHED = 'sensor', 'reliable', 'latched'
+# messages a stream's writer keeps for resending, and a drained reader holds. A reliable
+# writer resends a dropped sample when the reader's NACK answers its heartbeat (Fast DDS:
+# every 3 s), so its history must outlast that at the fastest pace: 60 000 is 7.5 s of a
+# 500 Hz stream at rate_factor 16. Measured (run at 8x beside 2 busy loops on 2 cores):
+# with 10 000 (2.5 s) 1-13 % of each stream was lost in 3 of 4 runs, with 60 000 none in 4.
+# The writer's memory did not change (150 MB RSS either way): acknowledged samples go.
+STREAM_DEPTH = 60_000
+
+
+def package_topics(points) -> dict[str, tuple[str, str]]:
+    """Every topic the two nodes publish for ``points``: topic -> (type, QoS kind)."""
+    topics = {imu_topic(p): (IMU_TYPE, SENSOR) for p in points}
+    topics.update({TRACK_TOPIC: (JOINT_STATE_TYPE, SENSOR),
+                   COMFORT_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
+                   CC_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
+                   PREDICTED_TOPIC: (JOINT_STATE_TYPE, LATCHED),
+                   DIAGNOSTICS_TOPIC: (DIAGNOSTICS_TYPE, RELIABLE),
+                   CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE),
+                   SPEED_TOPIC: (SPEED_TYPE, RELIABLE),
+                   CONDITION_TOPIC: (STRING_TYPE, LATCHED)})
+    topics.update({point_comfort_topic(p): (FLOAT64_TYPE, RELIABLE) for p in points})
+    return topics

@@ -1,0 +1,215 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What a run gives: the record of the estimator's outputs, its settings, its written outputs.
+
+``simulate`` and ``replay`` both fill a ``ComfortRecord`` and write the estimator's outputs
+through ``ComfortOutputs``; ``conclude`` turns the record into its summary and warnings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+
+from ..bags.writer import BagWriter
+from ..comfort.estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
+                                 ContinuousComfort, DataIncident, MOUNTING_WINDOW, RATE_WINDOW,
+                                 SETTLE_TIME, StepResult)
+from ..comfort.mounting import MountingSpec
+from ..comfort.series import ContinuousSeries, UpdateSeries
+from ..comfort.spectra import WelchSpectrum
+from ..interface import provenance
+from ..interface.diagnostics import point_status
+from ..interface.messages import cc_message, comfort_message, diagnostics_message, float64_message
+from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
+                                FLOAT64_TYPE, JOINT_STATE_TYPE, point_comfort_topic)
+
+NS = 1_000_000_000
+START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
+OUTPUT_BATCH = 4096          # replay's outputs are written this many rows at a time
+SUMMARY_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95',
+                'valid_blocks', 'sample_rate', 'mounting')
+
+
+@dataclass
+class ComfortRecord:
+    """Everything the estimator produced over a run."""
+
+    points: list[str]
+    # the rolling series as columns: a day of three points is ~15 MB, not ~125 MB of objects
+    updates: UpdateSeries = field(default_factory=UpdateSeries)
+    incidents: list[DataIncident] = field(default_factory=list)
+    continuous: ContinuousSeries = field(default_factory=ContinuousSeries)
+    warnings: list[str] = field(default_factory=list)
+    summary: dict[str, dict] = field(default_factory=dict)      # key -> point -> value
+    periods: dict[str, list[dict]] = field(default_factory=dict)   # point -> its periods
+    counts: dict[str, int] = field(default_factory=dict)        # messages read per topic
+    truncated: bool = False
+    formats: list[str] = field(default_factory=list)            # storage of each bag file
+    interrupted: int = 0            # the signal that stopped the run early (0: it ran out)
+    duration: float = 0.0           # seconds simulated or read (stamps)
+    messages_written: int = 0       # into the output bag
+    provenance: dict[str, str] = field(default_factory=dict)   # the read bag's custom_data
+    # point -> Welch PSD of its carbody-frame specific force at the rate used longest
+    # (only with EstimatorSettings.spectrum_segment)
+    spectra: dict[str, WelchSpectrum] = field(default_factory=dict)
+    kept: dict[str, list[bytes]] = field(default_factory=dict)  # replay(keep=...): payloads
+    reasons: dict[str, str] = field(default_factory=dict)      # point -> why it has no value
+
+    def add(self, result: StepResult) -> None:
+        self.updates.extend(result.updates)
+        self.incidents += result.incidents
+        self.continuous.extend(result.continuous)
+
+
+class ComfortOutputs:
+    """Writes the estimator's outputs to a bag: /comfort/n_mv and /cc, per point, /diagnostics."""
+
+    def __init__(self, writer: BagWriter, points: Sequence[str], block_duration: float = 5.0):
+        self.writer = writer
+        self.points = list(points)
+        writer.add_topic(COMFORT_TOPIC, JOINT_STATE_TYPE)
+        writer.add_topic(CC_TOPIC, JOINT_STATE_TYPE)
+        writer.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE)
+        for p in self.points:
+            writer.add_topic(point_comfort_topic(p), FLOAT64_TYPE)
+        self.collator = BlockCollator(self.points, block_duration)
+        self.cc_collator = BlockCollator(self.points, CC_STEP)
+        self._latest: dict[str, ComfortUpdate] = {}
+
+    def add(self, updates: Sequence[ComfortUpdate],
+            continuous: Sequence[ContinuousComfort] = ()) -> None:
+        for u in updates:
+            self.writer.write(point_comfort_topic(u.point), u.stamp_ns,
+                              float64_message(u.n_mv_en12299))
+        self._write(self.collator.add(list(updates)))
+        for stamp, latest in self.cc_collator.add(list(continuous)):
+            self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
+
+    def flush(self) -> None:
+        self._write(self.collator.flush())
+        for stamp, latest in self.cc_collator.flush():
+            self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
+
+    def _write(self, blocks: list[tuple[int, list[ComfortUpdate]]]) -> None:
+        for stamp, block in blocks:
+            self.writer.write(COMFORT_TOPIC, stamp, comfort_message(stamp, block))
+            # a message holds only its stamp's updates; the status is each point's latest
+            self._latest.update((u.point, u) for u in block)
+            self.writer.write(DIAGNOSTICS_TOPIC, stamp, diagnostics_message(
+                stamp, [point_status(p, self._latest.get(p)) for p in self.points]))
+
+
+@dataclass(frozen=True)
+class EstimatorSettings:
+    """How the estimator runs: rate (None = from the stamps), weighting, blocks, mountings."""
+
+    sample_rate: float | None = None
+    weighting: str = 'en12299'
+    block_duration: float = 5.0
+    evaluation_blocks: int = 60
+    mountings: tuple[MountingSpec, ...] = ()       # per point, or one for all; () = auto
+    spectrum_segment: float | None = None          # s: keep measured spectra (the report)
+    units: str = 'auto'                            # of the IMU samples: auto, m/s2 or g
+    stamps: str = 'auto'                           # which time stamps them: auto, header, log
+
+    def monitor(self, points: Sequence[str]) -> ComfortMonitor:
+        specs = list(self.mountings) * len(points) if len(self.mountings) == 1 \
+            else list(self.mountings)
+        return ComfortMonitor(list(points), self.sample_rate, self.weighting,
+                              self.block_duration, self.evaluation_blocks,
+                              dict(zip(points, specs)), self.spectrum_segment, self.units)
+
+
+def closing(writer: BagWriter) -> list[str]:
+    """Warn when the output bag could only be closed after a failed write."""
+    if writer.ending == 'complete':
+        return []
+    return [f'bag {writer.path}: closed after a failed write ({writer.ending}); it holds the '
+            f'{writer.count} messages written before']
+
+
+def conclude(record: ComfortRecord, monitor: ComfortMonitor,
+             estimator: EstimatorSettings) -> None:
+    """Whole-record summary per point, and a warning for every null and short record."""
+    record.summary = _summary(monitor)
+    record.spectra = measured_spectra(monitor)
+    # every point's periods from the record's first valid block: one grid for all points
+    firsts = [f for est in monitor.estimators.values()
+              if (f := est.first_valid_block_start()) is not None]
+    record.periods = {p: est.periods(min(firsts)) for p, est in monitor.estimators.items()} \
+        if firsts else {}
+    notes: list[str] = []
+    for p, est in monitor.estimators.items():
+        notes += est.notes
+        valid = record.summary['valid_blocks'][p]
+        if est.refusal:
+            record.reasons[p] = est.refusal         # said in its notes already
+        else:
+            notes += _explain(p, valid, est, estimator)
+            if valid == 0:
+                record.reasons[p] = _no_block_reason(est, estimator)
+    record.warnings += notes + [str(i) for i in record.incidents]
+
+
+def no_value(record: ComfortRecord) -> str:
+    """Why no point has any value ('' when one has): the reasons of every point."""
+    if not record.points or any(p not in record.reasons for p in record.points):
+        return ''
+    return '; '.join(f'{p}: {record.reasons[p]}' for p in record.points)
+
+
+def measured_spectra(monitor: ComfortMonitor) -> dict[str, WelchSpectrum]:
+    """Point -> its measured spectrum at the rate it was sampled at longest (with spectra on)."""
+    return {p: max(est.spectra.values(), key=lambda s: s.segments)
+            for p, est in monitor.estimators.items() if est.spectra}
+
+
+def _summary(monitor: ComfortMonitor) -> dict[str, dict]:
+    """Whole-record values: key -> point -> value (what ``replay --json`` reports)."""
+    per_point = {p: est.record_summary() for p, est in monitor.estimators.items()}
+    return {key: {p: s[key] for p, s in per_point.items()} for key in SUMMARY_KEYS}
+
+
+def add_summary(writer: BagWriter, monitor: ComfortMonitor, **extra: dict) -> None:
+    """Put the whole-record summary (and ``extra`` keys) into the bag's provenance."""
+    if writer.custom_data:
+        writer.custom_data.update(provenance.summary_entry({**_summary(monitor), **extra}))
+
+
+def _explain(point: str, valid: int, est, estimator: EstimatorSettings) -> list[str]:
+    """Why a point has no value, or a value that is not yet an EN 12299 N_MV."""
+    period = estimator.evaluation_blocks
+    if valid >= period:
+        return []
+    if valid == 0:
+        return [f'{point}: no_valid_block: no valid {estimator.block_duration:g}-s block, '
+                f'so every value is null; {_no_block_reason(est, estimator)}']
+    return [f'{point}: short_record: {valid} valid {estimator.block_duration:g}-s blocks of '
+            f'the {period} an evaluation period needs; the values are not an EN 12299 '
+            'N_MV (5-min evaluation period)']
+
+
+def _no_block_reason(est, estimator: EstimatorSettings) -> str:
+    """Why a point that was not refused has no valid block."""
+    if est.rate is None:
+        return 'no sample rate could be measured'
+    need = (estimator.block_duration + SETTLE_TIME
+            + (RATE_WINDOW if estimator.sample_rate is None else 0.0))
+    wait = f'{MOUNTING_WINDOW:g} s for the mounting, ' if est.mounting_spec.auto else ''
+    return (f'every block was excluded (see the incidents) or the record is too short: '
+            f'the first valid block needs {wait}about {need:g} s of clean data')
