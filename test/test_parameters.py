@@ -81,10 +81,11 @@ def test_bad_value_names_key_and_rule(tmp_path, name, value, message):
     assert message in text and str(path) in text and '\n' not in text
 
 
-def test_readme_tables_state_the_contract_ranges():
-    # one truth: the README's range column is the contract's bounds, row by row
-    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text()
-    rows = re.findall(r'^\| `(\w+)` \| [^|]* \| [^|]* \| ([^|]*) \|', readme, re.M)
+def test_documented_tables_state_the_contract_ranges():
+    # one truth: the documented range column (docs/configuration.md, where the README's
+    # parameter tables moved) is the contract's bounds, row by row
+    page = (Path(__file__).resolve().parents[1] / 'docs' / 'configuration.md').read_text()
+    rows = re.findall(r'^\| `(\w+)` \| [^|]* \| [^|]* \| ([^|]*) \|', page, re.M)
     cells = {name: cell.strip() for name, cell in rows}
     bounded = [s for s in SPECS.values() if s.bounds]
     assert len(bounded) >= 22
