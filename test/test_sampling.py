@@ -74,8 +74,8 @@ def test_chunking_never_changes_a_sample(chunk):
 
 @pytest.mark.parametrize('fs,bound', [(432.0, 0.0015), (200.0, 0.025)])
 def test_resampling_error_at_30_hz(fs, bound):
-    # a 30 Hz sine on 0.6-1.4 jittered stamps: the rms of the error over the rms (README:
-    # 0.09 % at 432 Hz, 1.8 % at 200 Hz; bounds ~1.5x those)
+    # a 30 Hz sine on 0.6-1.4 jittered stamps: the rms of the error over the rms
+    # (docs/measured-data.md: 0.09 % at 432 Hz, 1.8 % at 200 Hz; bounds ~1.5x those)
     t = jittered(int(fs * 30), fs, seed=4)
     x = np.sin(2 * np.pi * 30.0 * (t - t[0]) / NS + 0.3)[:, None]
     r = UniformResampler(fs, 1)

@@ -47,7 +47,7 @@ def test_frf_matches_spectral_model_at_500_hz(model):
 
 
 def test_frf_at_200_hz(model):
-    # the same hold at 200 Hz: 3.3 % at 20 Hz (stated in the README)
+    # the same hold at 200 Hz: 3.3 % at 20 Hz (stated in docs/time-domain.md)
     assert 0.025 < frf_error(model, 200.0) < 0.035
 
 

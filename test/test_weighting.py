@@ -46,7 +46,7 @@ def test_en12299_sections_equal_eq45_46():
                                rtol=1e-12)
 
 
-# ISO 8041-1 Annex B magnitudes of W_b (README lists them; the formula gives 4 digits)
+# ISO 8041-1 Annex B magnitudes of W_b (the formula gives 4 digits)
 ISO_8041_WB = [(1.0, 0.3853), (3.981, 0.8850), (6.310, 1.054), (10.0, 0.9745),
                (15.85, 0.8144), (100.0, 0.1154)]
 
@@ -79,8 +79,8 @@ def digital_error(name, fs, axis='z'):
     return float(np.max(np.abs(np.abs(h) / weighting_magnitude(f, name, axis) - 1)))
 
 
-# the README's figures (largest of W_d, W_ab over 0.5-30 Hz): 0.7 % at 100 Hz, 0.45 % at
-# 200 Hz, 0.14 % at 432 Hz, 0.11 % at 500 Hz, 0.03 % at 1000 Hz; each bound ~1.3x its figure
+# the figures of docs/measured-data.md (largest of W_d, W_ab over 0.5-30 Hz): 0.7 % at 100 Hz,
+# 0.45 % at 200 Hz, 0.14 % at 432 Hz, 0.11 % at 500 Hz, 0.03 % at 1000 Hz; each bound ~1.3x its figure
 @pytest.mark.parametrize('fs,bound', [(100.0, 0.009), (200.0, 0.006), (432.0, 0.002),
                                       (500.0, 0.0015), (1000.0, 0.0005)])
 @pytest.mark.parametrize('name', ['en12299', 'iso2631'])
