@@ -80,7 +80,8 @@ def digital_error(name, fs, axis='z'):
 
 
 # the figures of docs/measured-data.md (largest of W_d, W_ab over 0.5-30 Hz): 0.7 % at 100 Hz,
-# 0.45 % at 200 Hz, 0.14 % at 432 Hz, 0.11 % at 500 Hz, 0.03 % at 1000 Hz; each bound ~1.3x its figure
+# 0.45 % at 200 Hz, 0.14 % at 432 Hz, 0.11 % at 500 Hz, 0.03 % at 1000 Hz; each bound ~1.3x
+# its figure
 @pytest.mark.parametrize('fs,bound', [(100.0, 0.009), (200.0, 0.006), (432.0, 0.002),
                                       (500.0, 0.0015), (1000.0, 0.0005)])
 @pytest.mark.parametrize('name', ['en12299', 'iso2631'])
