@@ -11,6 +11,7 @@
 /**:
   ros__parameters:
     weighting: en12299            # constant set of W_b and W_d: en12299 (as in the paper) or iso2631
+    vehicle_id: ''                # this vehicle's name, in the diagnostics' hardware_id and a bag's provenance ('': none)
 
 track_vehicle_sim:
   ros__parameters:
@@ -54,7 +55,9 @@ track_vehicle_sim:
 
 comfort_estimator:
   ros__parameters:
-    imu_topics: [/carbody/centre/imu, /carbody/front/imu, /carbody/rear/imu]
+    # relative names resolve in the node's namespace (/veh1/carbody/centre/imu under /veh1);
+    # an absolute one (/imu/data) is taken as given. In a bag, relative means under /.
+    imu_topics: [carbody/centre/imu, carbody/front/imu, carbody/rear/imu]
     point_names: [centre, front, rear]
     block_duration: 5.0                   # s, EN 12299 rms block
     evaluation_blocks: 60                 # blocks in one evaluation period (60 x 5 s = 5 min)

@@ -21,7 +21,9 @@ Plays the bag's IMU topics (``imu_topics`` of the parameter file) with ``--clock
 the estimator with ``use_sim_time``, so the comfort topics carry the recording's time.
 Only the IMU topics are played: a recording's own /clock and comfort outputs would clash
 with the live ones. Arguments: bag (required), config (parameter file, default the
-package's), rate (playback rate). The launch ends with the playback.
+package's), rate (playback rate), namespace (default none: the estimator in ``/veh1``
+evaluates the bag's ``/carbody/<point>/imu``, played as ``/veh1/carbody/<point>/imu``, and
+publishes ``/veh1/comfort/...``). The launch ends with the playback.
 """
 
 from launch import LaunchDescription
@@ -31,24 +33,28 @@ from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from ride_comfort_ros.config.launch_support import config_parameter, package_file
+from ride_comfort_ros.config.launch_support import config_parameter, package_file, played_topics
 
 PACKAGE = 'ride_comfort_ros'
 
 
 def _actions(context):
     config = LaunchConfiguration('config').perform(context)
-    topics = config_parameter(config, 'comfort_estimator', 'imu_topics')
+    namespace = LaunchConfiguration('namespace').perform(context)
+    ns = '/' + namespace.strip('/')      # as the node's namespace resolves: /veh1
+    topics = config_parameter(config, 'comfort_estimator', 'imu_topics', ns)
     if not topics:
         raise RuntimeError(f'config {config}: no imu_topics to play')
     estimator = Node(package=PACKAGE, executable='comfort_estimator',
-                     name='comfort_estimator', namespace='', output='screen',
+                     name='comfort_estimator', namespace=namespace, output='screen',
                      emulate_tty=True, parameters=[config, {'use_sim_time': True}])
+    # the bag's names are the root namespace's: played under the estimator's namespace
+    bag_topics, remaps = played_topics(topics, ns)
     # the delay lets discovery match the estimator before the first sample is played
     player = ExecuteProcess(
         cmd=['ros2', 'bag', 'play', LaunchConfiguration('bag').perform(context), '--clock',
              '--rate', LaunchConfiguration('rate').perform(context), '--delay', '2.0',
-             '--topics', *topics],
+             '--topics', *bag_topics] + (['--remap', *remaps] if remaps else []),
         output='screen')
     return [estimator, player, RegisterEventHandler(OnProcessExit(
         target_action=player, on_exit=[EmitEvent(event=Shutdown(reason='playback finished'))]))]
@@ -60,5 +66,7 @@ def generate_launch_description():
         DeclareLaunchArgument('bag', description='rosbag2 directory or .mcap file to play'),
         DeclareLaunchArgument('config', default_value=config, description='parameter file'),
         DeclareLaunchArgument('rate', default_value='1.0', description='playback rate'),
+        DeclareLaunchArgument('namespace', default_value='',
+                              description="the estimator's namespace (empty: none)"),
         OpaqueFunction(function=_actions),
     ])

@@ -29,7 +29,12 @@ simulated IMUs is applied only with the package's own config. aggregator:=true a
 starts diagnostic_aggregator's aggregator_node with the package's analyzers
 (config/diagnostic_aggregator.yaml: every point under "Vehicle/Ride comfort" on
 /diagnostics_agg) when diagnostic_aggregator is installed, and says so when it is not.
-When a finite duration ends, the launch shuts down and the bag is closed.
+When a finite duration ends, the launch shuts down and the bag is closed. namespace
+(default none) puts both nodes and their topics under it (``namespace:=veh1``:
+``/veh1/carbody/centre/imu``, ``/veh1/comfort/n_mv``; /diagnostics and /clock stay global),
+and the recorder records them there; two vehicles run side by side each in their own
+namespace (only one of them may publish_clock). vehicle_id (default: the config's) names
+the vehicle in the diagnostics' hardware_id and in the bag's custom data.
 """
 
 import os
@@ -43,7 +48,8 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from ride_comfort_ros.config.launch_support import (aggregator, config_parameter,
                                                     is_package_config, package_file,
-                                                    recorded_topics, SIMULATION_IDENTIFY_PERIOD)
+                                                    recorded_topics, SIMULATION_IDENTIFY_PERIOD,
+                                                    vehicle_custom_data)
 
 PACKAGE = 'ride_comfort_ros'
 OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,
@@ -52,14 +58,18 @@ OVERRIDES = {'speed_kmh': float, 'track_quality': str, 'duration': float,
 
 def _actions(context):
     config = LaunchConfiguration('config').perform(context)
+    namespace = LaunchConfiguration('namespace').perform(context)
     given = {name: convert(LaunchConfiguration(name).perform(context))
              for name, convert in OVERRIDES.items()
              if LaunchConfiguration(name).perform(context) != ''}
+    vehicle = LaunchConfiguration('vehicle_id').perform(context)
+    shared = {'vehicle_id': vehicle} if vehicle else {}
+    ns = '/' + namespace.strip('/')      # as the nodes' namespace resolves: /veh1
     sim_time = bool(given['publish_clock'] if 'publish_clock' in given
-                    else config_parameter(config, 'track_vehicle_sim', 'publish_clock'))
+                    else config_parameter(config, 'track_vehicle_sim', 'publish_clock', ns))
     simulator = Node(package=PACKAGE, executable='track_vehicle_sim',
-                     name='track_vehicle_sim', namespace='', output='screen',
-                     emulate_tty=True, parameters=[config, given])
+                     name='track_vehicle_sim', namespace=namespace, output='screen',
+                     emulate_tty=True, parameters=[config, {**given, **shared}])
     # the simulator's IMUs sit level in the carbody frame by construction and give m/s^2:
     # no 120-s mounting estimate, no 10-s units window (the rate is still measured from the
     # stamps, as for any sensor). Only with the package's own config: a user's mounting
@@ -69,8 +79,9 @@ def _actions(context):
              'identify_period': SIMULATION_IDENTIFY_PERIOD} \
         if is_package_config(config) else {}
     estimator = Node(package=PACKAGE, executable='comfort_estimator',
-                     name='comfort_estimator', namespace='', output='screen',
-                     emulate_tty=True, parameters=[config, {'use_sim_time': sim_time, **level}])
+                     name='comfort_estimator', namespace=namespace, output='screen',
+                     emulate_tty=True,
+                     parameters=[config, {'use_sim_time': sim_time, **level, **shared}])
     actions = [estimator, simulator, RegisterEventHandler(OnProcessExit(
         target_action=simulator,
         on_exit=[EmitEvent(event=Shutdown(reason='simulation finished'))]))]
@@ -85,7 +96,11 @@ def _actions(context):
         cmd += ['-o', bag] if bag else []
         cmd += ['--use-sim-time'] if sim_time else []
         # every topic the nodes publish with this config (its points and IMU topics)
-        recorder = ExecuteProcess(cmd=cmd + recorded_topics(config), output='screen')
+        # (--custom-data takes every word after it: it comes last)
+        custom = [f'vehicle_id={vehicle}'] if vehicle else vehicle_custom_data(config, ns)
+        recorder = ExecuteProcess(cmd=cmd + recorded_topics(config, ns)
+                                  + (['--custom-data', *custom] if custom else []),
+                                  output='screen')
         actions[:0] = [recorder, RegisterEventHandler(OnProcessExit(
             target_action=recorder,
             on_exit=[EmitEvent(event=Shutdown(reason='recorder stopped'))]))]
@@ -113,6 +128,11 @@ def generate_launch_description():
                               description='record all topics with ros2 bag record -s mcap'),
         DeclareLaunchArgument('bag', default_value='',
                               description='output bag directory (must not exist)'),
+        DeclareLaunchArgument('namespace', default_value='',
+                              description='namespace of both nodes and their topics (empty: '
+                              'none)'),
+        DeclareLaunchArgument('vehicle_id', default_value='',
+                              description='vehicle name in diagnostics and the bag' + from_config),
         DeclareLaunchArgument('aggregator', default_value='false',
                               description='start diagnostic_aggregator with the package '
                               'analyzers (if installed)'),

@@ -16,7 +16,8 @@
 
 import shutil
 
-from ride_comfort_ros.config.launch_support import is_package_config, recorded_topics
+from ride_comfort_ros.config.launch_support import (is_package_config, played_topics,
+                                                    recorded_topics, vehicle_custom_data)
 from ride_comfort_ros.config.parameters import default_config_path
 
 
@@ -37,3 +38,37 @@ def test_a_users_config_keeps_its_mounting_and_has_its_topics_recorded(tmp_path)
     assert len(topics) == len(set(topics))
     package = recorded_topics(str(default_config_path()))
     assert len(package) == 14 and '/comfort/rear/n_mv' in package   # the former fixed list
+
+
+def test_in_a_namespace_the_recorder_records_the_namespaced_topics_and_the_global_ones():
+    # issue 20, 1: under namespace:=veh1 every topic moves with the nodes except
+    # /diagnostics and /clock; an absolute imu topic of a user stays where it is
+    topics = recorded_topics(str(default_config_path()), '/veh1')
+    assert len(topics) == 14
+    assert {'/veh1/carbody/centre/imu', '/veh1/comfort/n_mv', '/veh1/comfort/rear/n_mv',
+            '/veh1/track/irregularity', '/veh1/vehicle/speed', '/diagnostics',
+            '/clock'} <= set(topics)
+    assert not [t for t in topics if t.startswith('/comfort') or t.startswith('/carbody')]
+
+
+def test_a_users_absolute_imu_topic_stays_put_in_a_namespace(tmp_path):
+    user = tmp_path / 'user.yaml'
+    user.write_text('/**/comfort_estimator:\n  ros__parameters:\n'
+                    '    imu_topics: [/imu/data, cab/imu]\n    point_names: [cab, seat]\n')
+    topics = recorded_topics(str(user), '/veh2')
+    assert '/imu/data' in topics and '/veh2/cab/imu' in topics and '/veh2/comfort/seat/n_mv' \
+        in topics
+
+
+def test_a_replay_in_a_namespace_plays_the_root_topics_remapped_under_it():
+    played, remaps = played_topics(['carbody/centre/imu', '/imu/data'], '/veh1')
+    assert played == ['/carbody/centre/imu', '/imu/data']
+    assert remaps == ['/carbody/centre/imu:=/veh1/carbody/centre/imu']
+    assert played_topics(['carbody/centre/imu'], '/') == (['/carbody/centre/imu'], [])
+
+
+def test_the_vehicle_id_goes_into_the_recorders_custom_data(tmp_path):
+    user = tmp_path / 'user.yaml'
+    user.write_text("/**:\n  ros__parameters:\n    vehicle_id: 'ICE 4711'\n")
+    assert vehicle_custom_data(str(user), '/veh1') == ['vehicle_id=ICE 4711']
+    assert vehicle_custom_data(str(default_config_path())) == []

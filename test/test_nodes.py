@@ -68,22 +68,27 @@ def spin_until(executor, condition, timeout=30.0):
 class Probe:
     """A node that publishes IMU samples and records what the package publishes."""
 
-    def __init__(self, context):
+    def __init__(self, context, namespace=''):
+        # namespace: the probe names the package's topics under it (/veh1/carbody/...);
+        # /diagnostics is global
         self.node = rclpy.create_node('probe', context=context)
         # reliable, and the estimator takes it so (qos_overrides below): in-process under a
         # busy machine a best-effort sample can be dropped, which would fail a value check
         qos = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
-        self.imu = {p: self.node.create_publisher(Imu, f'/carbody/{p}/imu', qos) for p in POINTS}
+        ns = namespace.rstrip('/')
+        self.imu = {p: self.node.create_publisher(Imu, f'{ns}/carbody/{p}/imu', qos)
+                    for p in POINTS}
         self.comfort, self.diagnostics, self.predicted, self.track = [], [], [], []
         self.cc = []
-        self.node.create_subscription(JointState, '/comfort/n_mv', self.comfort.append, 10)
-        self.node.create_subscription(JointState, '/comfort/cc', self.cc.append, 10)
+        self.node.create_subscription(JointState, f'{ns}/comfort/n_mv', self.comfort.append, 10)
+        self.node.create_subscription(JointState, f'{ns}/comfort/cc', self.cc.append, 10)
         self.node.create_subscription(DiagnosticArray, '/diagnostics',
                                       self.diagnostics.append, 10)
-        self.node.create_subscription(JointState, '/track/irregularity', self.track.append, qos)
+        self.node.create_subscription(JointState, f'{ns}/track/irregularity', self.track.append,
+                                      qos)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.node.create_subscription(JointState, '/comfort/predicted_n_mv',
+        self.node.create_subscription(JointState, f'{ns}/comfort/predicted_n_mv',
                                       self.predicted.append, latched)
 
     def publish(self, point, stamp_ns, z):
@@ -94,16 +99,18 @@ class Probe:
         self.imu[point].publish(msg)
 
 
-def estimator_node(context, **overrides):
+def estimator_node(context, namespace='', **overrides):
     # a level sensor in m/s^2 at a given rate, so that results come after seconds, not
     # minutes; no identification (its status would be one more in every diagnostics
     # message) unless asked
+    ns = namespace.rstrip('/')
     params = [Parameter(k, value=v) for k, v in {
         'block_duration': 1.0, 'evaluation_blocks': 5, 'stale_timeout': 0.5,
         'sample_rate': 500.0, 'mounting': ['0,0,0'], 'units': 'm/s2', 'identify_period': 0.0,
-        **{f'qos_overrides./carbody/{p}/imu.subscription.reliability': 'reliable'
+        **{f'qos_overrides.{ns}/carbody/{p}/imu.subscription.reliability': 'reliable'
            for p in POINTS}, **overrides}.items()]
-    return ComfortEstimator(context=context, parameter_overrides=params)
+    return ComfortEstimator(context=context, parameter_overrides=params,
+                            **({'namespace': namespace} if namespace else {}))
 
 
 def matched(context, **overrides):
@@ -117,17 +124,20 @@ def matched(context, **overrides):
     return estimator, probe, executor
 
 
-def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None, level=G):
+def stream(executor, probe, seconds, points=POINTS, start=1000 * NS, skip=None, level=G,
+           amplitude=0.4):
     """Publish sinusoids (0.4 m/s^2 at 4 Hz on gravity) as fast as the estimator takes them."""
     fs = 500
     t = start + np.arange(int(seconds * fs)) * 2_000_000
-    z = level + 0.4 * np.sin(2 * np.pi * 4.0 * (t - start) / NS)
+    z = level + amplitude * np.sin(2 * np.pi * 4.0 * (t - start) / NS)
+    probes = probe if isinstance(probe, dict) else {amplitude: probe}
     for i in range(0, len(t), 25):
         for k in range(i, min(i + 25, len(t))):
             if skip is not None and skip[0] <= t[k] < skip[1]:
                 continue
-            for p in points:
-                probe.publish(p, t[k], z[k])
+            for gain, each in probes.items():   # several probes: each its amplitude
+                for p in points:
+                    each.publish(p, t[k], level + (z[k] - level) * gain / amplitude)
         for _ in range(200):       # one callback per spin_once: take every sample sent
             executor.spin_once(timeout_sec=0.0)
 
@@ -180,6 +190,52 @@ def test_estimator_publishes_rolling_n_mv(context):
         s.level == bytes([3]) for s in probe.diagnostics[-1].status), timeout=10)
     executor.shutdown()
     estimator.destroy_node()
+
+
+def test_two_vehicles_in_their_namespaces_do_not_see_each_others_data(context):
+    # issue 20, 1: two estimators in /veh1 and /veh2 both published on /comfort/... (0.93
+    # and 1.86 interleaved) under the same diagnostic names. Now each reads and publishes
+    # in its namespace, and its statuses on the global /diagnostics carry the namespace
+    # and the vehicle id
+    executor = SingleThreadedExecutor(context=context)
+    estimators = {ns: estimator_node(context, namespace=ns, vehicle_id=vid)
+                  for ns, vid in (('/veh1', 'ICE-1'), ('/veh2', 'ICE-2'))}
+    probes = {ns: Probe(context, ns) for ns in estimators}
+    root = Probe(context)       # a reader of the un-namespaced topics: must get nothing
+    for node in [*estimators.values(), *(p.node for p in probes.values()), root.node]:
+        executor.add_node(node)
+    assert spin_until(executor, lambda: all(
+        p.node.count_subscribers(f'{ns}/carbody/rear/imu') == 1 for ns, p in probes.items()))
+    assert root.node.count_subscribers('/carbody/rear/imu') == 0
+    spin_until(executor, lambda: False, timeout=1.0)   # let DDS finish matching endpoints
+    # the same 4-Hz sine, 0.4 m/s^2 on /veh1 and 0.8 on /veh2: N_MV is linear in it
+    stream(executor, {0.4: probes['/veh1'], 0.8: probes['/veh2']}, 10.0)
+
+    def complete(probe):
+        return any(dict(zip(m.name, m.position)).get('rear/warming_up') == 0.0
+                   for m in probe.comfort)
+    assert spin_until(executor, lambda: all(complete(p) for p in probes.values()))
+    last = {ns: dict(zip(p.comfort[-1].name, p.comfort[-1].position))
+            for ns, p in probes.items()}
+    expected = 6 * 0.4 / math.sqrt(2) * weighting_magnitude(np.array([4.0]))[0]
+    for p in POINTS:       # sinusoid: 1 % as in test_estimator (digital filter, blocks)
+        assert last['/veh1'][f'{p}/n_mv_en12299'] == pytest.approx(expected, rel=0.01)
+        assert last['/veh2'][f'{p}/n_mv_en12299'] == pytest.approx(2 * expected, rel=0.01)
+    # every message on a vehicle's topic is that vehicle's: 0.4 and 0.8 never mix
+    for ns, gain in (('/veh1', 1.0), ('/veh2', 2.0)):
+        values = [v for m in probes[ns].comfort for n, v in zip(m.name, m.position)
+                  if n.endswith('/n_mv_en12299') and math.isfinite(v)]
+        assert values and all(v == pytest.approx(gain * expected, rel=0.05) for v in values)
+    assert root.comfort == [] and root.cc == []
+    seen = len(root.diagnostics)
+    assert spin_until(executor, lambda: len(root.diagnostics) > seen + 2)
+    statuses = {(s.name, s.hardware_id) for m in root.diagnostics[-4:] for s in m.status}
+    assert {(f'{ns[1:]}/ride_comfort: {p}', f'ride_comfort/{vid}/{p}')
+            for ns, vid in (('/veh1', 'ICE-1'), ('/veh2', 'ICE-2')) for p in POINTS} \
+        == statuses
+    executor.shutdown()
+    for node in estimators.values():
+        node.destroy_node()
 
 
 def test_end_of_input_publishes_every_block_the_estimator_closed(context):

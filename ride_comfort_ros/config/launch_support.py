@@ -62,18 +62,42 @@ def is_package_config(config: str) -> bool:
     return Path(config).resolve() == default_config_path().resolve()
 
 
-def recorded_topics(config: str) -> list[str]:
+def recorded_topics(config: str, namespace: str = '/') -> list[str]:
     """
-    Every topic the launch's nodes publish with ``config``: what its recorder records.
+    Every topic the launch's nodes in ``namespace`` publish with ``config``: what it records.
 
     The simulator's streams (its fixed points), the estimator's outputs for the config's
-    ``point_names`` and the config's ``imu_topics`` (a user's ``/imu/data``, ``cab``).
+    ``point_names`` and the config's ``imu_topics`` (a user's ``/imu/data``, ``cab``), each
+    as the nodes name it there: in the namespace, but /diagnostics and /clock global.
     """
-    from ..interface.topics import package_topics
+    from ..interface.topics import node_topic, package_topics, resolve
     from ..model.vehicle import POINT_NAMES
-    points = config_parameter(config, ESTIMATOR_NODE, 'point_names') or []
-    imu = config_parameter(config, ESTIMATOR_NODE, 'imu_topics') or []
-    return sorted(set(package_topics(POINT_NAMES)) | set(package_topics(points)) | set(imu))
+    points = config_parameter(config, ESTIMATOR_NODE, 'point_names', namespace) or []
+    imu = config_parameter(config, ESTIMATOR_NODE, 'imu_topics', namespace) or []
+    ours = set(package_topics(POINT_NAMES)) | set(package_topics(points))
+    return sorted({resolve(node_topic(t), namespace) for t in ours}
+                  | {resolve(t, namespace) for t in imu})
+
+
+def played_topics(topics: list[str], namespace: str = '/') -> tuple[list[str], list[str]]:
+    """
+    Return the bag topics to play for an estimator in ``namespace``, and their remappings.
+
+    A bag holds the names of the root namespace (relative ``imu_topics`` are under /); the
+    estimator in ``/veh1`` subscribes to ``/veh1/...``, so each relative topic is played
+    remapped there (``ros2 bag play --remap FROM:=TO``). Absolute topics play as they are.
+    """
+    from ..interface.topics import resolve
+    played = [resolve(t) for t in topics]
+    remaps = [f'{resolve(t)}:={resolve(t, namespace)}' for t in topics
+              if resolve(t) != resolve(t, namespace)]
+    return played, remaps
+
+
+def vehicle_custom_data(config: str, namespace: str = '/') -> list[str]:
+    """Return ``ros2 bag record --custom-data`` pairs: the config's ``vehicle_id``, if any."""
+    vehicle = config_parameter(config, ESTIMATOR_NODE, 'vehicle_id', namespace) or ''
+    return [f'vehicle_id={vehicle}'] if vehicle else []
 
 
 AGGREGATOR_PACKAGE = 'diagnostic_aggregator'

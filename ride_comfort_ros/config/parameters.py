@@ -202,6 +202,8 @@ VEHICLE_PARAMETERS: tuple[ParameterSpec, ...] = (
 SHARED_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('weighting', '', 'constant set of the weightings W_b and W_d', kind='str',
       choices=WEIGHTINGS),
+    S('vehicle_id', '', "this vehicle's name: in the diagnostics' hardware_id and a recorded "
+      "bag's provenance ('': none)", kind='str'),
 )
 SAMPLE_RATE = S('sample_rate', 'Hz', 'IMU sample rate: simulated (a number), or expected by '
                 'the estimator (a number, or auto: measured from the header stamps)',

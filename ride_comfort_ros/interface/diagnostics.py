@@ -25,7 +25,7 @@ hardware fault.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 from ..comfort.estimator import ComfortUpdate
@@ -100,6 +100,22 @@ def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
 
 
 CONDITION_NAME = 'ride_comfort: condition'
+
+
+def of_vehicle(status: PointStatus, namespace: str = '/', vehicle_id: str = '') -> PointStatus:
+    """
+    Return ``status`` as the node in ``namespace`` on vehicle ``vehicle_id`` publishes it.
+
+    /diagnostics is global: two vehicles' estimators publish there side by side, so the
+    name carries the node's namespace (``veh1/ride_comfort: centre``) and the hardware id
+    the vehicle (``ride_comfort/ICE-4711/centre``). In the root namespace and with no
+    vehicle id both are as before (a monitor's existing rules still match).
+    """
+    prefix = namespace.strip('/')
+    tail = status.hardware_id[len(HARDWARE_ID_PREFIX):]
+    return replace(status, name=f'{prefix}/{status.name}' if prefix else status.name,
+                   hardware_id=HARDWARE_ID_PREFIX + (f'{vehicle_id}/' if vehicle_id else '')
+                   + tail)
 
 
 def condition_status(answer: dict | None, waiting: str = '') -> PointStatus:

@@ -15,7 +15,13 @@
 """
 Topic names, message types and frame ids: the package's ROS interface, in one place.
 
-The offline command line writes bags with exactly these, and the nodes publish them.
+The offline command line writes bags with exactly these, and the nodes publish them. The
+names below are those of a node in the root namespace: the nodes use them relative
+(``node_topic``), so that in a namespace (``/veh1``, ``PushRosNamespace``, ``-r __ns:=``)
+every topic moves with the node (``/veh1/comfort/n_mv``); ``/diagnostics`` and ``/clock``
+stay global, as ROS requires. A topic a user names (``imu_topics``) is taken as ROS takes
+it: absolute as given, relative in the node's namespace; in a bag, relative means under
+the root (``resolve``).
 
 * ``/carbody/<point>/imu`` (sensor_msgs/msg/Imu), frame ``carbody_<point>``: REP 145
   specific force (z up, +9.80665 m/s^2 at rest), pitch rate on y; no orientation.
@@ -68,6 +74,22 @@ AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
 COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
                   'n_mv_vertical_en12299')
 CC_FIELDS = ('cc_x', 'cc_y', 'cc_z')
+
+
+# global by ROS convention: the diagnostic aggregator and the sim-time clock read these
+GLOBAL_TOPICS = (DIAGNOSTICS_TOPIC, CLOCK_TOPIC)
+
+
+def node_topic(topic: str) -> str:
+    """Return the name a node gives a package topic: relative, except the global ones."""
+    return topic if topic in GLOBAL_TOPICS else topic.lstrip('/')
+
+
+def resolve(topic: str, namespace: str = '/') -> str:
+    """Return the absolute name of ``topic`` in ``namespace`` (a relative name moves with it)."""
+    if topic.startswith('/'):
+        return topic
+    return '/' + '/'.join(part for part in (namespace.strip('/'), topic) if part)
 
 
 def imu_topic(point: str) -> str:

@@ -73,10 +73,10 @@ from ..config.parameters import (check_mountings, check_point_topics, ESTIMATOR_
                                  ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
 from ..errors import RateError
 from ..interface import messages
-from ..interface.diagnostics import condition_status, point_status
+from ..interface.diagnostics import condition_status, of_vehicle, point_status
 from ..interface.messages import ImuDecoder
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
-                                DIAGNOSTICS_TYPE, FLOAT64_TYPE, JOINT_STATE_TYPE,
+                                DIAGNOSTICS_TYPE, FLOAT64_TYPE, JOINT_STATE_TYPE, node_topic,
                                 point_comfort_topic, SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH,
                                 STRING_TYPE)
 from ..model.track import roughness_for
@@ -112,6 +112,7 @@ class ComfortEstimator(Node):
         check_point_topics(topics, points, where)
         mountings = check_mountings(p['mounting'], points, where)
         self.points = list(points)
+        self.vehicle_id = p['vehicle_id']
         self.stale_timeout = p['stale_timeout']
         identifying = p['identify_period'] > 0
         self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
@@ -171,7 +172,7 @@ class ComfortEstimator(Node):
             # drained like the IMU intake: an executor callback for each of its 10 messages
             # a second cost a wake-up of the executor each (~1.5 % of a core)
             self._speed = self.create_subscription(
-                TwistStamped, SPEED_TOPIC, never_called, SPEED_QOS, raw=True,
+                TwistStamped, node_topic(SPEED_TOPIC), never_called, SPEED_QOS, raw=True,
                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
         # wall-clock timers: they keep running when a played bag (sim time) stops
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -195,8 +196,9 @@ class ComfortEstimator(Node):
         # handler is a waitable that every spin of the executor enters, counts, adds to the
         # wait set and checks: 2 per publisher, 14 for the 7, ~0.4 % of a core at real time
         # (bench/bench_nodes.py).
+        # relative: in a namespace the outputs move with the node (/diagnostics stays global)
         return self.create_publisher(
-            message_type, topic, qos,
+            message_type, node_topic(topic), qos,
             event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 
     @property
@@ -394,7 +396,8 @@ class ComfortEstimator(Node):
             statuses.append(condition_status(self._condition,
                                              self.condition.waiting(self._newest)))
         self._diagnostics.publish(messages.cdr(messages.diagnostics_message(
-            self.get_clock().now().nanoseconds, statuses)))
+            self.get_clock().now().nanoseconds,
+            [of_vehicle(s, self.get_namespace(), self.vehicle_id) for s in statuses])))
 
 
 def main(args=None) -> int:

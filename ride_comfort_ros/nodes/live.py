@@ -52,7 +52,8 @@ from ..bags.reader import iter_batches, open_bag
 from ..bags.writer import BagWriter
 from ..errors import RideComfortError
 from ..interface import messages
-from ..interface.topics import CLOCK_TOPIC, CLOCK_TYPE, imu_topic, package_topics, RELIABLE
+from ..interface.topics import (CLOCK_TOPIC, CLOCK_TYPE, imu_topic, package_topics, RELIABLE,
+                                resolve)
 
 NS = 1_000_000_000
 # s of wall time the estimator gets, once the simulator is done, to evaluate the samples it
@@ -247,7 +248,7 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
     discovery before the first message.
     """
     bag = open_bag(path)
-    wanted = list(bag.topics) if topics is None else list(topics)
+    wanted = list(bag.topics) if topics is None else [resolve(t) for t in topics]
     missing = [t for t in wanted if t not in bag.topics]
     if missing:
         raise RideComfortError(f'bag {bag.path}: no topic {missing[0]} (it has '

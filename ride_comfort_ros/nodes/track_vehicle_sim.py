@@ -41,7 +41,8 @@ from ..config.parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS,
                                  SPECS, vehicle_from_mapping, VEHICLE_NAMES)
 from ..errors import ParameterError
 from ..interface import messages
-from ..interface.topics import imu_topic, PREDICTED_TOPIC, SPEED_TOPIC, STREAM_DEPTH, TRACK_TOPIC
+from ..interface.topics import (CLOCK_TOPIC, imu_topic, node_topic, PREDICTED_TOPIC, SPEED_TOPIC,
+                                STREAM_DEPTH, TRACK_TOPIC)
 from ..model.imu import imu_samples
 from ..model.prediction import predict
 from ..model.simulation import TrackVehicleSimulation
@@ -97,13 +98,16 @@ class TrackVehicleSim(Node):
                                           start_ns=self.get_clock().now().nanoseconds)
         self.total = int(round(run['duration'] * self.sample_rate)) if run['duration'] else 0
         self.finished = False
-        self._imu = [self.create_publisher(Imu, imu_topic(p), SENSOR_QOS) for p in POINT_NAMES]
+        # relative names: in a namespace every stream moves with the node (/clock stays)
+        self._imu = [self.create_publisher(Imu, node_topic(imu_topic(p)), SENSOR_QOS)
+                     for p in POINT_NAMES]
         self._imu_encoders = [messages.ImuEncoder(p) for p in POINT_NAMES]
         self._track_encoder = messages.TrackEncoder()
-        self._track = self.create_publisher(JointState, TRACK_TOPIC, SENSOR_QOS)
-        self._predicted = self.create_publisher(JointState, PREDICTED_TOPIC, LATCHED_QOS)
-        self._speed = self.create_publisher(TwistStamped, SPEED_TOPIC, SPEED_QOS)
-        self._clock_publisher = self.create_publisher(Clock, '/clock', 10) \
+        self._track = self.create_publisher(JointState, node_topic(TRACK_TOPIC), SENSOR_QOS)
+        self._predicted = self.create_publisher(JointState, node_topic(PREDICTED_TOPIC),
+                                                LATCHED_QOS)
+        self._speed = self.create_publisher(TwistStamped, node_topic(SPEED_TOPIC), SPEED_QOS)
+        self._clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, 10) \
             if run['publish_clock'] else None
         self._wall_start = time.monotonic()
         # best-effort samples published before a subscriber has matched are lost: a

@@ -34,7 +34,7 @@ from ..bags.writer import BagWriter
 from ..comfort.stamps import StampChoice
 from ..errors import BagError
 from ..interface.messages import ImuDecoder
-from ..interface.topics import IMU_TYPE
+from ..interface.topics import IMU_TYPE, resolve
 
 
 def replay(path: Path, topics: Sequence[str], points: Sequence[str],
@@ -44,10 +44,13 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     """
     Evaluate the Imu topics of a recorded bag; ``topics[i]`` is carbody point ``points[i]``.
 
+    A relative topic name (the config's ``carbody/centre/imu``) is the root namespace's.
+
     ``custom_data``: the provenance of the comfort bag ``out_bag`` (see ``provenance``).
     ``keep``: other topics whose messages to keep as read (``record.kept``), in the same
     pass over the bag (chunks hold every topic, so a second pass would read it all again).
     """
+    topics = [resolve(t) for t in topics]       # a relative name is under / in a bag
     bag = open_bag(path)
     record = ComfortRecord(list(points))
     record.provenance = custom_data_of(bag)
