@@ -7,4 +7,4 @@ analyzers:
     ride_comfort:
       type: diagnostic_aggregator/GenericAnalyzer
       path: Ride comfort
-      startswith: ['ride_comfort']
+      contains: ['ride_comfort']     # veh1/ride_comfort: centre too (namespaced estimators)

@@ -109,6 +109,11 @@ def test_run_contract(tmp_path):
         connections = [c for c in reader.connections if c.topic == '/diagnostics']
         names = {s.name for c, _, data in reader.messages(connections)
                  for s in store.deserialize_cdr(data, c.msgtype).status}
+        # log times are sim time from the first /clock on: 60 s of run span 60 s (the
+        # messages taken before the first /clock were logged at 0, so the bag spanned
+        # 1.8e9 s and play waited for ever); 0.5 s for the last outputs after the clock
+        span = reader.duration / 1e9
+    assert 59.0 < span < 60.5, span
     assert 'ride_comfort: condition' in names, names
 
 

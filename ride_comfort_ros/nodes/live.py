@@ -103,7 +103,7 @@ def record(out: Path, topics: Mapping[str, tuple[str, str]], duration: float = 0
                     time.sleep(0.005)
             except KeyboardInterrupt as exc:
                 result.interrupted = interrupts.signum(exc)
-            recorder.drain()
+            recorder.finish()
             result.counts = dict(recorder.counts)
         node.destroy_node()
     finally:
@@ -213,7 +213,7 @@ def run(out: Path, points: Sequence[str], simulator: Mapping[str, Any],
                     with interrupts.uninterrupted():
                         for process in reversed(processes):
                             _stop(process)
-                    recorder.drain()
+                    recorder.finish()
                     result.counts = dict(recorder.counts)
             node.destroy_node()
         finally:

@@ -90,9 +90,10 @@ class Recorder:
             self._clock = node.create_subscription(message_class(CLOCK_TYPE), CLOCK_TOPIC,
                                                    never_called, QOS[RELIABLE], raw=True)
         self.now_ns = 0                   # sim time: the latest /clock taken
+        self._held: list[tuple[str, list]] = []    # taken before the first /clock
 
     def drain(self) -> int:
-        """Write every message waiting now; return how many."""
+        """Write every message waiting now; return how many were taken."""
         total = 0
         if self._clock is not None:
             for data, _ in take_all(self._clock):
@@ -101,25 +102,50 @@ class Recorder:
             taken = take_all(subscription)
             if not taken:
                 continue
-            if not self.counts[topic]:
-                # declared at its first message, as rosbag2 does, with what its publishers
-                # offer (known by then): ros2 bag play offers the same
-                msgtype, kind = self._topics[topic]
-                self.writer.add_topic(topic, msgtype, transient_local=kind == LATCHED,
-                                      offered=offered_qos(self.node, topic))
+            total += len(taken)
             if topic == CLOCK_TOPIC and self.sim_time:
                 self.now_ns = max(self.now_ns, max(stamp_ns(d) for d, _ in taken))
-            if self.sim_time:
-                times = np.full(len(taken), self.now_ns, dtype=np.int64)
-            else:
-                times = np.array([info['received_timestamp'] for _, info in taken], np.int64)
-            self.writer.write_serialized(topic, times, [data for data, _ in taken])
-            self.counts[topic] += len(taken)
-            total += len(taken)
+            if self.sim_time and not self.now_ns:
+                # no sim time before the first /clock: logged at 0, the bag spanned 1.8e9 s
+                # of log time and play waited for ever. Held, and written at the first
+                # clock's time (they were published before it)
+                self._held.append((topic, taken))
+                continue
+            self._release_held()
+            self._write(topic, taken)
+        if self.now_ns:
+            self._release_held()
         # a stream that paused must still reach the file within the flush interval (a kill
         # -9 loses at most that): the writer flushes on a write, so ask it here too
         self.writer.flush_if_due()
         return total
+
+    def finish(self) -> int:
+        """Drain a last time; with no /clock ever, write what was held at its receive time."""
+        total = self.drain()
+        if self._held:
+            self.sim_time = False       # no sim time at all: the bag's times are wall times
+            self._release_held()
+        return total
+
+    def _release_held(self) -> None:
+        held, self._held = self._held, []
+        for topic, taken in held:
+            self._write(topic, taken)
+
+    def _write(self, topic: str, taken: list) -> None:
+        if not self.counts[topic]:
+            # declared at its first message, as rosbag2 does, with what its publishers
+            # offer (known by then): ros2 bag play offers the same
+            msgtype, kind = self._topics[topic]
+            self.writer.add_topic(topic, msgtype, transient_local=kind == LATCHED,
+                                  offered=offered_qos(self.node, topic))
+        if self.sim_time:
+            times = np.full(len(taken), self.now_ns, dtype=np.int64)
+        else:
+            times = np.array([info['received_timestamp'] for _, info in taken], np.int64)
+        self.writer.write_serialized(topic, times, [data for data, _ in taken])
+        self.counts[topic] += len(taken)
 
     def drain_for(self, seconds: float, period: float = 0.005) -> int:
         """Drain every ``period`` for ``seconds`` of wall time."""
