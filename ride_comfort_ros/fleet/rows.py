@@ -41,6 +41,7 @@ from typing import Any, Iterable, Sequence
 from ..bags.reader import bag_files, SUFFIXES
 from ..comfort.estimator import DataIncident
 from ..errors import RideComfortError
+from ..interface.topics import resolve
 from ..pipeline.records import EstimatorSettings
 from ..pipeline.replay import replay
 
@@ -248,7 +249,8 @@ def _within(incidents: Sequence[DataIncident], start: int, end: int) -> list[Dat
 
 
 def _topic_of(settings: FleetSettings, point: str) -> str:
-    return dict(zip(settings.points, settings.topics)).get(point, '')
+    # as replay counts it: a relative topic (the config's) is the bag's root one
+    return resolve(dict(zip(settings.points, settings.topics)).get(point, ''))
 
 
 def _block_span(record, point: str, settings: FleetSettings) -> tuple:
