@@ -37,9 +37,9 @@ TOPICS = {'/carbody/centre/imu': 'sensor_msgs/msg/Imu',
           '/comfort/n_mv': 'sensor_msgs/msg/JointState',
           '/comfort/cc': 'sensor_msgs/msg/JointState',
           '/comfort/predicted_n_mv': 'sensor_msgs/msg/JointState',
-          '/comfort/centre/n_mv': 'std_msgs/msg/Float64',
-          '/comfort/front/n_mv': 'std_msgs/msg/Float64',
-          '/comfort/rear/n_mv': 'std_msgs/msg/Float64',
+          '/comfort/centre/n_mv': 'sensor_msgs/msg/JointState',
+          '/comfort/front/n_mv': 'sensor_msgs/msg/JointState',
+          '/comfort/rear/n_mv': 'sensor_msgs/msg/JointState',
           '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
           '/vehicle/speed': 'geometry_msgs/msg/TwistStamped'}
 
@@ -112,6 +112,7 @@ def test_imu_messages_follow_rep145(simulated):
 def test_comfort_topics(simulated):
     with Reader(simulated) as reader:
         conns = [c for c in reader.connections if c.topic in ('/comfort/n_mv',
+                                                              '/comfort/centre/n_mv',
                                                               '/diagnostics')]
         msgs = [(c.topic, typestore().deserialize_cdr(d, c.msgtype))
                 for c, _, d in reader.messages(connections=conns)]
@@ -125,7 +126,20 @@ def test_comfort_topics(simulated):
                            for f in ('n_mv_en12299', 'n_mv_gaussian', 'warming_up',
                                      'block_rms', 'n_mv_vertical_en12299')}
     assert values['centre/warming_up'] == 1.0 and 0.5 < values['centre/n_mv_en12299'] < 4
+    # the per-point topic: the same values, stamped, with the valid blocks (issue 20, 5: a
+    # Float64 could not tell a 14-block warming-up value from a whole 5-min N_MV)
+    centre = [m for t, m in msgs if t == '/comfort/centre/n_mv']
+    assert [m.header.stamp.sec for m in centre] == stamps
+    own = dict(zip(centre[-1].name, centre[-1].position))
+    assert list(centre[-1].name) == ['n_mv_en12299', 'n_mv_gaussian', 'warming_up',
+                                     'block_rms', 'n_mv_vertical_en12299', 'valid_blocks']
+    assert {k: own[k] for k in own if k != 'valid_blocks'} == \
+        {k.split('/')[1]: v for k, v in values.items() if k.startswith('centre/')}
     diag = [m for t, m in msgs if t == '/diagnostics'][-1]
+    # as many valid blocks as the diagnostics count (13 of the 14: the first is in the
+    # settling time), still warming up (60 make a window)
+    status = {v.key: v.value for v in diag.status[0].values}
+    assert own['valid_blocks'] == int(status['valid_blocks']) == 13 and own['warming_up'] == 1
     assert [s.hardware_id for s in diag.status] == ['ride_comfort/centre',
                                                     'ride_comfort/front', 'ride_comfort/rear']
     assert all(s.level in (0, 1, 2) for s in diag.status)

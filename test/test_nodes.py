@@ -276,11 +276,10 @@ def test_a_default_depth_subscriber_gets_every_block_of_the_warm_up_burst(contex
     from ride_comfort_ros.comfort.estimator import ComfortMonitor
     from ride_comfort_ros.interface.messages import ImuEncoder
     from ride_comfort_ros.model.imu import ImuSamples
-    from std_msgs.msg import Float64
     estimator = estimator_node(context, mounting=['auto'], stale_timeout=30.0)
     probe = Probe(context)
     values = []
-    probe.node.create_subscription(Float64, '/comfort/centre/n_mv', values.append, 10)
+    probe.node.create_subscription(JointState, '/comfort/centre/n_mv', values.append, 10)
     imu = probe.node.create_publisher(Imu, '/carbody/centre/imu', QoSProfile(
         depth=70000, reliability=ReliabilityPolicy.RELIABLE))
     executor = SingleThreadedExecutor(context=context)
@@ -307,6 +306,11 @@ def test_a_default_depth_subscriber_gets_every_block_of_the_warm_up_burst(contex
     spin_until(executor, lambda: False, timeout=1.0)   # and no more than that
     assert [m.header.stamp.sec for m in probe.comfort] == [u.stamp_ns // NS for u in step.updates]
     assert len(values) == blocks and len(probe.cc) == seconds
+    # the per-point topic is stamped and counts its window's valid blocks: none in the 3 s of
+    # settling (1-s blocks), then 1, 2, ... up to the window's 5
+    assert [m.header.stamp.sec for m in values] == [u.stamp_ns // NS for u in step.updates]
+    assert [m.position[5] for m in values] == [float(u.valid_blocks) for u in step.updates]
+    assert [m.position[5] for m in values][:9] == [0, 0, 0, 1, 2, 3, 4, 5, 5]
     executor.shutdown()
     estimator.destroy_node()
 

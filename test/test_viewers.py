@@ -22,11 +22,13 @@ import xml.etree.ElementTree as ElementTree
 
 import pytest
 from ride_comfort_ros.comfort.estimator import ComfortUpdate, ContinuousComfort
-from ride_comfort_ros.interface import messages
-from ride_comfort_ros.interface.diagnostics import point_status
+from ride_comfort_ros.config.parameters import ESTIMATOR_NODE, load_config
+from ride_comfort_ros.interface import messages, viewers
+from ride_comfort_ros.interface.diagnostics import of_vehicle, point_status
 from ride_comfort_ros.interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC,
                                                FLOAT64_TYPE, IMU_TYPE, JOINT_STATE_TYPE,
-                                               package_topics, PREDICTED_TOPIC)
+                                               package_topics, point_comfort_topic,
+                                               PREDICTED_TOPIC)
 from ride_comfort_ros.model.vehicle import POINT_NAMES
 import yaml
 
@@ -43,8 +45,10 @@ def _joint_names() -> dict[str, list[str]]:
                                            for p in POINT_NAMES])
     cc = messages.cc_message(0, [ContinuousComfort(p, 0, (0.0, 0.0, 0.0)) for p in POINT_NAMES])
     predicted = messages.predicted_message(0, POINT_NAMES, [1.0] * len(POINT_NAMES))
+    own = {point_comfort_topic(p): list(messages.point_message(
+        update.__class__(**{**update.__dict__, 'point': p})).name) for p in POINT_NAMES}
     return {COMFORT_TOPIC: list(comfort.name), CC_TOPIC: list(cc.name),
-            PREDICTED_TOPIC: list(predicted.name)}
+            PREDICTED_TOPIC: list(predicted.name), **own}
 
 
 NAMES = _joint_names()
@@ -63,8 +67,11 @@ def test_foxglove_layout_paths_exist():
         if msgtype == JOINT_STATE_TYPE:
             index = int(re.fullmatch(r'position\[(\d+)\]', field).group(1))
             assert index < len(NAMES[topic]), path
-            # the label names the point whose value the index holds
-            assert entry['label'].endswith(NAMES[topic][index].split('/')[0]), entry
+            name = NAMES[topic][index]
+            if '/' in name:   # the label names the point whose value the index holds
+                assert entry['label'].endswith(name.split('/')[0]), entry
+            else:             # a point's own topic: its N_MV
+                assert name == 'n_mv_en12299' and entry['label'].endswith(topic.split('/')[2])
         else:
             assert field in FIELDS[msgtype], path
     # the Cc plot shows cc_z of each point: the indices must land on those names
@@ -96,11 +103,47 @@ def test_plotjuggler_layout_curves_exist():
 
 
 def test_aggregator_groups_every_point_status():
+    # in a namespace too: veh1/ride_comfort: centre (issue 20, 1)
     analyzers = yaml.safe_load((ROOT / 'config' / 'diagnostic_aggregator.yaml').read_text())
     params = analyzers['analyzers']['ros__parameters']
-    prefix = params['ride_comfort']['startswith'][0]
+    (part,) = params['ride_comfort']['contains']
     for point in POINT_NAMES:
-        assert point_status(point, None).name.startswith(prefix)
+        for namespace in ('/', '/veh1'):
+            assert part in of_vehicle(point_status(point, None), namespace, 'ICE-1').name
+
+
+def test_the_shipped_layouts_are_those_of_the_package_config():
+    # one source: the files in viewers/ are what ride-comfort viewers writes for the
+    # package's config (regenerate them with it when the layout code changes)
+    node = load_config().node(ESTIMATOR_NODE)
+    args = (node['point_names'], node['imu_topics'], POINT_NAMES)
+    assert (ROOT / 'viewers' / 'foxglove_layout.json').read_text() == \
+        viewers.foxglove_text(viewers.foxglove_layout(*args))
+    assert (ROOT / 'viewers' / 'plotjuggler_layout.xml').read_text() == \
+        viewers.plotjuggler_layout(*args)
+
+
+def test_a_layout_follows_a_users_points_and_namespace():
+    # issue 20, 5: the layouts hard-coded /carbody/{centre,front,rear} and index positions
+    points, topics = ['cab', 'seat'], ['/imu/data', 'seat/imu']
+    fox = viewers.foxglove_layout(points, topics, (), '/veh1')
+    paths = {p['label']: p['value'] for panel in fox['configById'].values()
+             for p in panel.get('paths', [])}
+    cc = messages.cc_message(0, [ContinuousComfort(p, 0, (0.0, 0.0, 0.0)) for p in points])
+    index = {p: list(cc.name).index(f'{p}/cc_z') for p in points}      # from the codec
+    assert paths == {'N_MV cab': '/veh1/comfort/cab/n_mv.position[0]',
+                     'N_MV seat': '/veh1/comfort/seat/n_mv.position[0]',
+                     'Cc_z cab': f"/veh1/comfort/cc.position[{index['cab']}]",
+                     'Cc_z seat': f"/veh1/comfort/cc.position[{index['seat']}]",
+                     'f_z cab': '/imu/data.linear_acceleration.z',
+                     'f_z seat': '/veh1/seat/imu.linear_acceleration.z'}
+    assert index == {'cab': 2, 'seat': 5}
+    curves = [c.get('name') for c in ElementTree.fromstring(viewers.plotjuggler_layout(
+        points, topics, (), '/veh1')).iter('curve')]
+    assert curves == ['/veh1/comfort/cab/n_mv/n_mv_en12299/position',
+                      '/veh1/comfort/seat/n_mv/n_mv_en12299/position',
+                      '/veh1/comfort/cc/cab/cc_z/position', '/veh1/comfort/cc/seat/cc_z/position',
+                      '/imu/data/linear_acceleration/z', '/veh1/seat/imu/linear_acceleration/z']
 
 
 @pytest.mark.parametrize('installed', [False, True])

@@ -113,7 +113,7 @@ def _update(point, n_mv):
                          n_mv_vertical_en12299=1.4, a_p95=(0.01, 0.0, 0.23))
 
 
-def test_comfort_cc_predicted_float64_clock_are_rclpy_bytes():
+def test_comfort_point_cc_predicted_float64_clock_are_rclpy_bytes():
     updates = [_update('centre', 1.5), _update('rear', 2.25)]
     ours = messages.cdr(messages.comfort_message(1005 * NS, updates))
     msg = JointState()
@@ -138,6 +138,13 @@ def test_comfort_cc_predicted_float64_clock_are_rclpy_bytes():
                serialize_message(msg), JointState)
     same_bytes(messages.cdr(messages.float64_message(2.5)), serialize_message(Float64(data=2.5)),
                Float64)
+    # /comfort/<point>/n_mv: one point, its fields in their fixed order, valid blocks last
+    msg = JointState()
+    msg.header.stamp = _time(1005 * NS)
+    msg.name = list(fields) + ['valid_blocks']
+    msg.position = [float(x) for x in messages.comfort_values(updates[1])] + [3.0]
+    same_bytes(messages.cdr(messages.point_message(updates[1])), serialize_message(msg),
+               JointState)
     same_bytes(messages.cdr(messages.clock_message(1_500_000_001)),
                serialize_message(Clock(clock=Time(sec=1, nanosec=500_000_001))), Clock)
 

@@ -10,9 +10,9 @@
          <plot mode="TimeSeries" style="Lines" flip_x="false" flip_y="false">
           <range left="0" right="1" top="1" bottom="0"/>
           <limitY min="0" max="5"/>
-           <curve name="/comfort/n_mv/centre/n_mv_en12299/position" color="#1f77b4"/>
-           <curve name="/comfort/n_mv/front/n_mv_en12299/position" color="#ff7f0e"/>
-           <curve name="/comfort/n_mv/rear/n_mv_en12299/position" color="#2ca02c"/>
+           <curve name="/comfort/centre/n_mv/n_mv_en12299/position" color="#1f77b4"/>
+           <curve name="/comfort/front/n_mv/n_mv_en12299/position" color="#ff7f0e"/>
+           <curve name="/comfort/rear/n_mv/n_mv_en12299/position" color="#2ca02c"/>
            <curve name="/comfort/predicted_n_mv/centre/n_mv_gaussian/position" color="#1f77b4"/>
            <curve name="/comfort/predicted_n_mv/front/n_mv_gaussian/position" color="#ff7f0e"/>
            <curve name="/comfort/predicted_n_mv/rear/n_mv_gaussian/position" color="#2ca02c"/>

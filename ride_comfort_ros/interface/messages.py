@@ -30,7 +30,7 @@ import numpy as np
 
 from .diagnostics import PointStatus
 from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE, JOINT_STATE_TYPE,
-                     SPEED_FRAME, SPEED_STEP, SPEED_TYPE, STRING_TYPE)
+                     POINT_FIELDS, SPEED_FRAME, SPEED_STEP, SPEED_TYPE, STRING_TYPE)
 from ..bags.cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from ..bags.writer import typestore
 from ..comfort.estimator import ComfortUpdate, ContinuousComfort
@@ -132,6 +132,14 @@ def comfort_message(stamp_ns: int, updates: Sequence[ComfortUpdate]) -> Any:
             values.append(value)
     return joint_state(header=header(stamp_ns), name=names, position=np.array(values),
                        velocity=np.zeros(0), effort=np.zeros(0))
+
+
+def point_message(update: ComfortUpdate) -> Any:
+    """/comfort/<point>/n_mv: JointState stamped with the block end, names POINT_FIELDS."""
+    joint_state = typestore().types[JOINT_STATE_TYPE]
+    values = comfort_values(update) + (float(update.valid_blocks),)
+    return joint_state(header=header(update.stamp_ns), name=list(POINT_FIELDS),
+                       position=np.array(values), velocity=np.zeros(0), effort=np.zeros(0))
 
 
 def comfort_values(update: ComfortUpdate) -> tuple[float, ...]:

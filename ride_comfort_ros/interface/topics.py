@@ -37,7 +37,10 @@ the root (``resolve``).
 * ``/comfort/cc`` (sensor_msgs/msg/JointState), every second of data: continuous comfort,
   names ``<point>/cc_x``, ``<point>/cc_y``, ``<point>/cc_z`` (5-s weighted rms, m/s^2; NaN
   while not valid), values in ``position``.
-* ``/comfort/<point>/n_mv`` (std_msgs/msg/Float64): the EN 12299 value alone, for plotting.
+* ``/comfort/<point>/n_mv`` (sensor_msgs/msg/JointState), stamped with the block end: one
+  point's update, ``name`` = ``POINT_FIELDS`` in that fixed order (``n_mv_en12299`` first,
+  so ``position[0]``; ``warming_up`` 1/0 and ``valid_blocks``, the count of valid blocks in
+  its window, tell a warming-up value from a whole 5-min N_MV).
 * ``/comfort/predicted_n_mv`` (sensor_msgs/msg/JointState, transient local): the spectral
   model's eq. (47) value, names ``<point>/n_mv_gaussian``.
 * ``/diagnostics`` (diagnostic_msgs/msg/DiagnosticArray): one status per point, and
@@ -74,6 +77,8 @@ AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
 COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
                   'n_mv_vertical_en12299')
 CC_FIELDS = ('cc_x', 'cc_y', 'cc_z')
+# /comfort/<point>/n_mv: one point's values, in this fixed order (the viewers index them)
+POINT_FIELDS = COMFORT_FIELDS + ('valid_blocks',)
 
 
 # global by ROS convention: the diagnostic aggregator and the sim-time clock read these
@@ -103,7 +108,7 @@ def frame_id(point: str) -> str:
 
 
 def point_comfort_topic(point: str) -> str:
-    """Plain-number EN 12299 N_MV topic of a point."""
+    """Stamped topic of one point's comfort values (``POINT_FIELDS``)."""
     return f'/comfort/{point}/n_mv'
 
 
@@ -130,5 +135,5 @@ def package_topics(points) -> dict[str, tuple[str, str]]:
                    CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE),
                    SPEED_TOPIC: (SPEED_TYPE, RELIABLE),
                    CONDITION_TOPIC: (STRING_TYPE, LATCHED)})
-    topics.update({point_comfort_topic(p): (FLOAT64_TYPE, RELIABLE) for p in points})
+    topics.update({point_comfort_topic(p): (JOINT_STATE_TYPE, RELIABLE) for p in points})
     return topics

@@ -19,12 +19,12 @@ The topics may come from live drivers, the simulator, or ``ros2 bag play``.
 
 Subscribes to ``imu_topics`` (best effort, sensor-data QoS); publishes ``/comfort/n_mv``
 (sensor_msgs/JointState, see ``topics.py``), ``/comfort/cc`` (continuous comfort, 1 Hz of
-data), ``/comfort/<point>/n_mv`` (std_msgs/Float64) and ``/diagnostics`` (one
-DiagnosticStatus per point, 1 Hz, STALE when a topic goes silent). With ``sample_rate: auto``
-the rate is measured from the first 10 s of stamps, with ``mounting: auto`` the mounting
-from the first 120 s; both are then frozen and logged. Data problems are logged once per
-incident with topic and stamp, and never stop the node; a measured rate the weightings
-cannot serve is a diagnostic ERROR for that point.
+data), ``/comfort/<point>/n_mv`` (sensor_msgs/JointState: one point's values, stamped) and
+``/diagnostics`` (one DiagnosticStatus per point, 1 Hz, STALE when a topic goes silent).
+With ``sample_rate: auto`` the rate is measured from the first 10 s of stamps, with
+``mounting: auto`` the mounting from the first 120 s; both are then frozen and logged.
+Data problems are logged once per incident with topic and stamp, and never stop the node;
+a measured rate the weightings cannot serve is a diagnostic ERROR for that point.
 
 The intake is emptied by a timer, not per message, just after the samples past the next
 block end are due and at least every 0.5 s (``drain_schedule.py``): at real time a value
@@ -58,7 +58,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64, String
+from std_msgs.msg import String
 
 from . import ros_parameters
 from .drain_schedule import DrainSchedule, FIRST
@@ -76,7 +76,7 @@ from ..interface import messages
 from ..interface.diagnostics import condition_status, of_vehicle, point_status
 from ..interface.messages import ImuDecoder
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
-                                DIAGNOSTICS_TYPE, FLOAT64_TYPE, JOINT_STATE_TYPE, node_topic,
+                                DIAGNOSTICS_TYPE, JOINT_STATE_TYPE, node_topic,
                                 point_comfort_topic, SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH,
                                 STRING_TYPE)
 from ..model.track import roughness_for
@@ -164,7 +164,7 @@ class ComfortEstimator(Node):
         # reader behind a dropped sample: 120 s of 1-s blocks
         self._comfort = self._publisher(JointState, COMFORT_TOPIC, OUTPUT_DEPTH)
         self._cc = self._publisher(JointState, CC_TOPIC, OUTPUT_DEPTH)
-        self._per_point = {pt: self._publisher(Float64, point_comfort_topic(pt), OUTPUT_DEPTH)
+        self._per_point = {pt: self._publisher(JointState, point_comfort_topic(pt), OUTPUT_DEPTH)
                            for pt in self.points}
         self._diagnostics = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         if self.condition is not None:
@@ -183,7 +183,7 @@ class ComfortEstimator(Node):
         self._outbox = Outbox()
         self._pacing = self.create_timer(PACE, self._pace, clock=steady)
         self._pacing.cancel()               # armed only while a burst is released
-        messages.prepare_codecs((JOINT_STATE_TYPE, FLOAT64_TYPE, DIAGNOSTICS_TYPE,
+        messages.prepare_codecs((JOINT_STATE_TYPE, DIAGNOSTICS_TYPE,
                                  STRING_TYPE, SPEED_TYPE))
         self._publish_diagnostics()     # STALE "no data yet" at once, not after a period
         rate = 'auto' if p['sample_rate'] is None else f"{p['sample_rate']:g} Hz"
@@ -294,8 +294,7 @@ class ComfortEstimator(Node):
                  final: bool = False) -> None:
         for u in updates:
             self._latest[u.point] = u
-            self._outbox.add(self._per_point[u.point], messages.cdr(messages.float64_message(
-                u.n_mv_en12299)))
+            self._outbox.add(self._per_point[u.point], messages.cdr(messages.point_message(u)))
         blocks = self.collator.add(updates) + (self.collator.flush() if final else [])
         for stamp_ns, block in blocks:
             self._outbox.add(self._comfort,

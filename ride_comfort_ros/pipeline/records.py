@@ -34,9 +34,9 @@ from ..comfort.series import ContinuousSeries, UpdateSeries
 from ..comfort.spectra import WelchSpectrum
 from ..interface import provenance
 from ..interface.diagnostics import point_status
-from ..interface.messages import cc_message, comfort_message, diagnostics_message, float64_message
+from ..interface.messages import cc_message, comfort_message, diagnostics_message, point_message
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
-                                FLOAT64_TYPE, JOINT_STATE_TYPE, point_comfort_topic)
+                                JOINT_STATE_TYPE, point_comfort_topic)
 
 NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
@@ -86,7 +86,7 @@ class ComfortOutputs:
         writer.add_topic(CC_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE)
         for p in self.points:
-            writer.add_topic(point_comfort_topic(p), FLOAT64_TYPE)
+            writer.add_topic(point_comfort_topic(p), JOINT_STATE_TYPE)
         self.collator = BlockCollator(self.points, block_duration)
         self.cc_collator = BlockCollator(self.points, CC_STEP)
         self._latest: dict[str, ComfortUpdate] = {}
@@ -94,8 +94,7 @@ class ComfortOutputs:
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
         for u in updates:
-            self.writer.write(point_comfort_topic(u.point), u.stamp_ns,
-                              float64_message(u.n_mv_en12299))
+            self.writer.write(point_comfort_topic(u.point), u.stamp_ns, point_message(u))
         self._write(self.collator.add(list(updates)))
         for stamp, latest in self.cc_collator.add(list(continuous)):
             self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
