@@ -41,6 +41,18 @@ def test_grid_is_full_product(capsys):
     assert quote['weighting'] == 'en12299' and quote['track'] == 'low'
 
 
+def test_a_standing_train_has_no_excitation(capsys):
+    # issue 20 (6): speed 0 (at a platform) was refused, and eq. (37) divides by V; the still
+    # track excites nothing, so every value is 0, and a speed beside it is unchanged
+    rows = run_json(capsys, '--speed', '0,250')
+    assert rows[0]['speed_kmh'] == 0.0
+    assert all(rows[0][key][p] == 0.0 for key in ('n_mv', 'a_rms_weighted') for p in paper.POINTS)
+    alone = run_json(capsys, '--speed', '250')[0]
+    for key in ('n_mv', 'a_rms_weighted'):   # 1e-12: the einsum sums a 2-speed grid in
+        for p in paper.POINTS:               # another order (last-bit differences)
+            assert rows[1][key][p] == pytest.approx(alone[key][p], rel=1e-12)
+
+
 def test_n_mv_is_eq47_of_a_rms_weighted(capsys):
     row = run_json(capsys, '--speed', '250')[0]
     for p in paper.POINTS:

@@ -213,6 +213,16 @@ def test_speed_option_and_missing_speed(bag, cli, tmp_path):
                    'metadata: give the speed with --speed KMH\n')
 
 
+def test_a_standing_vehicle_is_not_identified(bag, cli):
+    # issue 20 (6): speed 0 is a train at a platform; the track does not excite it, so the
+    # fit has nothing to work on (and eq. 37 divides by V): one line, exit 2
+    _, path = bag
+    code, out, err = cli(['identify', path, '--speed', '0'])
+    assert code == 2 and out == ''
+    assert err == (f'ride-comfort: error: {path}: the vehicle was (nearly) standing (0.0 '
+                   'km/h): no track excitation to identify it from\n')
+
+
 def test_condition_monitor_identifies_each_period(changed):
     """The node's stream: 3 periods of 150 s; a degraded damper said as WARN."""
     base = _base()

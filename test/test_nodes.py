@@ -420,8 +420,9 @@ def test_simulator_parameters_at_run_time(context):
     assert sim.sim.speed == pytest.approx(200.0 / 3.6) and before == pytest.approx(250 / 3.6)
     bad = sim.set_parameters([Parameter('speed_kmh', value=-3.0)])[0]
     assert not bad.successful and 'out of range' in bad.reason       # the descriptor's range
-    bad = sim.set_parameters([Parameter('speed_kmh', value=0.0)])[0]
-    assert not bad.successful and 'positive' in bad.reason           # the node's own rule
+    # issue 20 (6): a train standing at a platform; its predicted N_MV is 0 (no excitation)
+    assert sim.set_parameters([Parameter('speed_kmh', value=0.0)])[0].successful
+    assert sim.sim.speed == 0.0
     bad = sim.set_parameters([Parameter('speed_kmh', value=501.0)])[0]
     assert not bad.successful and 'out of range' in bad.reason       # MAX_SPEED_KMH
     assert sim.set_parameters([Parameter('speed_kmh', value=500.0)])[0].successful
@@ -446,7 +447,13 @@ def test_integers_are_taken_for_double_parameters(context):
     sim.destroy_node()
     estimator = estimator_node(context, stale_timeout=3, block_duration=5)
     assert estimator.stale_timeout == 3.0 and isinstance(estimator.stale_timeout, float)
+    # a positive quantity's range no longer promises 0 (stale_timeout 0.0 was in the
+    # descriptor's range and refused by the node): the range itself says > 0
+    (descriptor,) = estimator.describe_parameters(['stale_timeout'])
+    assert 0.0 < descriptor.floating_point_range[0].from_value < 1e-300
     estimator.destroy_node()
+    with pytest.raises(ParameterError, match='stale_timeout'):
+        estimator_node(context, stale_timeout=0.0)
 
 
 def test_condition_monitoring_is_off_by_default(context):

@@ -57,7 +57,7 @@ from scipy import signal
 
 from ..errors import IdentificationError
 from ..model.prediction import predict
-from ..model.track import OMEGA_C, OMEGA_R, temporal_psd
+from ..model.track import KMH, OMEGA_C, OMEGA_R, temporal_psd
 from ..model.vehicle import (bending_modal, POINT_NAMES, primary_damping_ratio,
                              secondary_damping_ratio, VehicleModel, with_primary_damping_ratio,
                              with_secondary_damping_ratio)
@@ -75,6 +75,8 @@ UNITS = {'bending_frequency': 'Hz', 'bending_damping_ratio': '1',
          'track_roughness_A': 'rad*m', 'omega_c': 'rad/m', 'omega_r': 'rad/m'}
 SEGMENT = 20.0            # s: 0.05 Hz bins, 0.1 Hz between the bins used
 BAND = (0.5, 20.0)        # Hz
+# m/s: slower, the track's excitation is below the fit band (and 0 divides eq. 37)
+MIN_SPEED = 1.0
 MAX_SPAN = 2.0            # a 95 % interval wider than this factor: not identified
 Z95 = 1.959963984540054   # two-sided 95 % normal quantile
 MODEL_REACH = 3.0         # the model is evaluated to 3x the band's top (above: ~0 power)
@@ -522,6 +524,10 @@ def fit_spectra(spectra, base: VehicleParameters, speed: float, roughness: float
     if not spectra:
         raise IdentificationError('no point has a whole segment of clean data to identify '
                                   'from')
+    if not speed >= MIN_SPEED:
+        # the track excites the car through V (eq. 36-37): standing, there is nothing to fit
+        raise IdentificationError(f'the vehicle was (nearly) standing ({speed / KMH:.1f} km/h): '
+                                  'no track excitation to identify it from')
     unknown = [p for p in spectra if p not in POINT_NAMES]
     if unknown:
         raise IdentificationError(f'point {unknown[0]!r} is not a carbody point of the model '

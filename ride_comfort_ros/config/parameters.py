@@ -210,8 +210,8 @@ SAMPLE_RATE = S('sample_rate', 'Hz', 'IMU sample rate: simulated (a number), or 
                 kind='rate')
 
 RUN_PARAMETERS: tuple[ParameterSpec, ...] = (
-    S('speed_kmh', 'km/h', 'running speed', bounds=(0.0, MAX_SPEED_KMH),
-      why=SPEED_LIMIT_REASON),
+    S('speed_kmh', 'km/h', 'running speed (0: standing, no track excitation)',
+      rule='non_negative', bounds=(0.0, MAX_SPEED_KMH), why=SPEED_LIMIT_REASON),
     S('track_quality', '', 'ORE B176 track quality level', kind='str', choices=TRACK_QUALITIES),
     S('track_roughness_A', 'rad*m', 'track roughness coefficient A of the ORE B176 PSD '
       '(overrides track_quality)', optional=True, bounds=(1.0e-9, 1.0e-4),

@@ -197,12 +197,16 @@ def predict(models: VehicleModel | Sequence[VehicleModel] | ModalResponse,
     per_axle = response.axle_response(f)                                     # (n, f, p, a)
     # vehicles with the same axle geometry share their delays (the usual case)
     positions, which = np.unique(response.axle_positions, axis=0, return_inverse=True)
-    delays = axle_delays(f, v, positions).transpose(0, 2, 3, 1)              # (u, f, a, v)
+    # a standing vehicle (V = 0, a train at a platform) sees a still track: no excitation
+    # at any frequency above 0, so its spectra and N_MV are 0 (computed at 1 m/s, zeroed)
+    standing = v == 0.0
+    moving = np.where(standing, 1.0, v)
+    delays = axle_delays(f, moving, positions).transpose(0, 2, 3, 1)         # (u, f, a, v)
     displacement = per_axle @ delays[np.ravel(which)]                        # (n, f, p, v)
     power = displacement.real ** 2 + displacement.imag ** 2
     # G_ac in the two-sided rad/s convention of eq. (41); (1/pi) dw = 2 df -> one-sided per Hz
-    spectrum = 2.0 * temporal_psd(omega[:, None], v[None, :], roughness) \
-        * (omega ** 4)[:, None]                                              # (f, v)
+    spectrum = 2.0 * temporal_psd(omega[:, None], moving[None, :], roughness) \
+        * (omega ** 4)[:, None] * ~standing[None, :]                         # (f, v)
     w2 = (weighting_magnitude(f, weighting) ** 2)[:, None]
     dx = trapezoid_weights(f)[:, None]
     result = {

@@ -23,6 +23,7 @@ description, unit and range; only the ones listed as dynamic may change at run t
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any, Iterable
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -53,6 +54,10 @@ def descriptor(spec: ParameterSpec, dynamic: bool) -> ParameterDescriptor:
         d.additional_constraints = 'one of: ' + ', '.join(spec.choices)
     elif spec.kind == 'float' and spec.rule in ('positive', 'non_negative', 'ratio'):
         low, top = spec.bounds or (0.0, 1.0 if spec.rule == 'ratio' else LARGEST)
+        if spec.rule == 'positive' and low <= 0.0:
+            # a range is inclusive: from 0 it promised 0 (stale_timeout 0.0 was then
+            # refused); the smallest positive double is what "> 0" allows
+            low = sys.float_info.min
         d.floating_point_range = [FloatingPointRange(from_value=low, to_value=top, step=0.0)]
         d.additional_constraints = {'positive': 'finite, > 0', 'non_negative': 'finite, >= 0',
                                     'ratio': '0 <= value < 1'}[spec.rule]
