@@ -29,7 +29,7 @@ from pathlib import Path
 import subprocess
 import sys
 
-CLI = [sys.executable, '-m', 'ride_comfort_ros.cli.main']
+CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
 TOLERANCE = 1e-4    # relative: the issue's; the CSV's 6 decimals of ~0.1 m/s^2 are 1e-5
 
 

@@ -240,7 +240,7 @@ def test_bad_input_exits_2_without_traceback(cli, simulated, tmp_path, argv, mes
 
 def test_a_bad_input_in_a_shell_is_one_line(tmp_path):
     """The cases above run in-process; one runs as a user's shell does (the console entry)."""
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', 'replay',
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay',
                            str(tmp_path / 'nothing')], capture_output=True, text=True)
     assert done.returncode == 2 and done.stdout == ''
     (line,) = done.stderr.splitlines()

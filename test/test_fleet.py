@@ -44,7 +44,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 import yaml
 
-CLI = [sys.executable, '-m', 'ride_comfort_ros.cli.main']
+CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
 NS = 1_000_000_000
 BLOCKS = 4                          # blocks per evaluation period in the fleet's config
 IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]

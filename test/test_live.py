@@ -45,7 +45,7 @@ from rosbags.rosbag2 import Reader
 use_loopback_dds()      # inherited by every process started below
 import_or_skip('rclpy', 'rclpy not importable: no ROS 2 install here')
 
-CLI = [sys.executable, '-m', 'ride_comfort_ros.cli.main']
+CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
 IMU = [f'/carbody/{p}/imu' for p in ('centre', 'front', 'rear')]
 
 

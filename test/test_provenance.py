@@ -41,7 +41,7 @@ def run(tmp_path_factory):
     argv = ['simulate', '--speed', '230', '--duration', '40', '--seed', '7', '--track',
             'high', '--out', str(bag)]
     assert main(argv) == 0
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', 'replay', str(bag),
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay', str(bag),
                            '--out', str(out), '--json'], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return bag, out, argv, json.loads(done.stdout)
@@ -87,7 +87,7 @@ def test_replay_shows_it_and_its_comfort_bag_carries_its_own(run):
     made = parse(info['custom_data'])
     assert made['kind'] == 'evaluation' and made['source_bag'] == str(bag)
     assert made['summary']['n_mv_en12299'] == replayed['n_mv_en12299']
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', 'replay', str(bag)],
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', 'replay', str(bag)],
                           capture_output=True, text=True)
     assert f"  made by ride_comfort_ros {made['version']}: ride-comfort simulate " in done.stdout
     assert '(speed_kmh 230, seed 7, track high, weighting en12299)' in done.stdout
@@ -116,7 +116,7 @@ def test_a_bag_from_elsewhere_has_none(tmp_path):
 
 
 def test_version():
-    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli.main', '--version'],
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.cli', '--version'],
                           capture_output=True, text=True)
     assert done.returncode == 0 and done.stdout.startswith('ride-comfort ')
     version = done.stdout.split()[1]
