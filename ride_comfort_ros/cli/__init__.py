@@ -16,7 +16,13 @@
 The ``ride-comfort`` command: one module per command, and the dispatch.
 
 What lives here: the entry point that installs signal handling before the slow imports
-(``command``) and the commands themselves.
+(``command``; ``python -m ride_comfort_ros.cli`` runs it too), the top parser and the dispatch
+(``main``), and one module per command or family, each with its parser and its ``run``:
+``predict``, ``simulate``, ``live`` (run, record, play), ``replay``, ``report``, ``identify``,
+``fleet`` (fleet, fleet-report), ``figures``. What they share: the options declared once
+(``options``), the ride and the estimator a command line gives (``ride_inputs``,
+``estimator_inputs``), exit statuses, summaries and staged outputs (``common``). A command
+imports its heavy modules when it runs, so ``--help`` stays quick.
 
 It sits on top: it may import everything, the nodes included (``run``, ``record``, ``play``).
 """
