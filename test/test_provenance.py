@@ -26,7 +26,7 @@ import pytest
 from ride_comfort_ros.bags.reader import custom_data, open_bag
 from ride_comfort_ros.bags.writer import BagWriter
 from ride_comfort_ros.cli.main import main
-from ride_comfort_ros.config.parameters import load_config
+from ride_comfort_ros.config.parameters import default_config_path, load_config
 from ride_comfort_ros.interface.messages import float64_message
 from ride_comfort_ros.interface.provenance import parse
 from rosbags.rosbag2 import Reader
@@ -57,6 +57,7 @@ def test_simulated_bag_carries_its_making(run):
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     made = parse(info['custom_data'])
     assert made['package'] == 'ride_comfort_ros' and made['kind'] == 'simulation'
+    assert 'vehicle_id' not in made                 # the package config names no vehicle
     assert made['command'] == 'ride-comfort ' + ' '.join(argv)
     assert (made['speed_kmh'], made['seed'], made['track']) == ('230', '7', 'high')
     assert made['track_roughness_A'] == '4.032e-07' and made['weighting'] == 'en12299'
@@ -76,6 +77,20 @@ def test_simulated_bag_carries_its_making(run):
     # distribution, and the mcap library above read the records themselves
     with Reader(bag) as reader:
         assert reader.ros_distro == 'jazzy' and reader.message_count == info['message_count']
+
+
+def test_the_vehicle_id_of_the_config_is_in_the_bag(tmp_path):
+    # issue 20, 1: vehicle_id (a /** parameter) names the vehicle in the provenance; the
+    # package config has none, so its bags carry no such key (test above: not in `made`)
+    config = tmp_path / 'veh.yaml'
+    text = default_config_path().read_text()
+    assert "    vehicle_id: ''" in text
+    config.write_text(text.replace("    vehicle_id: ''", '    vehicle_id: ICE-4711'))
+    bag = tmp_path / 'sim'
+    assert main(['simulate', '--speed', '230', '--duration', '2', '--config', str(config),
+                 '--out', str(bag)]) == 0
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert parse(info['custom_data'])['vehicle_id'] == 'ICE-4711'
 
 
 def test_replay_shows_it_and_its_comfort_bag_carries_its_own(run):

@@ -22,7 +22,7 @@ import xml.etree.ElementTree as ElementTree
 
 import pytest
 from ride_comfort_ros.comfort.estimator import ComfortUpdate, ContinuousComfort
-from ride_comfort_ros.config.parameters import ESTIMATOR_NODE, load_config
+from ride_comfort_ros.config.parameters import default_config_path, ESTIMATOR_NODE, load_config
 from ride_comfort_ros.interface import messages, viewers
 from ride_comfort_ros.interface.diagnostics import of_vehicle, point_status
 from ride_comfort_ros.interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC,
@@ -170,3 +170,25 @@ def test_launch_starts_the_aggregator_only_where_it_is_installed(tmp_path, monke
     assert node['parameters'] == [
         str(tmp_path / 'share' / 'ride_comfort_ros' / 'config' / 'diagnostic_aggregator.yaml'),
         {'use_sim_time': True}]
+
+
+def test_the_viewers_command_writes_both_layouts_for_a_users_config(tmp_path, capsys):
+    from ride_comfort_ros.cli.main import main
+    user = tmp_path / 'user.yaml'
+    text = default_config_path().read_text()
+    user.write_text(text.replace('imu_topics: [carbody/centre/imu, carbody/front/imu, '
+                                 'carbody/rear/imu]', 'imu_topics: [/imu/data]')
+                    .replace('point_names: [centre, front, rear]', 'point_names: [cab]'))
+    out = tmp_path / 'layouts'
+    assert main(['viewers', '--out', str(out), '--config', str(user), '--namespace', 'veh1',
+                 '--no-predicted']) == 0
+    assert capsys.readouterr().out.split() == [str(out / 'foxglove_layout.json'),
+                                               str(out / 'plotjuggler_layout.xml')]
+    fox = json.loads((out / 'foxglove_layout.json').read_text())
+    assert [p['value'] for p in fox['configById']['Plot!nmv']['paths']] == \
+        ['/veh1/comfort/cab/n_mv.position[0]']
+    assert '/imu/data/linear_acceleration/z' in (out / 'plotjuggler_layout.xml').read_text()
+    # an existing output is refused, kept as it was, unless --force
+    assert main(['viewers', '--out', str(out)]) == 2
+    assert 'exists already; not overwriting' in capsys.readouterr().err
+    assert json.loads((out / 'foxglove_layout.json').read_text()) == fox

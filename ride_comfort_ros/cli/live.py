@@ -145,7 +145,8 @@ def run(args: argparse.Namespace) -> int:
         'speed_kmh': speed, 'duration': duration, 'rate_factor': factor, 'seed': seed,
         'weighting': estimator.weighting, 'sample_rate': sample_rate})
     made = provenance.simulated_run(args.command_line, vehicle, speed, seed, label,
-                                    roughness, estimator.weighting, sample_rate, duration)
+                                    roughness, estimator.weighting, sample_rate, duration,
+                                    config['vehicle_id'])
     made['kind'] = 'live run'
     result = live.run(Path(args.out), points, simulator,
                       _estimator_parameters(estimator, config, points), made, args.force,
@@ -186,7 +187,8 @@ def record(args: argparse.Namespace) -> int:
     if duration < 0 or not np.isfinite(duration):
         raise ParameterError(f'--duration {duration:g}: must be a non-negative number of s')
     result = live.record(Path(args.out), known, duration,
-                         provenance.base(args.command_line, 'recording'), args.force,
+                         provenance.base(args.command_line, 'recording', config['vehicle_id']),
+                         args.force,
                          args.compression)
     print(f'{args.out}: {result.wall_seconds:.1f} s recorded: '
           f"{_counts(result.counts) or 'no message'}")

@@ -29,13 +29,14 @@ import argparse
 import sys
 from typing import Sequence
 
-from . import figures, fleet, identify, live, predict, replay, report, simulate
+from . import figures, fleet, identify, live, predict, replay, report, simulate, viewers
 from .common import EXIT_USAGE, PROG
 from .. import interrupts, outputs
 from ..errors import RideComfortError
 
 COMMANDS = (predict.add_parser, simulate.add_parser, live.add_parsers, replay.add_parser,
-            report.add_parser, identify.add_parser, fleet.add_parsers, figures.add_parser)
+            report.add_parser, identify.add_parser, fleet.add_parsers, figures.add_parser,
+            viewers.add_parser)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -59,7 +59,8 @@ def run(args: argparse.Namespace) -> int:
     estimator = estimator_inputs.weighting_only(config, args.weighting)
     weighting = estimator.weighting
     made = provenance.simulated_run(args.command_line, vehicle, speed, seed, label,
-                                    roughness, weighting, sample_rate, duration)
+                                    roughness, weighting, sample_rate, duration,
+                                    config['vehicle_id'])
     record = simulate(vehicle, speed * KMH, duration, roughness, seed, sample_rate,
                       args.out, estimator, compression=args.compression, force=args.force,
                       custom_data=made)

@@ -39,18 +39,19 @@ def _json(value: Any) -> str:
     return strict_json(value, sort_keys=True)
 
 
-def base(command: Sequence[str], kind: str) -> dict[str, str]:
-    """Return what every bag says: package, version, command line, the bag's kind."""
+def base(command: Sequence[str], kind: str, vehicle_id: str = '') -> dict[str, str]:
+    """Return what every bag says: package, version, command line, kind (and the vehicle)."""
     return {'package': 'ride_comfort_ros', 'version': package_version(),
-            'command': shlex.join(command), 'kind': kind}
+            'command': shlex.join(command), 'kind': kind,
+            **({'vehicle_id': vehicle_id} if vehicle_id else {})}
 
 
 def simulated_run(command: Sequence[str], vehicle: VehicleParameters, speed_kmh: float,
                   seed: int, track: str, roughness: float, weighting: str,
-                  sample_rate: float, duration: float) -> dict[str, str]:
+                  sample_rate: float, duration: float, vehicle_id: str = '') -> dict[str, str]:
     """Provenance of a ``simulate`` bag (units in the key names: SI but km/h)."""
     vehicle_values = {k: v for k, v in dataclasses.asdict(vehicle).items() if v is not None}
-    return {**base(command, 'simulation'), 'vehicle': _json(vehicle_values),
+    return {**base(command, 'simulation', vehicle_id), 'vehicle': _json(vehicle_values),
             'speed_kmh': f'{speed_kmh:g}', 'seed': str(seed), 'track': track,
             'track_roughness_A': f'{roughness:.6g}', 'weighting': weighting,
             'sample_rate_hz': f'{sample_rate:g}', 'duration_s': f'{duration:g}'}
