@@ -31,6 +31,7 @@ import random
 import re
 import resource
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -66,8 +67,11 @@ def _streamed(mcap_file: Path) -> dict[str, list[int]]:
                     channels[record.id] = record.topic
                 elif isinstance(record, Message):
                     times[channels[record.channel_id]].append(record.log_time)
-        except EndOfFile:
-            pass            # a file cut at a record edge (kill -9): what precedes is whole
+        except (EndOfFile, struct.error):
+            # a file cut by kill -9: at a record's edge (EndOfFile), or inside a record's
+            # opcode and length (struct.error; the writer writes a chunk in one buffered
+            # write, which a kill can cut anywhere): what precedes the cut record is whole
+            pass
     return dict(times)
 
 
