@@ -12,12 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The comfort scale of the paper's Table 1 (EN 12299 / UIC 513)."""
+"""The comfort scale of the paper's Table 1 (EN 12299 / UIC 513); N_MV of block rms values."""
 
 from __future__ import annotations
 
 import math
 from statistics import NormalDist
+
+import numpy as np
 
 GAUSSIAN_95 = NormalDist().inv_cdf(0.95)   # Phi^-1(0.95) of eq. (47), 1.6448536...
 
@@ -40,3 +42,25 @@ def comfort_class(n_mv: float) -> str:
 def gaussian_n_mv(a_rms_weighted):
     """Comfort index of eq. (47): 6 Phi^-1(0.95) a_rms^Wab (the paper's convention)."""
     return 6.0 * GAUSSIAN_95 * a_rms_weighted
+
+
+def a_p95(block_rms: np.ndarray) -> np.ndarray:
+    """Per-axis 95th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
+    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, 3)
+    return np.percentile(block_rms, 95.0, axis=0) if len(block_rms) else np.full(3, math.nan)
+
+
+def n_mv_en12299(p95: np.ndarray) -> float:
+    """EN 12299 standard method: 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)."""
+    return 6.0 * float(np.sqrt(np.sum(np.square(p95))))
+
+
+def n_mv_vertical_en12299(block_rms_z: np.ndarray) -> float:
+    """Return the vertical part: 6 x the 95th percentile of vertical 5-s block rms values."""
+    return 6.0 * float(np.percentile(block_rms_z, 95.0)) if len(block_rms_z) else math.nan
+
+
+def n_mv_gaussian_of_blocks(block_rms: np.ndarray) -> float:
+    """Eq. (47) over equal blocks: the window rms is the rms of the block rms values."""
+    return gaussian_n_mv(float(np.sqrt(np.mean(np.square(block_rms))))) if len(block_rms) \
+        else math.nan

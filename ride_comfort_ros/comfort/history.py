@@ -1,0 +1,94 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Every closed block of one point, kept for the whole-record values and the evaluation periods.
+
+An exact 95th percentile needs every value it is taken over, so each block's end, per-axis
+rms (NaN when excluded) and validity are kept: 33 bytes per block, 0.6 MB per point and day.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .columns import GrowingTable
+from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks
+from .weighting import AXES
+
+
+def comfort_of_blocks(block_rms: np.ndarray) -> dict:
+    """N_MV (three ways), a_P95 per axis (m/s^2) and the count of valid blocks (m, 3)."""
+    blocks = np.asarray(block_rms, dtype=float).reshape(-1, 3)
+    p95 = a_p95(blocks)
+    return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
+            'n_mv_vertical_en12299': 6.0 * float(p95[2]),
+            'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks[:, 2]),
+            'a_p95': dict(zip(AXES, map(float, p95))),
+            'valid_blocks': int(len(blocks))}
+
+
+class BlockHistory:
+    """Closed blocks of ``block_ns``, in order; periods of ``evaluation_blocks`` blocks."""
+
+    def __init__(self, block_ns: int, evaluation_blocks: int):
+        self.block_ns = int(block_ns)
+        self.evaluation_blocks = int(evaluation_blocks)
+        self._table = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?')])
+
+    @property
+    def rows(self) -> np.ndarray:
+        """Every block so far: ``end_ns``, ``rms`` (3,) and ``valid``."""
+        return self._table.rows
+
+    def append(self, end_ns: int, rms: np.ndarray, valid: bool) -> None:
+        self._table.append([(end_ns, rms, valid)])
+
+    def summary(self) -> dict:
+        """Whole-record values over every valid block."""
+        rows = self.rows
+        return comfort_of_blocks(rows['rms'][rows['valid']])
+
+    def first_valid_block_start(self) -> int | None:
+        """Stamp (ns) where the first valid block began; None without one."""
+        ends = self.rows['end_ns'][self.rows['valid']]
+        return int(ends[0]) - self.block_ns if len(ends) else None
+
+    def periods(self, origin_ns: int) -> list[dict]:
+        """
+        Return the values of every evaluation period with a closed block in it.
+
+        Periods are ``evaluation_blocks`` blocks long (5 min), one after the other from
+        ``origin_ns`` (a block boundary: the record's first valid block, shared by every
+        point; the filters' settling before it belongs to no period). Each period's values
+        are over its own valid blocks only (the rolling value at its end may reach back
+        into the period before).
+        """
+        rows = self.rows
+        rows = rows[rows['end_ns'] - self.block_ns >= origin_ns]
+        if not len(rows):
+            return []
+        period_ns = self.evaluation_blocks * self.block_ns
+        index = (rows['end_ns'] - self.block_ns - origin_ns) // period_ns
+        starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
+        out = []
+        for lo, hi in zip(starts, np.r_[starts[1:], len(rows)]):
+            part = rows[lo:hi]
+            begin = origin_ns + int(index[lo]) * period_ns
+            # the end of its last closed block: start + 5 min unless the record ends first
+            out.append({'period_start': begin, 'period_end': int(part['end_ns'][-1]),
+                        **comfort_of_blocks(part['rms'][part['valid']])})
+        return out
