@@ -38,6 +38,9 @@ Per point, in order:
   values: ``N_MV = 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)`` (EN 12299 standard method),
   ``6 a_ZP95`` (its vertical part) and the paper's eq. (47) over the same window (vertical).
 * **Continuous comfort** Cc_x, Cc_y, Cc_z: rms over the last 5 s, every whole second.
+* Stages, each a module of its own: ``carbody`` (resampling, mounting, weighting, spectra),
+  ``blocks`` (block rms, N_MV), ``continuous`` (Cc), ``history`` (whole record, periods);
+  screening, rate measurement and the gap and block-count checks are still here.
 * Data problems (non-finite samples, out-of-order or duplicate stamps, gaps longer than
   two sample periods, a rate other than the given one, a rate change) are reported once
   per incident with the point and stamp, and the blocks they touch are excluded.
@@ -45,200 +48,42 @@ Per point, in order:
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field
 import math
-from typing import NamedTuple
 
 import numpy as np
 
-from .columns import GrowingTable
-from .indices import comfort_class, gaussian_n_mv
+from .blocks import BlockComfort, RATE_TOLERANCE
+from .carbody import CarbodyStream, SETTLE_TIME
+from .continuous import CC_STEP, ContinuousWindow
+from .history import comfort_of_blocks
+from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks, n_mv_vertical_en12299
 from .mounting import estimate_mounting, Mounting, MountingSpec
-from .sampling import measure_rate, UniformResampler
+from .results import ComfortUpdate, ContinuousComfort, DataIncident, StepResult, triple
+from .sampling import measure_rate, NS
 from .specific_force import assess_units, ForceUnits, given_units, median_magnitude
 from .spectra import WelchSpectrum
-from .weighting import AXES, CarbodyWeighting, rate_assessment
+from .weighting import CarbodyWeighting, rate_assessment
 
-NS = 1_000_000_000
+# the estimator's names, where its users import them from (one definition each, above)
+__all__ = ['a_p95', 'BlockCollator', 'CC_STEP', 'comfort_of_blocks', 'ComfortMonitor',
+           'ComfortUpdate', 'ContinuousComfort', 'DataIncident', 'MOUNTING_WINDOW',
+           'n_mv_en12299', 'n_mv_gaussian_of_blocks', 'n_mv_vertical_en12299', 'NS',
+           'PointEstimator', 'RATE_WINDOW', 'SETTLE_TIME', 'StepResult', 'triple']
+
 GAP_PERIODS = 2.0            # a stamp step longer than this many sample periods is a gap
 JITTER_ALLOWANCE = 1.1       # ... with 10 % allowance for stamp jitter
-RATE_TOLERANCE = 0.02        # given rate: a block whose sample count is off by 2 % is wrong
 # measured rate: a block off by 5 % is a new rate (phone stamps wander by ~1 % per block,
 # so 2 % would flag jitter)
 RATE_CHANGE = 0.05
 SLOW_STEPS = 5               # gap steps in a row: the stream is slower than the rate
-SETTLE_TIME = 3.0            # s after a (re)start excluded: 5 time constants of the 0.4 Hz HP
 RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
 MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
-CC_WINDOW, CC_STEP = 5, 1    # s: continuous comfort, 5-s rms every second (EN 12299)
 # a time jump (a sim clock reset, a bag replayed again, one stamp far in the future): this
 # many samples in a row before the newest stamp, each after the one before by at most
 # JUMP_STEP, are a new timeline rather than stray late samples
 JUMP_SAMPLES = 20
 JUMP_STEP = 1.0              # s
-
-
-@dataclass(frozen=True)
-class DataIncident:
-    """A data problem on one point, reported once, with the stamp where it starts."""
-
-    point: str
-    kind: str    # non_finite | out_of_order | duplicate | gap | rate_mismatch | rate_change |
-    #              time_jump
-    stamp_ns: int
-    detail: str
-
-    def __str__(self) -> str:
-        return f'{self.point}: {self.kind} at t = {self.stamp_ns / NS:.6f} s: {self.detail}'
-
-
-@dataclass(frozen=True)
-class ComfortUpdate:
-    """The state of one point after a completed block."""
-
-    point: str
-    stamp_ns: int                 # end of the block just completed
-    block_rms: float              # m/s^2, vertical W_ab weighted; NaN for an excluded block
-    n_mv_en12299: float           # standard method, three axes; NaN until a valid block
-    n_mv_gaussian: float          # eq. (47), vertical
-    warming_up: bool              # fewer than evaluation_blocks valid blocks in the window
-    valid_blocks: int             # valid blocks in the evaluation window
-    n_mv_vertical_en12299: float = math.nan     # 6 a_ZP95
-    a_p95: tuple[float, float, float] = (math.nan, math.nan, math.nan)   # m/s^2, x y z
-
-    @property
-    def class_en12299(self) -> str:
-        return comfort_class(self.n_mv_en12299)
-
-    @property
-    def class_gaussian(self) -> str:
-        return comfort_class(self.n_mv_gaussian)
-
-
-@dataclass(frozen=True)
-class ContinuousComfort:
-    """Cc_x, Cc_y, Cc_z (m/s^2): weighted rms of the 5 s before ``stamp_ns``; NaN if invalid."""
-
-    point: str
-    stamp_ns: int
-    cc: tuple[float, float, float]
-
-
-class StepResult(NamedTuple):
-    """What one ``step`` produced."""
-
-    updates: list[ComfortUpdate]
-    incidents: list[DataIncident]
-    continuous: list[ContinuousComfort]
-
-    def extend(self, other: 'StepResult') -> None:
-        self.updates.extend(other.updates)
-        self.incidents.extend(other.incidents)
-        self.continuous.extend(other.continuous)
-
-
-def triple(values) -> tuple[float, float, float]:
-    """Return three per-axis values (x, y, z) as floats."""
-    x, y, z = values
-    return float(x), float(y), float(z)
-
-
-def a_p95(block_rms: np.ndarray) -> np.ndarray:
-    """Per-axis 95th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
-    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, 3)
-    return np.percentile(block_rms, 95.0, axis=0) if len(block_rms) else np.full(3, math.nan)
-
-
-def n_mv_en12299(p95: np.ndarray) -> float:
-    """EN 12299 standard method: 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)."""
-    return 6.0 * float(np.sqrt(np.sum(np.square(p95))))
-
-
-def n_mv_vertical_en12299(block_rms_z: np.ndarray) -> float:
-    """Return the vertical part: 6 x the 95th percentile of vertical 5-s block rms values."""
-    return 6.0 * float(np.percentile(block_rms_z, 95.0)) if len(block_rms_z) else math.nan
-
-
-def n_mv_gaussian_of_blocks(block_rms: np.ndarray) -> float:
-    """Eq. (47) over equal blocks: the window rms is the rms of the block rms values."""
-    return gaussian_n_mv(float(np.sqrt(np.mean(np.square(block_rms))))) if len(block_rms) \
-        else math.nan
-
-
-def comfort_of_blocks(block_rms: np.ndarray) -> dict:
-    """N_MV (three ways), a_P95 per axis (m/s^2) and the count of valid blocks (m, 3)."""
-    blocks = np.asarray(block_rms, dtype=float).reshape(-1, 3)
-    p95 = a_p95(blocks)
-    return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
-            'n_mv_vertical_en12299': 6.0 * float(p95[2]),
-            'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks[:, 2]),
-            'a_p95': dict(zip(AXES, map(float, p95))),
-            'valid_blocks': int(len(blocks))}
-
-
-@dataclass
-class _Bin:
-    index: int
-    squares: list[np.ndarray] = field(default_factory=list)   # (n, 3) pieces
-    count: int = 0
-    excluded: bool = False
-
-    _total: np.ndarray | None = None       # cached sum, valid for _counted pieces
-    _counted: int = -1
-
-    @property
-    def sum_squares(self) -> np.ndarray:
-        """Per-axis sum over the whole bin at once: the same bits however it was chunked."""
-        if self._counted != len(self.squares):
-            self._total = np.concatenate(self.squares).sum(axis=0) if self.squares \
-                else np.zeros(3)
-            self._counted = len(self.squares)
-        assert self._total is not None
-        return self._total
-
-
-class _Bins:
-    """Per-axis sums of squares over time bins of ``width_ns`` (blocks, seconds)."""
-
-    def __init__(self, width_ns: int):
-        self.width = int(width_ns)
-        self.open: _Bin | None = None
-        self._excluded: set[int] = set()      # indices excluded before they open
-
-    def exclude(self, stamp: int) -> None:
-        """Exclude the bin holding ``stamp`` (open now, or opening later)."""
-        index = int(stamp) // self.width
-        if self.open is not None and self.open.index == index:
-            self.open.excluded = True
-        elif self.open is None or index > self.open.index:
-            self._excluded.add(index)
-
-    def exclude_stamps(self, stamps: np.ndarray) -> None:
-        for index in np.unique(np.asarray(stamps, dtype=np.int64) // self.width):
-            self.exclude(int(index) * self.width)
-
-    def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray) -> list[_Bin]:
-        """Accumulate squared weighted samples (n, 3); return the bins this closed."""
-        closed = []
-        index = stamps // self.width
-        cuts = np.flatnonzero(np.diff(index)) + 1
-        for lo, hi in zip([0, *cuts.tolist()], [*cuts.tolist(), len(stamps)]):
-            b = int(index[lo])
-            if self.open is None or self.open.index != b:
-                if self.open is not None:
-                    closed.append(self.open)
-                self.open = _Bin(b, excluded=b in self._excluded)
-                self._excluded = {i for i in self._excluded if i > b}
-            if settling[lo:hi].any():
-                self.open.excluded = True
-            self.open.squares.append(squares[lo:hi])
-            self.open.count += hi - lo
-        return closed
-
-    def take_open(self) -> _Bin | None:
-        block, self.open = self.open, None
-        return block
 
 
 class PointEstimator:
@@ -261,12 +106,19 @@ class PointEstimator:
         self.weighting = weighting
         self.fixed_rate = float(sample_rate) if sample_rate is not None else None
         self.block_duration = float(block_duration)
-        self.block_ns = int(round(block_duration * NS))
         self.evaluation_blocks = int(evaluation_blocks)
+        self._comfort = BlockComfort(point, block_duration, evaluation_blocks)
+        self.block_ns = self._comfort.bins.width
+        self.history = self._comfort.history
+        self._cc = ContinuousWindow(point)
         self.mounting_spec = mounting if mounting is not None else MountingSpec()
         self.mounting: Mounting | None = None if self.mounting_spec.auto \
             else self.mounting_spec.given()
-        self._rotation = self.mounting.matrix() if self.mounting else None
+        # with ``spectrum_segment`` (s): the Welch PSD of the carbody-frame specific force on
+        # the resampler's grid, per rate used (the report's measured spectra)
+        self._stream = CarbodyStream(spectrum_segment)
+        self.spectra = self._stream.spectra
+        self._stream.rotation = self.mounting.matrix() if self.mounting else None
         self.units = units
         # known at once only when nothing is to be read off the data; else measured with
         # the mounting (or over the rate window), and with it the refusal, if any
@@ -277,22 +129,9 @@ class PointEstimator:
         self.rate: float | None = None             # nominal rate in use (Hz)
         self.rates: list[float] = []               # every rate used, in order
         self.notes: list[str] = []                 # warnings that are not incidents
-        self._filters: CarbodyWeighting | None = None
         self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
         self._remeasure = False                    # a rate change: measure again
-        self._settle_until = 0
-        self._window: deque[np.ndarray] = deque(maxlen=self.evaluation_blocks)
-        # every closed block: its end, per-axis rms (NaN when excluded) and validity, for
-        # the whole-record P95 and the evaluation periods (an exact percentile needs them
-        # all): 33 bytes per block, 0.6 MB per point and day
-        self.history = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?')])
-        self._cc: deque[_Bin] = deque(maxlen=CC_WINDOW // CC_STEP)
         self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]
-        # with ``spectrum_segment`` (s): the Welch PSD of the carbody-frame specific force on
-        # the resampler's grid, per rate used (the report's measured spectra)
-        self._spectrum_segment = spectrum_segment
-        self.spectra: dict[float, WelchSpectrum] = {}
-        self._spectrum: WelchSpectrum | None = None
         self._start_timeline()
         if self.fixed_rate is not None:
             self._set_rate(self.fixed_rate)
@@ -301,21 +140,19 @@ class PointEstimator:
 
     def _start_timeline(self) -> None:
         """Set everything that depends on where the stamps are (at the start, after a jump)."""
-        self._resampler: UniformResampler | None = None
         self._last_stamp: int | None = None        # last sample run through the chain
         self._screened: int | None = None          # last sample accepted by screening
         self._late_run = 0                         # consistent late samples in a row
         self._late_last: int | None = None         # the last of them
         self._gap_run = 0                          # consecutive gap steps so far
         self._pending_gap: DataIncident | None = None   # reported when its run ends
-        self._blocks = _Bins(self.block_ns)
-        self._seconds = _Bins(CC_STEP * NS)
+        self._comfort.new_timeline()
+        self._cc.new_timeline()
         self._raw_block: int | None = None         # block of the latest raw sample
         self._raw_count = 0
         self._raw_gap = False                      # the raw block holds a gap
         self._raw_full = False                     # the raw block was entered at its start
         self._dropped = np.zeros(0, np.int64)      # stamps of dropped non-finite samples
-        self._cc.clear()
         self._active: dict[str, bool] = {}         # incident kind -> its run is still going
 
     # -- rate and mounting ------------------------------------------------------------
@@ -327,7 +164,7 @@ class PointEstimator:
         self.rate = float(rate)
         if rate not in self.rates:
             self.rates.append(float(rate))
-        self._filters = CarbodyWeighting(self.weighting, rate)
+        self._stream.filters = CarbodyWeighting(self.weighting, rate)
 
     @property
     def _known_rate(self) -> float:
@@ -432,7 +269,7 @@ class PointEstimator:
                 f = f * self.force_units.scale
         if self.mounting is None:
             self.mounting = estimate_mounting(f[window], self.mounting_spec.yaw_deg)
-            self._rotation = self.mounting.matrix()
+            self._stream.rotation = self.mounting.matrix()
         self._run(t, f, out)
 
     # -- main entry -------------------------------------------------------------------
@@ -587,12 +424,12 @@ class PointEstimator:
 
     def _exclude_stamps(self, stamps: np.ndarray) -> None:
         if len(stamps):
-            self._blocks.exclude_stamps(stamps)
-            self._seconds.exclude_stamps(stamps)
+            self._comfort.bins.exclude_stamps(stamps)
+            self._cc.bins.exclude_stamps(stamps)
 
     def _exclude_stamp(self, stamp: int) -> None:
-        self._blocks.exclude(stamp)
-        self._seconds.exclude(stamp)
+        self._comfort.bins.exclude(stamp)
+        self._cc.bins.exclude(stamp)
 
     # -- the rate-known path ----------------------------------------------------------
     def _run(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
@@ -698,7 +535,7 @@ class PointEstimator:
         start = self._raw_block * self.block_ns
         if self.fixed_rate is None:
             if not gapped and deviation > RATE_CHANGE:
-                self._blocks.exclude(start)
+                self._comfort.bins.exclude(start)
                 if next_stamp is None:
                     return False
                 self._restart(next_stamp - 1, out)
@@ -706,7 +543,7 @@ class PointEstimator:
             return False
         wrong = not gapped and deviation > RATE_TOLERANCE
         if wrong:
-            self._blocks.exclude(start)
+            self._comfort.bins.exclude(start)
             if not self._active.get('rate_mismatch'):
                 out.incidents.append(DataIncident(
                     self.point, 'rate_mismatch', start,
@@ -720,76 +557,19 @@ class PointEstimator:
         """End the running segment (flush its resampler) and start afresh at the next sample."""
         self._flush(out)
         self._exclude_stamp(stamp)
-        self._resampler = None
 
     def _flush(self, out: StepResult) -> None:
-        if self._resampler is not None:
-            g, v = self._resampler.finish()
-            self._weigh(g, v, out)
+        self._weighted(*self._stream.end_segment(), out)
 
     def _chain(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
-        if self._resampler is None:
-            self._resampler = UniformResampler(self._known_rate, 3)
-            assert self._filters is not None, 'designed with the rate'
-            self._filters.reset()
-            if self._spectrum_segment is not None:
-                rate = self._known_rate
-                if rate not in self.spectra:
-                    self.spectra[rate] = WelchSpectrum(rate, 3, self._spectrum_segment)
-                self._spectrum = self.spectra[rate]
-                self._spectrum.restart()       # a new resampler segment: not contiguous
-            self._settle_until = int(stamps[0]) + int(SETTLE_TIME * NS)
-        g, v = self._resampler.step(stamps, values)
-        self._weigh(g, v, out)
+        self._weighted(*self._stream.step(stamps, values, self._known_rate), out)
 
-    def _weigh(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
-        if len(stamps) == 0:
-            return
-        # R f row by row, element-wise: a BLAS product picks another kernel for one-row
-        # chunks and would change the last bits with the chunking
-        r = self._rotation
-        assert r is not None and self._filters is not None, 'mounting and rate are known'
-        carbody = values[:, 0:1] * r[:, 0] + values[:, 1:2] * r[:, 1] + values[:, 2:3] * r[:, 2]
-        if self._spectrum is not None:
-            self._spectrum.add(carbody)
-        squares = np.square(self._filters.step(carbody))
-        settling = stamps < self._settle_until
-        for b in self._blocks.add(stamps, squares, settling):
-            self._close_block(b, out)
-        for s in self._seconds.add(stamps, squares, settling):
-            self._close_second(s, out)
-
-    # -- blocks -----------------------------------------------------------------------
-    def _close_block(self, block: _Bin, out: StepResult) -> None:
-        end = (block.index + 1) * self.block_ns
-        expected = self.block_duration * self._known_rate
-        valid = not block.excluded and block.count and \
-            abs(block.count - expected) <= RATE_TOLERANCE * expected
-        rms = np.sqrt(block.sum_squares / block.count) if valid else np.full(3, math.nan)
-        if valid:
-            self._window.append(rms)
-        self.history.append([(end, rms, bool(valid))])
-        window = np.array(self._window).reshape(-1, 3)
-        p95 = a_p95(window)
-        out.updates.append(ComfortUpdate(
-            point=self.point, stamp_ns=end, block_rms=float(rms[2]),
-            n_mv_en12299=n_mv_en12299(p95) if len(window) else math.nan,
-            n_mv_gaussian=n_mv_gaussian_of_blocks(window[:, 2]),
-            warming_up=len(window) < self.evaluation_blocks, valid_blocks=len(window),
-            n_mv_vertical_en12299=6.0 * float(p95[2]), a_p95=triple(p95)))
-
-    def _close_second(self, second: _Bin, out: StepResult) -> None:
-        self._cc.append(second)
-        window = list(self._cc)
-        contiguous = len(window) == self._cc.maxlen and \
-            window[-1].index - window[0].index == len(window) - 1
-        expected = CC_STEP * self._known_rate
-        valid = contiguous and all(not s.excluded and abs(s.count - expected) <=
-                                   max(1.0, RATE_TOLERANCE * expected) for s in window)
-        cc = np.sqrt(np.sum([s.sum_squares for s in window], axis=0)
-                     / sum(s.count for s in window)) if valid else np.full(3, math.nan)
-        out.continuous.append(ContinuousComfort(self.point, (second.index + 1) * CC_STEP * NS,
-                                                triple(cc)))
+    def _weighted(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
+                  out: StepResult) -> None:
+        """Sum weighted squares into the blocks and the seconds of Cc."""
+        if len(stamps):
+            self._comfort.add(stamps, squares, settling, self._known_rate, out.updates)
+            self._cc.add(stamps, squares, settling, self._known_rate, out.continuous)
 
     def finish(self) -> StepResult:
         """
@@ -813,57 +593,28 @@ class PointEstimator:
                 (self._raw_block + 1) * self.block_ns - self._last_stamp <= 1.5 * self._period_ns:
             self._raw_block_done(out, None)      # the last block's count is judged too
         self._flush(out)
-        self._resampler = None
         if self._last_stamp is not None and self.rate is not None:
-            for bins, close in ((self._blocks, self._close_block),
-                                (self._seconds, self._close_second)):
-                b = bins.take_open()
-                if b is not None and \
-                        (b.index + 1) * bins.width - self._last_stamp <= 1.5 * self._period_ns:
-                    close(b, out)
+            self._comfort.finish(self._last_stamp, self.rate, out.updates)
+            self._cc.finish(self._last_stamp, self.rate, out.continuous)
         return out
 
     def take_spectrum(self) -> WelchSpectrum | None:
         """Return the spectrum measured since the last take, at the rate in use."""
-        return self._spectrum.take() if self._spectrum is not None else None
+        return self._stream.spectrum.take() if self._stream.spectrum is not None else None
 
     def record_summary(self) -> dict:
         """Whole-record values over every valid block (what ``replay --json`` reports)."""
-        rows = self.history.rows
-        return {**comfort_of_blocks(rows['rms'][rows['valid']]),
+        return {**self.history.summary(),
                 'sample_rate': self.rate if self.rate is not None else math.nan,
                 'mounting': self.mounting.as_dict() if self.mounting else None}
 
     def first_valid_block_start(self) -> int | None:
         """Stamp (ns) where this point's first valid block began; None without one."""
-        ends = self.history.rows['end_ns'][self.history.rows['valid']]
-        return int(ends[0]) - self.block_ns if len(ends) else None
+        return self.history.first_valid_block_start()
 
     def periods(self, origin_ns: int) -> list[dict]:
-        """
-        Return the values of every evaluation period this point has a closed block in.
-
-        Periods are ``evaluation_blocks`` blocks long (5 min), one after the other from
-        ``origin_ns`` (a block boundary: the record's first valid block, shared by every
-        point; the filters' settling before it belongs to no period). Each period's values
-        are over its own valid blocks only (the rolling value at its end may reach back
-        into the period before).
-        """
-        rows = self.history.rows
-        rows = rows[rows['end_ns'] - self.block_ns >= origin_ns]
-        if not len(rows):
-            return []
-        period_ns = self.evaluation_blocks * self.block_ns
-        index = (rows['end_ns'] - self.block_ns - origin_ns) // period_ns
-        starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
-        out = []
-        for lo, hi in zip(starts, np.r_[starts[1:], len(rows)]):
-            part = rows[lo:hi]
-            begin = origin_ns + int(index[lo]) * period_ns
-            # the end of its last closed block: start + 5 min unless the record ends first
-            out.append({'period_start': begin, 'period_end': int(part['end_ns'][-1]),
-                        **comfort_of_blocks(part['rms'][part['valid']])})
-        return out
+        """Return the values of every evaluation period (``BlockHistory.periods``)."""
+        return self.history.periods(origin_ns)
 
 
 @dataclass

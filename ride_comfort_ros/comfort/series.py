@@ -28,7 +28,7 @@ from typing import Any, Iterable, Iterator
 import numpy as np
 
 from .columns import GrowingTable
-from .estimator import ComfortUpdate, ContinuousComfort, triple
+from .results import ComfortUpdate, ContinuousComfort, triple
 
 _UPDATE = [('point', 'i4'), ('stamp_ns', 'i8'), ('block_rms', 'f8'), ('n_mv_en12299', 'f8'),
            ('n_mv_gaussian', 'f8'), ('warming_up', '?'), ('valid_blocks', 'i8'),
