@@ -40,7 +40,8 @@ Per point, in order:
 * **Continuous comfort** Cc_x, Cc_y, Cc_z: rms over the last 5 s, every whole second.
 * Stages, each a module of its own: ``carbody`` (resampling, mounting, weighting, spectra),
   ``blocks`` (block rms, N_MV), ``continuous`` (Cc), ``history`` (whole record, periods);
-  screening, rate measurement and the gap and block-count checks are still here.
+  ``screening`` (NaN, late and duplicate samples) and ``jumps`` (a new timeline); rate
+  measurement, units, and the gap and block-count checks are still here.
 * Data problems (non-finite samples, out-of-order or duplicate stamps, gaps longer than
   two sample periods, a rate other than the given one, a rate change) are reported once
   per incident with the point and stamp, and the blocks they touch are excluded.
@@ -58,9 +59,11 @@ from .carbody import CarbodyStream, SETTLE_TIME
 from .continuous import CC_STEP, ContinuousWindow
 from .history import comfort_of_blocks
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks, n_mv_vertical_en12299
+from .jumps import JumpDetector
 from .mounting import estimate_mounting, Mounting, MountingSpec
 from .results import ComfortUpdate, ContinuousComfort, DataIncident, StepResult, triple
 from .sampling import measure_rate, NS
+from .screening import Screening
 from .specific_force import assess_units, ForceUnits, given_units, median_magnitude
 from .spectra import WelchSpectrum
 from .weighting import CarbodyWeighting, rate_assessment
@@ -79,11 +82,6 @@ RATE_CHANGE = 0.05
 SLOW_STEPS = 5               # gap steps in a row: the stream is slower than the rate
 RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
 MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
-# a time jump (a sim clock reset, a bag replayed again, one stamp far in the future): this
-# many samples in a row before the newest stamp, each after the one before by at most
-# JUMP_STEP, are a new timeline rather than stray late samples
-JUMP_SAMPLES = 20
-JUMP_STEP = 1.0              # s
 
 
 class PointEstimator:
@@ -131,7 +129,7 @@ class PointEstimator:
         self.notes: list[str] = []                 # warnings that are not incidents
         self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
         self._remeasure = False                    # a rate change: measure again
-        self._open_runs: dict[str, list] = {}      # bad-sample run -> [kind, stamp, after, n]
+        self._screening = Screening(point)
         self._start_timeline()
         if self.fixed_rate is not None:
             self._set_rate(self.fixed_rate)
@@ -141,9 +139,8 @@ class PointEstimator:
     def _start_timeline(self) -> None:
         """Set everything that depends on where the stamps are (at the start, after a jump)."""
         self._last_stamp: int | None = None        # last sample run through the chain
-        self._screened: int | None = None          # last sample accepted by screening
-        self._late_run = 0                         # consistent late samples in a row
-        self._late_last: int | None = None         # the last of them
+        self._screening.new_timeline()
+        self._jumps = JumpDetector()
         self._gap_run = 0                          # consecutive gap steps so far
         self._pending_gap: DataIncident | None = None   # reported when its run ends
         self._comfort.new_timeline()
@@ -152,7 +149,6 @@ class PointEstimator:
         self._raw_count = 0
         self._raw_gap = False                      # the raw block holds a gap
         self._raw_full = False                     # the raw block was entered at its start
-        self._dropped = np.zeros(0, np.int64)      # stamps of dropped non-finite samples
         self._active: dict[str, bool] = {}         # incident kind -> its run is still going
 
     # -- rate and mounting ------------------------------------------------------------
@@ -284,15 +280,18 @@ class PointEstimator:
         if self.force_units is not None and self.force_units.scale != 1.0:
             values = values * self.force_units.scale
         finite = np.isfinite(values).all(axis=1)
-        running = self._newest_before(stamps, finite)
+        running = self._screening.newest_before(stamps, finite)
         late = finite & (stamps <= running)
-        jump = self._find_jump(stamps, finite, late)
+        jump = self._jumps.find(stamps, finite, late)
         if jump is not None:        # the old timeline up to the jump, then the new one
             out.extend(self.step(stamps[:jump], values[:jump]))
             self._reanchor(int(stamps[jump]), out)
             out.extend(self.step(stamps[jump:], values[jump:]))
             return out
-        keep = self._screen(stamps, finite, running, late, out.incidents)
+        keep, dropped = self._screening.screen(stamps, finite, running, late,
+                                               self._last_stamp, out.incidents)
+        for excluded in dropped:        # the blocks dropped samples leave short
+            self._exclude_stamps(excluded)
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
             return out
@@ -310,107 +309,11 @@ class PointEstimator:
         self._pending = None
         self.notes.append(f'{self.point}: no value: {reason}')
 
-    def _newest_before(self, stamps: np.ndarray, finite: np.ndarray) -> np.ndarray:
-        """Return the newest finite sample's stamp before each sample (earlier chunks too)."""
-        start = self._screened if self._screened is not None else np.iinfo(np.int64).min
-        ahead = np.where(finite, stamps, np.iinfo(np.int64).min)
-        return np.maximum.accumulate(np.concatenate([[start], ahead]))[:-1]
-
-    def _screen(self, stamps: np.ndarray, finite: np.ndarray, running: np.ndarray,
-                late: np.ndarray, incidents: list) -> np.ndarray:
-        """
-        Mask of samples to use: finite values, stamps strictly after every earlier one.
-
-        ``running`` is ``_newest_before``; ``late`` the finite samples not after it.
-        """
-        bad = ~finite
-        ended: list[tuple[int, DataIncident]] = []      # (where the run ended, incident)
-        self._count_runs('non_finite', bad, stamps, None, ended)
-        self._exclude_stamps(stamps[bad])
-        # keep the dropped stamps the chain has not passed yet (samples may wait for a
-        # measurement): the holes they leave are that incident, not gaps
-        kept = self._dropped[self._dropped >= self._last_stamp] if self._last_stamp is not None \
-            else self._dropped
-        self._dropped = np.sort(np.concatenate([kept, stamps[bad]]))
-        self._count_runs('late', late, stamps, running, ended)
-        # in the order the runs ended, as they would be reported sample by sample
-        incidents.extend(i for _, i in sorted(ended, key=lambda e: e[0]))
-        self._exclude_stamps(running[late])
-        good = ~bad & ~late
-        if good.any():
-            self._screened = int(stamps[good][-1])
-        return good
-
-    def _count_runs(self, key: str, mask: np.ndarray, stamps: np.ndarray,
-                    running: np.ndarray | None, incidents: list) -> None:
-        """
-        One incident per run of dropped samples, reported when the run ends (with its end).
-
-        A run carries over chunk boundaries, so its count (and whether it is one run or
-        two) is the same however the data are chunked.
-        """
-        open_run = self._open_runs.get(key)
-        edges = np.flatnonzero(np.diff(np.concatenate([[open_run is not None], mask])
-                                       .astype(np.int8)))
-        bounds = [0, *edges.tolist(), len(mask)]
-        for lo, hi in zip(bounds[:-1], bounds[1:]):
-            if lo == hi:
-                continue
-            if mask[lo]:
-                if open_run is None:            # a run starts here
-                    kind = key if running is None else \
-                        'duplicate' if stamps[lo] == running[lo] else 'out_of_order'
-                    after = None if running is None else int(running[lo])
-                    open_run = self._open_runs[key] = [kind, int(stamps[lo]), after, 0]
-                open_run[3] += hi - lo
-            elif open_run is not None:          # ... and ends here
-                incidents.append((lo, self._run_incident(self._open_runs.pop(key))))
-                open_run = None
-
-    def _run_incident(self, run: list) -> DataIncident:
-        kind, stamp, after, count = run
-        if kind == 'non_finite':
-            return DataIncident(self.point, kind, stamp, f'{count} NaN/inf sample(s) dropped')
-        return DataIncident(self.point, kind, stamp, f'{count} sample(s) not after the '
-                            f'previous stamp ({after / NS:.6f} s) dropped')
-
-    # -- time jumps ---------------------------------------------------------------------
-    def _find_jump(self, stamps: np.ndarray, finite: np.ndarray,
-                   late: np.ndarray) -> int | None:
-        """
-        Index of the first sample of a new timeline in this chunk, or None.
-
-        Late samples (not after the newest stamp) that follow one another like a sampled
-        signal, JUMP_SAMPLES in a row, are a jump back in time (or the newest stamp was a
-        stray one far ahead): the samples after them start afresh. Counted across chunks.
-        """
-        if self._late_run >= JUMP_SAMPLES:      # confirmed by the last chunk's last sample
-            self._late_run, self._late_last = 0, None
-            return 0
-        on_time = np.cumsum(finite & ~late)     # an on-time sample ends a run of late ones
-        run, last, seen = self._late_run, self._late_last, 0
-        limit = int(JUMP_STEP * NS)
-        for k in np.flatnonzero(late).tolist():     # few, except at a jump
-            t = int(stamps[k])
-            together = last is not None and on_time[k] == seen
-            run = run + 1 if together and last is not None and 0 < t - last <= limit else 1
-            last, seen = t, on_time[k]
-            if run >= JUMP_SAMPLES:
-                if k + 1 == len(stamps):
-                    break           # the new timeline starts with the next chunk
-                self._late_run, self._late_last = 0, None
-                return k + 1
-        if on_time[-1] != seen:     # on time after the last late sample: no run carries over
-            run, last = 0, None
-        self._late_run, self._late_last = run, last
-        return None
-
     def _reanchor(self, stamp: int, out: StepResult) -> None:
         """Start a new timeline at ``stamp``: time state afresh, rate/mounting/window kept."""
-        run = self._open_runs.pop('late', None)
-        jumped_from = self._screened
+        dropped = self._screening.take_late_run()
+        jumped_from = self._screening.screened
         assert jumped_from is not None, 'a jump is from an accepted sample'
-        dropped = run[3] if run else 0
         self._flush(out)
         if self._measuring():
             self._pending = []          # measure on the new timeline
@@ -466,10 +369,7 @@ class PointEstimator:
         elif not gap[-1]:
             self._active['slow_rate'] = False
         # a hole left by dropped NaN samples is that incident, not a second one
-        i = np.searchsorted(self._dropped, previous, side='right')
-        explained = (i < len(self._dropped)) & \
-            (self._dropped[np.minimum(i, len(self._dropped) - 1)] < stamps) \
-            if len(self._dropped) else np.zeros(len(stamps), bool)
+        explained = self._screening.explained(previous, stamps)
         self._report_gaps(gap & ~explained, gap, run, previous, step, out)
         self._gap_run = int(run[-1])
         # pieces: cut at gaps and at raw block boundaries (where the count is checked)
@@ -582,8 +482,7 @@ class PointEstimator:
         complete block of a record would never count.
         """
         out = StepResult([], [], [])
-        for key in list(self._open_runs):       # runs of dropped samples still open
-            out.incidents.append(self._run_incident(self._open_runs.pop(key)))
+        out.incidents.extend(self._screening.finish())   # runs of dropped samples still open
         while self._measuring():                 # a release may find a rate change
             self._release(out, final=True)
         if self._pending_gap is not None:
