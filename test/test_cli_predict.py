@@ -85,7 +85,7 @@ def test_readable_table(capsys):
 
 @pytest.mark.parametrize('argv,message', [
     (['--speed', 'fast'], "--speed 'fast': 'fast' is not a number"),
-    (['--speed', '-10'], 'must be positive'),
+    (['--speed', '-10'], 'must be non-negative'),      # 0 is a train standing
     (['--speed', '250', '--set', 'carbody_mass=-3'], "'carbody_mass' = -3: must be positive"),
     (['--speed', '250', '--set', 'nothing=3'], "unknown parameter 'nothing'"),
     # the reproductions: a LinAlgError traceback (1e300), nan with exit 0 (1e-30)

@@ -488,8 +488,8 @@ def test_simulator_rejects_bad_parameters(context):
         sim_node(context, carbody_mass=-1.0)                # outside the descriptor's range
     with pytest.raises(ParameterError, match="parameter 'carbody_mass': .*range"):
         sim_node(context, carbody_mass=1.0e300)             # beyond the plausible range
-    with pytest.raises(ParameterError, match="'speed_kmh' = 0: must be positive"):
-        sim_node(context, speed_kmh=0.0)                    # inside the range, breaks the rule
+    with pytest.raises(ParameterError, match="parameter 'speed_kmh': .*range"):
+        sim_node(context, speed_kmh=-1.0)                   # 0 is standing; below, no speed
     with pytest.raises(ParameterError, match="parameter 'seed'"):
         sim_node(context, seed='seven')                     # wrong type
     with pytest.raises(ParameterError, match='give exactly one'):
