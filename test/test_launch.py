@@ -15,13 +15,15 @@
 """
 launch_testing of launch/ride_comfort.launch.py: both nodes up, comfort published, bag closed.
 
-Needs a ROS 2 install with this package built in a colcon workspace (ament index); skipped
-with the reason otherwise. DDS stays on loopback, on a domain of its own.
+Needs a ROS 2 install with this package built in a colcon workspace (ament index), and
+``ros2 bag`` (ros2cli, rosbag2) for the recorder; skipped with the reason otherwise. DDS
+stays on loopback, on a domain of its own.
 """
 
 import math
 import os
 import random
+import shutil
 import tempfile
 import time
 import unittest
@@ -31,7 +33,9 @@ import pytest
 from loopback_dds import use_loopback_dds  # noqa: I100
 
 use_loopback_dds()   # before rclpy (or a launched node) starts DDS
-os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 200))
+# apart from the pip suite's domains (100..199, test/loopback_dds.py) that may run beside:
+# there a probe met /comfort/n_mv messages of another run
+os.environ['ROS_DOMAIN_ID'] = str(random.randint(201, 232))
 
 launch_testing = pytest.importorskip('launch_testing',
                                      reason='launch_testing not importable: no ROS 2 here')
@@ -40,6 +44,14 @@ try:
     SHARE = ament.get_package_share_directory('ride_comfort_ros')
 except ament.PackageNotFoundError:
     pytest.skip('ride_comfort_ros is not installed in a ROS 2 workspace (colcon build)',
+                allow_module_level=True)
+try:   # the launch's recorder is ros2 bag record: without it the launch ends at once
+    ament.get_package_prefix('ros2bag')
+    ROS2 = shutil.which('ros2')
+except ament.PackageNotFoundError:
+    ROS2 = None
+if ROS2 is None:
+    pytest.skip('ros2 bag (ros2cli, rosbag2) not installed: the recorder cannot run',
                 allow_module_level=True)
 
 import launch_testing.actions  # noqa: E402, I100
@@ -72,7 +84,8 @@ class TestComfortPublished(unittest.TestCase):
         node.create_subscription(JointState, '/comfort/n_mv', received.append, 10)
 
         def valid():   # the first blocks are excluded while the weighting filter settles
-            return any(math.isfinite(dict(zip(m.name, m.position))['centre/n_mv_en12299'])
+            return any(math.isfinite(
+                dict(zip(m.name, m.position)).get('centre/n_mv_en12299', math.nan))
                        for m in received)
         deadline = time.monotonic() + 60.0
         try:

@@ -32,8 +32,10 @@ from loopback_dds import use_loopback_dds  # noqa: I100
 
 use_loopback_dds()
 
-launch = pytest.importorskip('launch', reason='launch not importable: no ROS 2 here')
+# launch_ros first: a plain `import launch` finds the repository's launch/ folder as a
+# namespace package where launch is not installed
 pytest.importorskip('launch_ros', reason='launch_ros not importable: no ROS 2 here')
+launch = pytest.importorskip('launch')
 ament = pytest.importorskip('ament_index_python.packages')
 try:
     SHARE = ament.get_package_share_directory('ride_comfort_ros')
