@@ -33,6 +33,23 @@ from ride_comfort_ros.model.vehicle import VehicleModel
 use_loopback_dds()
 
 
+@pytest.hookimpl(hookwrapper=True)
+def pytest_pycollect_makemodule(module_path, parent):
+    """
+    Let a module-level skip skip its module, also where launch_testing is installed.
+
+    launch_testing's hook imports every test module to look for a launch test; a module's
+    ``pytest.skip(allow_module_level=True)`` (ament_copyright absent, no rosbag2) escaped
+    that import and ended the collection of the whole session: "no tests collected". The
+    module is collected as a plain one instead, whose import reports the skip.
+    """
+    outcome = yield
+    try:
+        outcome.get_result()
+    except pytest.skip.Exception:
+        outcome.force_result(pytest.Module.from_parent(parent, path=module_path))
+
+
 @pytest.fixture
 def cli(capsys):
     """
