@@ -62,7 +62,10 @@ def _launch(**arguments):
         launch.actions.IncludeLaunchDescription(source, launch_arguments={
             'namespace': 'veh1', 'record': 'false', 'duration': '2.0',
             **arguments}.items())]))
-    return service.run(), started
+    try:
+        return service.run(), started
+    finally:    # not to leave launch logging to a stream pytest closes after this test
+        launch.logging.reset()
 
 
 def test_a_misspelt_parameter_is_refused_before_anything_starts(tmp_path, capfd):

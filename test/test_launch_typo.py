@@ -53,6 +53,7 @@ import launch_testing.actions  # noqa: E402, I100
 import launch_testing.asserts  # noqa: E402, I100
 
 import launch  # noqa: E402, I100
+import launch.actions  # noqa: E402, I100
 
 TYPOS = {'comfort_estimator': ('imu_topic', ['carbody/centre/imu']),
          'track_vehicle_sim': ('speed_kph', 160.0)}
@@ -72,8 +73,13 @@ def generate_test_description():
     nodes = {node: launch_ros.actions.Node(
         package='ride_comfort_ros', executable=node, name=node, namespace='veh1',
         output='screen', parameters=[config]) for node in TYPOS}
-    return launch.LaunchDescription([*nodes.values(), launch_testing.actions.ReadyToTest()]), \
-        {'nodes': nodes}
+    # the nodes end at once: a launch left with nothing to do would end before the test
+    # starts ("Launch stopped before the active tests finished"); the timer holds it, and
+    # goes when the test ends the launch
+    hold = launch.actions.TimerAction(period=120.0, actions=[launch.actions.LogInfo(
+        msg='typo test: held too long')])
+    return launch.LaunchDescription([*nodes.values(), hold,
+                                     launch_testing.actions.ReadyToTest()]), {'nodes': nodes}
 
 
 class TestTypo(unittest.TestCase):
