@@ -369,6 +369,23 @@ def test_a_signal_stops_the_simulator_normally(signum):
         assert f'{signal.Signals(signum).name}: stopping' in out, out
 
 
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_while_the_node_ends_on_its_own_is_still_a_normal_stop(signum):
+    # a signal after the simulator reached its duration (launch stopping a finished node,
+    # Ctrl-C reaching it twice) met Python's default handler once the runner had restored
+    # it: exit -2 at 0.05 and 0.2 s after "duration ... reached" (exit 0 only at once)
+    for delay in (0.0, 0.05, 0.2):
+        sim = _node('track_vehicle_sim', 'duration:=1.0')
+        deadline = time.monotonic() + 60
+        line = ''
+        while 'reached' not in line:          # the node has begun ending by itself
+            line = sim.stdout.readline()
+            assert line and time.monotonic() < deadline, line
+        time.sleep(delay)
+        code, out = _stopped(sim, signum)
+        assert code == 0 and 'Traceback' not in out, (delay, code, out)
+
+
 def test_a_misspelt_parameter_is_one_fatal_line_and_exit_2():
     # issue 20 (2): the node refuses a name it does not have, as the CLI does
     done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.nodes.comfort_estimator',

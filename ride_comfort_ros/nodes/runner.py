@@ -59,19 +59,13 @@ class StopSignals:
     def __init__(self):
         self.count = 0
         self.signum = 0
-        self._previous = {}
         if threading.current_thread() is threading.main_thread():
             for signum in (signal.SIGINT, signal.SIGTERM):
-                self._previous[signum] = signal.signal(signum, self._handler)
+                signal.signal(signum, self._handler)
 
     def _handler(self, signum, _frame) -> None:
         self.count += 1
         self.signum = self.signum or signum
-
-    def restore(self) -> None:
-        for signum, previous in self._previous.items():
-            signal.signal(signum, previous)
-        self._previous = {}
 
 
 def wait_for_acknowledgements(publishers, timeout: float, stop: StopSignals) -> list[str]:
@@ -133,5 +127,13 @@ def run(name: str, factory: Callable[[], Node], args=None) -> int:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-        stop.restore()
+        # the node has ended: a signal from here on (launch stopping a node that finished
+        # its duration, Ctrl-C reaching both the terminal's group and ros2 launch,
+        # systemd's KillMode=control-group) is ignored. Python resets a handler of its own
+        # to the default while it finalises (0.05-0.3 s of unloading rclpy, numpy,
+        # scipy; an ignored signal it leaves ignored), and a signal there ended the node
+        # with -2 instead of 0. Blocking it is not enough: the DDS threads take it
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(signum, signal.SIG_IGN)
     return code
