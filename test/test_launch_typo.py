@@ -102,4 +102,6 @@ class TestAfterShutdown(unittest.TestCase):
             fatal = [line for line in text.splitlines() if 'FATAL' in line]
             self.assertEqual(len(fatal), 1, text)
             self.assertIn(f"unknown parameter '{TYPOS[node][0]}'", fatal[0])
+            # the node's whole name: two vehicles' FATAL lines are told apart
+            self.assertIn(f'node /veh1/{node}:', fatal[0])
             self.assertNotIn('Traceback', text)

@@ -105,7 +105,7 @@ class ComfortEstimator(Node):
         names = [s.name for s in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS]
         ros_parameters.declare(self, config.node(ESTIMATOR_NODE), names)
         given = ros_parameters.values(self, names)
-        where = f'node {self.get_name()}'
+        where = f'node {self.get_fully_qualified_name()}'
         p = {spec.name: spec.check(given[spec.name], where)
              for spec in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS}
         topics, points = p['imu_topics'], p['point_names']

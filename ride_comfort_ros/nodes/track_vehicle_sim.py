@@ -82,7 +82,7 @@ class TrackVehicleSim(Node):
         given = ros_parameters.values(self, names)
         if 'bending_frequency' not in given and 'EI' not in given:
             given['bending_frequency'] = defaults['bending_frequency']
-        where = f'node {self.get_name()}'
+        where = f'node {self.get_fully_qualified_name()}'
         self.vehicle = vehicle_from_mapping({k: v for k, v in given.items()
                                              if k in VEHICLE_NAMES}, where)
         run = {spec.name: spec.check(given[spec.name], where)
@@ -137,7 +137,7 @@ class TrackVehicleSim(Node):
     def _check_change(self, parameters) -> SetParametersResult:
         for p in parameters:     # the contract's rule, as at start-up (bounds included)
             try:
-                SPECS[p.name].check(p.value, f'node {self.get_name()}')
+                SPECS[p.name].check(p.value, f'node {self.get_fully_qualified_name()}')
             except ParameterError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
