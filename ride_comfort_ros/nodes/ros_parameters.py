@@ -115,8 +115,9 @@ def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
     names = list(names)
     typo = unknown_names(node, names)
     if typo:
-        raise ParameterError(f"node {node.get_name()}: unknown parameter '{typo[0]}' "
-                             f"(this node's parameters: {', '.join(sorted(names))})")
+        raise ParameterError(f'node {node.get_fully_qualified_name()}: unknown parameter '
+                             f"'{typo[0]}' (this node's parameters: "
+                             f"{', '.join(sorted(names))})")
     given = _given(node)
     for p in _doubles(given.values()):
         given[p.name] = p
@@ -133,8 +134,8 @@ def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
         except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
             # a given value outside the descriptor's range or of the wrong type
             reason = str(exc).splitlines()[0]
-            raise ParameterError(f"node {node.get_name()}: parameter '{name}': {reason}") \
-                from None
+            raise ParameterError(f'node {node.get_fully_qualified_name()}: parameter '
+                                 f"'{name}': {reason}") from None
 
 
 def values(node: Node, names: Iterable[str]) -> dict[str, Any]:
