@@ -38,10 +38,12 @@ Per point, in order:
   values: ``N_MV = 6 sqrt(a_XP95^2 + a_YP95^2 + a_ZP95^2)`` (EN 12299 standard method),
   ``6 a_ZP95`` (its vertical part) and the paper's eq. (47) over the same window (vertical).
 * **Continuous comfort** Cc_x, Cc_y, Cc_z: rms over the last 5 s, every whole second.
-* Stages, each a module of its own: ``carbody`` (resampling, mounting, weighting, spectra),
-  ``blocks`` (block rms, N_MV), ``continuous`` (Cc), ``history`` (whole record, periods);
-  ``screening`` (NaN, late and duplicate samples) and ``jumps`` (a new timeline); rate
-  measurement, units, and the gap and block-count checks are still here.
+* Stages, each a module of its own: intake is ``screening`` (NaN, late and duplicate
+  samples), ``jumps`` (a new timeline), ``rate_window`` (samples held while the rate, units
+  and mounting are measured), ``sensor_frame`` (units and mounting) and ``continuity``
+  (gaps, slowness, block counts); then ``carbody`` (resampling, rotation, weighting,
+  spectra), ``blocks`` (block rms, N_MV), ``continuous`` (Cc), ``history`` (whole record,
+  periods). ``PointEstimator`` composes them.
 * Data problems (non-finite samples, out-of-order or duplicate stamps, gaps longer than
   two sample periods, a rate other than the given one, a rate change) are reported once
   per incident with the point and stamp, and the blocks they touch are excluded.
@@ -54,34 +56,29 @@ import math
 
 import numpy as np
 
-from .blocks import BlockComfort, RATE_TOLERANCE
+from .blocks import BlockComfort
 from .carbody import CarbodyStream, SETTLE_TIME
+from .continuity import Continuity, GAP_PERIODS, JITTER_ALLOWANCE, SLOW_STEPS
 from .continuous import CC_STEP, ContinuousWindow
 from .history import comfort_of_blocks
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks, n_mv_vertical_en12299
 from .jumps import JumpDetector
-from .mounting import estimate_mounting, Mounting, MountingSpec
+from .mounting import Mounting, MountingSpec
+from .rate_window import MOUNTING_WINDOW, RATE_CHANGE, rate_change, RATE_WINDOW, RateWindow
 from .results import ComfortUpdate, ContinuousComfort, DataIncident, StepResult, triple
 from .sampling import measure_rate, NS
 from .screening import Screening
-from .specific_force import assess_units, ForceUnits, given_units, median_magnitude
+from .sensor_frame import SensorFrame
+from .specific_force import ForceUnits
 from .spectra import WelchSpectrum
 from .weighting import CarbodyWeighting, rate_assessment
 
 # the estimator's names, where its users import them from (one definition each, above)
 __all__ = ['a_p95', 'BlockCollator', 'CC_STEP', 'comfort_of_blocks', 'ComfortMonitor',
-           'ComfortUpdate', 'ContinuousComfort', 'DataIncident', 'MOUNTING_WINDOW',
-           'n_mv_en12299', 'n_mv_gaussian_of_blocks', 'n_mv_vertical_en12299', 'NS',
-           'PointEstimator', 'RATE_WINDOW', 'SETTLE_TIME', 'StepResult', 'triple']
-
-GAP_PERIODS = 2.0            # a stamp step longer than this many sample periods is a gap
-JITTER_ALLOWANCE = 1.1       # ... with 10 % allowance for stamp jitter
-# measured rate: a block off by 5 % is a new rate (phone stamps wander by ~1 % per block,
-# so 2 % would flag jitter)
-RATE_CHANGE = 0.05
-SLOW_STEPS = 5               # gap steps in a row: the stream is slower than the rate
-RATE_WINDOW = 10.0           # s of stamps the nominal rate is measured over
-MOUNTING_WINDOW = 120.0      # s of samples the auto mounting's median is taken over
+           'ComfortUpdate', 'ContinuousComfort', 'DataIncident', 'GAP_PERIODS',
+           'JITTER_ALLOWANCE', 'MOUNTING_WINDOW', 'n_mv_en12299', 'n_mv_gaussian_of_blocks',
+           'n_mv_vertical_en12299', 'NS', 'PointEstimator', 'RATE_CHANGE', 'RATE_WINDOW',
+           'SETTLE_TIME', 'SLOW_STEPS', 'StepResult', 'triple']
 
 
 class PointEstimator:
@@ -109,49 +106,42 @@ class PointEstimator:
         self.block_ns = self._comfort.bins.width
         self.history = self._comfort.history
         self._cc = ContinuousWindow(point)
-        self.mounting_spec = mounting if mounting is not None else MountingSpec()
-        self.mounting: Mounting | None = None if self.mounting_spec.auto \
-            else self.mounting_spec.given()
+        self._frame = SensorFrame(mounting, units)
+        self.mounting_spec, self.units = self._frame.spec, units
         # with ``spectrum_segment`` (s): the Welch PSD of the carbody-frame specific force on
         # the resampler's grid, per rate used (the report's measured spectra)
         self._stream = CarbodyStream(spectrum_segment)
         self.spectra = self._stream.spectra
         self._stream.rotation = self.mounting.matrix() if self.mounting else None
-        self.units = units
-        # known at once only when nothing is to be read off the data; else measured with
-        # the mounting (or over the rate window), and with it the refusal, if any
-        self.force_units: ForceUnits | None = given_units(units) if self.mounting else None
         self.refusal = ''                          # why this point has no value ('' : none)
-        self._mounting_ns = int(mounting_window * NS)
-        self._rate_ns = int(rate_window * NS)
         self.rate: float | None = None             # nominal rate in use (Hz)
         self.rates: list[float] = []               # every rate used, in order
         self.notes: list[str] = []                 # warnings that are not incidents
-        self._pending: list[tuple[np.ndarray, np.ndarray]] | None = []  # waiting to measure
-        self._remeasure = False                    # a rate change: measure again
+        self._window = RateWindow(rate_window, mounting_window, self.fixed_rate is None)
         self._screening = Screening(point)
         self._start_timeline()
         if self.fixed_rate is not None:
             self._set_rate(self.fixed_rate)
-            if self.mounting is not None and self.force_units is not None:
-                self._pending = None
+            if self._frame.known:
+                self._window.held = None
+
+    @property
+    def mounting(self) -> Mounting | None:
+        return self._frame.mounting
+
+    @property
+    def force_units(self) -> ForceUnits | None:
+        return self._frame.force_units
 
     def _start_timeline(self) -> None:
         """Set everything that depends on where the stamps are (at the start, after a jump)."""
-        self._last_stamp: int | None = None        # last sample run through the chain
         self._screening.new_timeline()
         self._jumps = JumpDetector()
-        self._gap_run = 0                          # consecutive gap steps so far
-        self._pending_gap: DataIncident | None = None   # reported when its run ends
+        self._continuity = Continuity(self.point, self.block_ns, self.block_duration,
+                                      self.fixed_rate)
         self._comfort.new_timeline()
         self._cc.new_timeline()
-        self._raw_block: int | None = None         # block of the latest raw sample
-        self._raw_count = 0
-        self._raw_gap = False                      # the raw block holds a gap
-        self._raw_full = False                     # the raw block was entered at its start
-        self._active: dict[str, bool] = {}         # incident kind -> its run is still going
 
-    # -- rate and mounting ------------------------------------------------------------
     def _set_rate(self, rate: float) -> None:
         """Design the weightings for ``rate`` (RateError outside ISO 8041's tolerance)."""
         _, warning = rate_assessment(self.weighting, rate)
@@ -168,105 +158,63 @@ class PointEstimator:
         assert self.rate is not None, 'a rate is measured or given before samples run'
         return self.rate
 
-    @property
-    def _period_ns(self) -> float:
-        return NS / self._known_rate
-
-    def _measuring(self) -> bool:
-        return self._pending is not None
-
     def warm_up(self) -> str:
         """Say what the point waits for before its first block (for diagnostics)."""
-        if self._pending:
-            first = self._pending[0][0][0]
-            last = self._pending[-1][0][-1]
+        if self._window.held:
             what = ' and '.join(name for name, wanted in (
-                ('sample rate', self.rate is None or self.fixed_rate is None
-                 and self._remeasure), ('mounting', self.mounting is None),
-                ('units', self.mounting is not None and self.force_units is None))
-                if wanted)
-            return (f'measuring the {what}: {(last - first) / NS:.0f} of '
+                ('sample rate', self._window.wants_rate(self.rate)),
+                ('mounting', self.mounting is None),
+                ('units', self.mounting is not None and self.force_units is None)) if wanted)
+            return (f'measuring the {what}: {self._window.span() / NS:.0f} of '
                     f'{self._need() / NS:.0f} s of data')
         return (f'filters settling ({SETTLE_TIME:g} s), then the first '
                 f'{self.block_duration:g}-s block')
 
+    # -- the measuring window ---------------------------------------------------------
     def _need(self) -> int:
-        """Return the ns of samples the pending measurements need (rate and/or mounting)."""
-        need = 0
-        if self.rate is None or self.fixed_rate is None and self._remeasure:
-            need = self._rate_ns
-        if self.mounting is None:
-            need = max(need, self._mounting_ns)
-        elif self.force_units is None:      # the units from the rate window's samples
-            need = max(need, self._rate_ns)
-        return need
-
-    def _ready(self, span: int) -> bool:
-        return span >= self._need()
+        return self._window.need(self.rate, self.mounting is not None,
+                                 self.force_units is not None)
 
     def _wait(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
         """Hold samples for a measurement; measure and run them once the window is full."""
-        self._pending = [(stamps, values)]
-        if self._ready(int(stamps[-1] - stamps[0])):
+        self._window.hold(stamps, values)
+        if self._window.span() >= self._need():
             self._release(out)
 
     def _measure_again(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
         """Measure a new rate from ``stamps[0]`` on: block counts start afresh, then wait."""
-        self._raw_block = None
-        self._remeasure = True
+        self._continuity.block = None
+        self._window.remeasure = True
         self._wait(stamps, values, out)
 
     def _release(self, out: StepResult, final: bool = False) -> None:
-        """
-        Measure what is pending (rate, mounting) and run the buffered samples.
-
-        A window too sparse for a rate (a stray sample, then a long silence) loses its
-        leading samples, reported as a gap, and the rest waits for more; at the end of
-        data what cannot be measured is dropped.
-        """
-        chunks, self._pending = self._pending, None
-        if not chunks:
+        """Measure what is pending (rate, units, mounting) and run the held samples."""
+        taken = self._window.take()
+        if taken is None:
             return
-        t = np.concatenate([c[0] for c in chunks])
-        f = np.concatenate([c[1] for c in chunks])
+        t, f = taken
         # measure on the window's samples only, so that chunking cannot change the result
         window = t < t[0] + self._need()
-        if self.rate is None or (self.fixed_rate is None and self._remeasure):
+        if self._window.wants_rate(self.rate):
             rate = measure_rate(t[window])
             if not math.isfinite(rate):
-                if final or len(t) == 1:
-                    if not final:
-                        self._pending = [(t, f)]
-                    return
-                k = int(np.argmax(np.diff(t))) + 1      # after the longest silence
-                out.incidents.append(DataIncident(
-                    self.point, 'gap', int(t[k - 1]),
-                    f'{k} sample(s) before {(t[k] - t[k - 1]) / NS:.3f} s without data '
-                    'dropped: too few to measure a sample rate'))
-                self._wait(t[k:], f[k:], out)
+                if self._window.cut_sparse(self.point, t, f, final, out.incidents) and \
+                        self._window.span() >= self._need():
+                    self._release(out)
                 return
-            if self.rate is not None and abs(rate / self.rate - 1.0) > RATE_CHANGE:
-                out.incidents.append(DataIncident(
-                    self.point, 'rate_change', int(t[0]),
-                    f'{rate:g} Hz measured from the stamps, was {self.rate:g} Hz; '
-                    'weightings designed anew'))
+            change = rate_change(self.point, int(t[0]), rate, self.rate)
+            if change is not None:
+                out.incidents.append(change)
             if rate != self.rate:
                 self._set_rate(rate)
-            self._remeasure = False
-        if self.force_units is None:    # only the first window's samples are unscaled
-            self.force_units = assess_units(median_magnitude(f[window]), self.units,
-                                            self.mounting is None)
-            if self.force_units.note:
-                self.notes.append(f'{self.point}: {self.force_units.note}')
-            if self.force_units.refusal:
-                self._refuse(self.force_units.refusal)
-                return
-            if self.force_units.scale != 1.0:
-                f = f * self.force_units.scale
-        if self.mounting is None:
-            self.mounting = estimate_mounting(f[window], self.mounting_spec.yaw_deg)
-            self._stream.rotation = self.mounting.matrix()
-        self._run(t, f, out)
+            self._window.remeasure = False
+        settled = self._frame.settle(f, window, self.notes, self.point)
+        if settled is None:
+            assert self.force_units is not None, 'a refusal comes from the units'
+            self._refuse(self.force_units.refusal)
+            return
+        self._stream.rotation = self.mounting.matrix() if self.mounting else None
+        self._run(t, settled, out)
 
     # -- main entry -------------------------------------------------------------------
     def step(self, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:
@@ -277,8 +225,7 @@ class PointEstimator:
         out = StepResult([], [], [])
         if stamps.size == 0 or self.refusal:
             return out
-        if self.force_units is not None and self.force_units.scale != 1.0:
-            values = values * self.force_units.scale
+        values = self._frame.scaled(values)
         finite = np.isfinite(values).all(axis=1)
         running = self._screening.newest_before(stamps, finite)
         late = finite & (stamps <= running)
@@ -289,15 +236,15 @@ class PointEstimator:
             out.extend(self.step(stamps[jump:], values[jump:]))
             return out
         keep, dropped = self._screening.screen(stamps, finite, running, late,
-                                               self._last_stamp, out.incidents)
+                                               self._continuity.last_stamp, out.incidents)
         for excluded in dropped:        # the blocks dropped samples leave short
             self._exclude_stamps(excluded)
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
             return out
-        if self._pending is not None:       # measuring: held until the window is full
-            self._pending.append((stamps, values))
-            if self._ready(int(stamps[-1] - self._pending[0][0][0])):
+        if self._window.measuring:      # measuring: held until the window is full
+            self._window.add(stamps, values)
+            if self._window.span() >= self._need():
                 self._release(out)
             return out
         self._run(stamps, values, out)
@@ -306,7 +253,7 @@ class PointEstimator:
     def _refuse(self, reason: str) -> None:
         """Give this point no value from here on (its data break an assumption)."""
         self.refusal = reason
-        self._pending = None
+        self._window.held = None
         self.notes.append(f'{self.point}: no value: {reason}')
 
     def _reanchor(self, stamp: int, out: StepResult) -> None:
@@ -315,8 +262,8 @@ class PointEstimator:
         jumped_from = self._screening.screened
         assert jumped_from is not None, 'a jump is from an accepted sample'
         self._flush(out)
-        if self._measuring():
-            self._pending = []          # measure on the new timeline
+        if self._window.measuring:
+            self._window.held = []      # measure on the new timeline
         # a pending gap (to a stray stamp ahead) was the jump itself: it goes with the rest
         self._start_timeline()
         out.incidents.append(DataIncident(
@@ -337,121 +284,43 @@ class PointEstimator:
     # -- the rate-known path ----------------------------------------------------------
     def _run(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
         """Run samples of known rate and mounting: gaps, raw block counts, then the chain."""
-        previous = np.concatenate([[self._last_stamp if self._last_stamp is not None
-                                    else stamps[0]], stamps[:-1]])
-        step = stamps - previous
-        threshold = GAP_PERIODS * JITTER_ALLOWANCE * self._period_ns
-        gap = step > threshold
-        # consecutive gap steps ending at each sample, carried across chunks: SLOW_STEPS in a
-        # row are a stream slower than the rate, not gaps (decided per sample, so the
-        # answer does not depend on chunking)
-        run = self._gap_steps(gap)
-        slow = run >= SLOW_STEPS
-        if slow.any():
-            k = int(np.argmax(slow))
-            self._pending_gap = None        # not a gap: a rate
-            if self.fixed_rate is None:
-                if k:
-                    self._run(stamps[:k], values[:k], out)
-                self._pending_gap = None    # the run's first step was slowness, not a gap
-                # a new rate, measured anew from here (the slower samples before it made
-                # one-sample segments, which give nothing)
-                self._restart(int(stamps[k]) - 1, out)
-                self._gap_run = 0
-                self._measure_again(stamps[k:], values[k:], out)
-                return
-            if not self._active.get('slow_rate'):
-                rate = NS / float(step[k])
-                out.incidents.append(DataIncident(
-                    self.point, 'rate_mismatch', int(previous[k]),
-                    f'{rate:.1f} Hz from the stamps, {self.fixed_rate:g} Hz given'))
-            self._active['slow_rate'] = True
-        elif not gap[-1]:
-            self._active['slow_rate'] = False
+        c, period_ns = self._continuity, NS / self._known_rate
+        s = c.steps(stamps, period_ns)
+        k = c.slowness(s, out.incidents)
+        if k is not None:           # slower samples: a new rate, measured anew from here
+            if k:
+                self._run(stamps[:k], values[:k], out)
+            c.pending_gap, c.gap_run = None, 0      # the run's first step was slowness
+            # (the slower samples before it made one-sample segments, which give nothing)
+            self._restart(int(stamps[k]) - 1, out)
+            self._measure_again(stamps[k:], values[k:], out)
+            return
         # a hole left by dropped NaN samples is that incident, not a second one
-        explained = self._screening.explained(previous, stamps)
-        self._report_gaps(gap & ~explained, gap, run, previous, step, out)
-        self._gap_run = int(run[-1])
-        # pieces: cut at gaps and at raw block boundaries (where the count is checked)
-        block = stamps // self.block_ns
-        cuts = np.flatnonzero(gap | (block != np.concatenate([[self._raw_block
-                                                               if self._raw_block is not None
-                                                               else block[0]], block[:-1]])))
-        bounds = sorted({0, *cuts.tolist(), len(stamps)})
-        for lo, hi in zip(bounds[:-1], bounds[1:]):
-            if gap[lo]:   # the chain restarts after a gap; the blocks it touches go
-                self._restart(int(previous[lo]), out)
-                self._raw_gap = True
-            if self._raw_block is not None and block[lo] != self._raw_block:
-                if self._raw_block_done(out, int(stamps[lo])):
-                    self._measure_again(stamps[lo:], values[lo:], out)
-                    return
-            if self._raw_block is None or block[lo] != self._raw_block:
-                self._raw_block, self._raw_count = int(block[lo]), 0
-                # a block entered mid-way (start, restart) has too few samples to judge
-                self._raw_full = stamps[lo] - block[lo] * self.block_ns <= 1.5 * self._period_ns
-            self._raw_count += hi - lo
-            self._last_stamp = int(stamps[hi - 1])
+        c.report_gaps(s, s.gap & ~self._screening.explained(s.previous, stamps), out.incidents)
+        for lo, hi in c.pieces(stamps, s.gap):
+            if s.gap[lo]:   # the chain restarts after a gap; the blocks it touches go
+                self._restart(int(s.previous[lo]), out)
+                c.gapped = True
+            if c.leaves_block(int(stamps[lo])) and self._raw_block_done(out, int(stamps[lo])):
+                self._measure_again(stamps[lo:], values[lo:], out)
+                return
+            c.count_piece(stamps[lo:hi], period_ns)
             self._chain(stamps[lo:hi], values[lo:hi], out)
-
-    def _gap_steps(self, gap: np.ndarray) -> np.ndarray:
-        """Count the consecutive gap steps ending at each sample (carried over chunks)."""
-        index = np.arange(len(gap))
-        last_normal = np.maximum.accumulate(np.where(gap, -1 - self._gap_run, index))
-        return np.where(gap, index - last_normal, 0)
-
-    def _report_gaps(self, unexplained: np.ndarray, gap: np.ndarray, run: np.ndarray,
-                     previous: np.ndarray, step: np.ndarray, out: StepResult) -> None:
-        """
-        Report one ``gap`` per run of gap steps, once the run is known not to be slowness.
-
-        The incident of a run's first step waits until a normal step ends the run (or the
-        data end); a run that reaches SLOW_STEPS is a rate instead and drops it.
-        """
-        after_gap = np.concatenate([[True], gap[:-1]])
-        for k in np.flatnonzero(gap | after_gap):       # only where a run starts or ends
-            if not gap[k] and self._pending_gap is not None:
-                out.incidents.append(self._pending_gap)
-                self._pending_gap = None
-            if gap[k] and run[k] == 1 and unexplained[k] and not self._active.get('slow_rate'):
-                self._pending_gap = DataIncident(
-                    self.point, 'gap', int(previous[k]),
-                    f'no samples for {step[k] / NS:.3f} s (until t = '
-                    f'{(previous[k] + step[k]) / NS:.6f} s)')
-            if run[k] >= SLOW_STEPS:
-                self._pending_gap = None
 
     def _raw_block_done(self, out: StepResult, next_stamp: int | None) -> bool:
         """
-        Check the finished raw block's sample count; True if a new rate must be measured.
+        Judge the finished raw block's count; True if a new rate must be measured.
 
         ``next_stamp`` None: the end of data (the block is judged, nothing restarts).
         """
-        expected = self.block_duration * self._known_rate
-        count, gapped = self._raw_count, self._raw_gap or not self._raw_full
-        self._raw_gap = False
-        deviation = abs(count - expected) / expected
-        assert self._raw_block is not None, 'judged only once a raw block was entered'
-        start = self._raw_block * self.block_ns
-        if self.fixed_rate is None:
-            if not gapped and deviation > RATE_CHANGE:
-                self._comfort.bins.exclude(start)
-                if next_stamp is None:
-                    return False
-                self._restart(next_stamp - 1, out)
-                return True
+        start = self._continuity.judge_block(self._known_rate, out.incidents)
+        if start is None:
             return False
-        wrong = not gapped and deviation > RATE_TOLERANCE
-        if wrong:
-            self._comfort.bins.exclude(start)
-            if not self._active.get('rate_mismatch'):
-                out.incidents.append(DataIncident(
-                    self.point, 'rate_mismatch', start,
-                    f'{count / self.block_duration:.1f} Hz measured over a block, '
-                    f'{self.fixed_rate:g} Hz given'))
-        if not gapped:
-            self._active['rate_mismatch'] = wrong
-        return False
+        self._comfort.bins.exclude(start)
+        if self.fixed_rate is not None or next_stamp is None:
+            return False
+        self._restart(next_stamp - 1, out)
+        return True
 
     def _restart(self, stamp: int, out: StepResult) -> None:
         """End the running segment (flush its resampler) and start afresh at the next sample."""
@@ -483,18 +352,16 @@ class PointEstimator:
         """
         out = StepResult([], [], [])
         out.incidents.extend(self._screening.finish())   # runs of dropped samples still open
-        while self._measuring():                 # a release may find a rate change
+        while self._window.measuring:            # a release may find a rate change
             self._release(out, final=True)
-        if self._pending_gap is not None:
-            out.incidents.append(self._pending_gap)
-            self._pending_gap = None
-        if self._raw_block is not None and self._last_stamp is not None and \
-                (self._raw_block + 1) * self.block_ns - self._last_stamp <= 1.5 * self._period_ns:
+        self._continuity.finish(out.incidents)
+        if self.rate is not None and self._continuity.reaches_block_end(NS / self.rate):
             self._raw_block_done(out, None)      # the last block's count is judged too
         self._flush(out)
-        if self._last_stamp is not None and self.rate is not None:
-            self._comfort.finish(self._last_stamp, self.rate, out.updates)
-            self._cc.finish(self._last_stamp, self.rate, out.continuous)
+        last = self._continuity.last_stamp
+        if last is not None and self.rate is not None:
+            self._comfort.finish(last, self.rate, out.updates)
+            self._cc.finish(last, self.rate, out.continuous)
         return out
 
     def take_spectrum(self) -> WelchSpectrum | None:
