@@ -81,3 +81,17 @@ def test_a_rate_change_is_more_than_five_percent():
     change = rate_change('p', 7, 94.0, 100.0)
     assert (change.kind, change.stamp_ns, change.detail) == (
         'rate_change', 7, '94 Hz measured from the stamps, was 100 Hz; weightings designed anew')
+
+
+def test_the_warm_up_says_what_is_waited_for_and_how_far():
+    w = RateWindow(10.0, 120.0, auto_rate=True)
+    assert w.waiting_for(None, False, False) == ''         # nothing held yet
+    w.add(*samples(0.0, 30.0))
+    assert w.waiting_for(None, False, False) == (
+        'measuring the sample rate and mounting: 30 of 120 s of data')
+    assert w.waiting_for(None, True, False) == (
+        'measuring the sample rate and units: 30 of 10 s of data')
+    assert w.waiting_for(None, True, True) == 'measuring the sample rate: 30 of 10 s of data'
+    assert w.waiting_for(100.0, True, False) == 'measuring the units: 30 of 10 s of data'
+    w.remeasure = True                          # a measured rate changed
+    assert w.waiting_for(100.0, True, True) == 'measuring the sample rate: 30 of 10 s of data'

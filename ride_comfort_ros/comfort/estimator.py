@@ -41,9 +41,9 @@ Per point, in order:
 * Stages, each a module of its own: intake is ``screening`` (NaN, late and duplicate
   samples), ``jumps`` (a new timeline), ``rate_window`` (samples held while the rate, units
   and mounting are measured), ``sensor_frame`` (units and mounting) and ``continuity``
-  (gaps, slowness, block counts); then ``carbody`` (resampling, rotation, weighting,
-  spectra), ``blocks`` (block rms, N_MV), ``continuous`` (Cc), ``history`` (whole record,
-  periods). ``PointEstimator`` composes them.
+  (gaps, slowness, block counts); then ``evaluation``: ``carbody`` (resampling, rotation,
+  weighting, spectra), ``blocks`` (block rms, N_MV), ``continuous`` (Cc), ``history``
+  (whole record, periods). ``PointEstimator`` composes them.
 * Data problems (non-finite samples, out-of-order or duplicate stamps, gaps longer than
   two sample periods, a rate other than the given one, a rate change) are reported once
   per incident with the point and stamp, and the blocks they touch are excluded.
@@ -56,13 +56,13 @@ import math
 
 import numpy as np
 
-from .blocks import BlockComfort
-from .carbody import CarbodyStream, SETTLE_TIME
+from .carbody import SETTLE_TIME
 from .continuity import Continuity, GAP_PERIODS, JITTER_ALLOWANCE, SLOW_STEPS
-from .continuous import CC_STEP, ContinuousWindow
+from .continuous import CC_STEP
+from .evaluation import Evaluation
 from .history import comfort_of_blocks
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks, n_mv_vertical_en12299
-from .jumps import JumpDetector
+from .jumps import JumpDetector, time_jump
 from .mounting import Mounting, MountingSpec
 from .rate_window import MOUNTING_WINDOW, RATE_CHANGE, rate_change, RATE_WINDOW, RateWindow
 from .results import ComfortUpdate, ContinuousComfort, DataIncident, StepResult, triple
@@ -102,17 +102,13 @@ class PointEstimator:
         self.fixed_rate = float(sample_rate) if sample_rate is not None else None
         self.block_duration = float(block_duration)
         self.evaluation_blocks = int(evaluation_blocks)
-        self._comfort = BlockComfort(point, block_duration, evaluation_blocks)
-        self.block_ns = self._comfort.bins.width
-        self.history = self._comfort.history
-        self._cc = ContinuousWindow(point)
+        self._eval = Evaluation(point, block_duration, evaluation_blocks, spectrum_segment)
+        self.block_ns = self._eval.blocks.bins.width
+        self.history = self._eval.blocks.history
+        self.spectra = self._eval.stream.spectra
         self._frame = SensorFrame(mounting, units)
         self.mounting_spec, self.units = self._frame.spec, units
-        # with ``spectrum_segment`` (s): the Welch PSD of the carbody-frame specific force on
-        # the resampler's grid, per rate used (the report's measured spectra)
-        self._stream = CarbodyStream(spectrum_segment)
-        self.spectra = self._stream.spectra
-        self._stream.rotation = self.mounting.matrix() if self.mounting else None
+        self._eval.stream.rotation = self.mounting.matrix() if self.mounting else None
         self.refusal = ''                          # why this point has no value ('' : none)
         self.rate: float | None = None             # nominal rate in use (Hz)
         self.rates: list[float] = []               # every rate used, in order
@@ -139,8 +135,7 @@ class PointEstimator:
         self._jumps = JumpDetector()
         self._continuity = Continuity(self.point, self.block_ns, self.block_duration,
                                       self.fixed_rate)
-        self._comfort.new_timeline()
-        self._cc.new_timeline()
+        self._eval.new_timeline()
 
     def _set_rate(self, rate: float) -> None:
         """Design the weightings for ``rate`` (RateError outside ISO 8041's tolerance)."""
@@ -150,7 +145,7 @@ class PointEstimator:
         self.rate = float(rate)
         if rate not in self.rates:
             self.rates.append(float(rate))
-        self._stream.filters = CarbodyWeighting(self.weighting, rate)
+        self._eval.stream.filters = CarbodyWeighting(self.weighting, rate)
 
     @property
     def _known_rate(self) -> float:
@@ -160,15 +155,10 @@ class PointEstimator:
 
     def warm_up(self) -> str:
         """Say what the point waits for before its first block (for diagnostics)."""
-        if self._window.held:
-            what = ' and '.join(name for name, wanted in (
-                ('sample rate', self._window.wants_rate(self.rate)),
-                ('mounting', self.mounting is None),
-                ('units', self.mounting is not None and self.force_units is None)) if wanted)
-            return (f'measuring the {what}: {self._window.span() / NS:.0f} of '
-                    f'{self._need() / NS:.0f} s of data')
-        return (f'filters settling ({SETTLE_TIME:g} s), then the first '
-                f'{self.block_duration:g}-s block')
+        return self._window.waiting_for(self.rate, self.mounting is not None,
+                                        self.force_units is not None) or (
+            f'filters settling ({SETTLE_TIME:g} s), then the first '
+            f'{self.block_duration:g}-s block')
 
     # -- the measuring window ---------------------------------------------------------
     def _need(self) -> int:
@@ -213,7 +203,7 @@ class PointEstimator:
             assert self.force_units is not None, 'a refusal comes from the units'
             self._refuse(self.force_units.refusal)
             return
-        self._stream.rotation = self.mounting.matrix() if self.mounting else None
+        self._eval.stream.rotation = self.mounting.matrix() if self.mounting else None
         self._run(t, settled, out)
 
     # -- main entry -------------------------------------------------------------------
@@ -238,7 +228,7 @@ class PointEstimator:
         keep, dropped = self._screening.screen(stamps, finite, running, late,
                                                self._continuity.last_stamp, out.incidents)
         for excluded in dropped:        # the blocks dropped samples leave short
-            self._exclude_stamps(excluded)
+            self._eval.exclude_stamps(excluded)
         stamps, values = stamps[keep], values[keep]
         if stamps.size == 0:
             return out
@@ -261,25 +251,12 @@ class PointEstimator:
         dropped = self._screening.take_late_run()
         jumped_from = self._screening.screened
         assert jumped_from is not None, 'a jump is from an accepted sample'
-        self._flush(out)
+        self._eval.end_segment(self.rate, out)
         if self._window.measuring:
             self._window.held = []      # measure on the new timeline
         # a pending gap (to a stray stamp ahead) was the jump itself: it goes with the rest
         self._start_timeline()
-        out.incidents.append(DataIncident(
-            self.point, 'time_jump', stamp,
-            f'stamps went from {jumped_from / NS:.6f} s to {stamp / NS:.6f} s; '
-            f'{dropped} sample(s) before the new timeline was confirmed dropped, the open '
-            'block too; evaluation carries on'))
-
-    def _exclude_stamps(self, stamps: np.ndarray) -> None:
-        if len(stamps):
-            self._comfort.bins.exclude_stamps(stamps)
-            self._cc.bins.exclude_stamps(stamps)
-
-    def _exclude_stamp(self, stamp: int) -> None:
-        self._comfort.bins.exclude(stamp)
-        self._cc.bins.exclude(stamp)
+        out.incidents.append(time_jump(self.point, jumped_from, stamp, dropped))
 
     # -- the rate-known path ----------------------------------------------------------
     def _run(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
@@ -292,20 +269,20 @@ class PointEstimator:
                 self._run(stamps[:k], values[:k], out)
             c.pending_gap, c.gap_run = None, 0      # the run's first step was slowness
             # (the slower samples before it made one-sample segments, which give nothing)
-            self._restart(int(stamps[k]) - 1, out)
+            self._eval.restart(int(stamps[k]) - 1, self._known_rate, out)
             self._measure_again(stamps[k:], values[k:], out)
             return
         # a hole left by dropped NaN samples is that incident, not a second one
         c.report_gaps(s, s.gap & ~self._screening.explained(s.previous, stamps), out.incidents)
         for lo, hi in c.pieces(stamps, s.gap):
             if s.gap[lo]:   # the chain restarts after a gap; the blocks it touches go
-                self._restart(int(s.previous[lo]), out)
+                self._eval.restart(int(s.previous[lo]), self._known_rate, out)
                 c.gapped = True
             if c.leaves_block(int(stamps[lo])) and self._raw_block_done(out, int(stamps[lo])):
                 self._measure_again(stamps[lo:], values[lo:], out)
                 return
             c.count_piece(stamps[lo:hi], period_ns)
-            self._chain(stamps[lo:hi], values[lo:hi], out)
+            self._eval.run(stamps[lo:hi], values[lo:hi], self._known_rate, out)
 
     def _raw_block_done(self, out: StepResult, next_stamp: int | None) -> bool:
         """
@@ -316,29 +293,11 @@ class PointEstimator:
         start = self._continuity.judge_block(self._known_rate, out.incidents)
         if start is None:
             return False
-        self._comfort.bins.exclude(start)
+        self._eval.blocks.bins.exclude(start)       # the block only: its Cc seconds count
         if self.fixed_rate is not None or next_stamp is None:
             return False
-        self._restart(next_stamp - 1, out)
+        self._eval.restart(next_stamp - 1, self._known_rate, out)
         return True
-
-    def _restart(self, stamp: int, out: StepResult) -> None:
-        """End the running segment (flush its resampler) and start afresh at the next sample."""
-        self._flush(out)
-        self._exclude_stamp(stamp)
-
-    def _flush(self, out: StepResult) -> None:
-        self._weighted(*self._stream.end_segment(), out)
-
-    def _chain(self, stamps: np.ndarray, values: np.ndarray, out: StepResult) -> None:
-        self._weighted(*self._stream.step(stamps, values, self._known_rate), out)
-
-    def _weighted(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
-                  out: StepResult) -> None:
-        """Sum weighted squares into the blocks and the seconds of Cc."""
-        if len(stamps):
-            self._comfort.add(stamps, squares, settling, self._known_rate, out.updates)
-            self._cc.add(stamps, squares, settling, self._known_rate, out.continuous)
 
     def finish(self) -> StepResult:
         """
@@ -357,16 +316,13 @@ class PointEstimator:
         self._continuity.finish(out.incidents)
         if self.rate is not None and self._continuity.reaches_block_end(NS / self.rate):
             self._raw_block_done(out, None)      # the last block's count is judged too
-        self._flush(out)
-        last = self._continuity.last_stamp
-        if last is not None and self.rate is not None:
-            self._comfort.finish(last, self.rate, out.updates)
-            self._cc.finish(last, self.rate, out.continuous)
+        self._eval.finish(self._continuity.last_stamp, self.rate, out)
         return out
 
     def take_spectrum(self) -> WelchSpectrum | None:
         """Return the spectrum measured since the last take, at the rate in use."""
-        return self._stream.spectrum.take() if self._stream.spectrum is not None else None
+        spectrum = self._eval.stream.spectrum
+        return spectrum.take() if spectrum is not None else None
 
     def record_summary(self) -> dict:
         """Whole-record values over every valid block (what ``replay --json`` reports)."""

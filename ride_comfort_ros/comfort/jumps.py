@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .results import DataIncident
 from .sampling import NS
 
 JUMP_SAMPLES = 20
@@ -61,3 +62,12 @@ class JumpDetector:
             run, last = 0, None
         self._run, self._last = run, last
         return None
+
+
+def time_jump(point: str, jumped_from: int, stamp: int, dropped: int) -> DataIncident:
+    """Return the incident of a new timeline at ``stamp`` (from ``jumped_from``; ns)."""
+    return DataIncident(
+        point, 'time_jump', stamp,
+        f'stamps went from {jumped_from / NS:.6f} s to {stamp / NS:.6f} s; '
+        f'{dropped} sample(s) before the new timeline was confirmed dropped, the open '
+        'block too; evaluation carries on')

@@ -64,6 +64,16 @@ class RateWindow:
             need = max(need, self.rate_ns)
         return need
 
+    def waiting_for(self, rate: float | None, mounting_known: bool, units_known: bool) -> str:
+        """Say what the held samples wait for, and how far they are ('': nothing held)."""
+        if not self.held:
+            return ''
+        what = ' and '.join(name for name, wanted in (
+            ('sample rate', self.wants_rate(rate)), ('mounting', not mounting_known),
+            ('units', mounting_known and not units_known)) if wanted)
+        need = self.need(rate, mounting_known, units_known)
+        return f'measuring the {what}: {self.span() / NS:.0f} of {need / NS:.0f} s of data'
+
     def hold(self, stamps: np.ndarray, values: np.ndarray) -> None:
         """Start holding afresh with these samples."""
         self.held = [(stamps, values)]
