@@ -22,7 +22,6 @@ stays on loopback, on a domain of its own.
 
 import math
 import os
-import random
 import shutil
 import tempfile
 import time
@@ -30,21 +29,10 @@ import unittest
 
 import pytest
 
-from loopback_dds import use_loopback_dds  # noqa: I100
+from launch_required import launch_share  # noqa: I100
 
-use_loopback_dds()   # before rclpy (or a launched node) starts DDS
-# apart from the pip suite's domains (100..199, test/loopback_dds.py) that may run beside:
-# there a probe met /comfort/n_mv messages of another run
-os.environ['ROS_DOMAIN_ID'] = str(random.randint(201, 232))
-
-launch_testing = pytest.importorskip('launch_testing',
-                                     reason='launch_testing not importable: no ROS 2 here')
-ament = pytest.importorskip('ament_index_python.packages')
-try:
-    SHARE = ament.get_package_share_directory('ride_comfort_ros')
-except ament.PackageNotFoundError:
-    pytest.skip('ride_comfort_ros is not installed in a ROS 2 workspace (colcon build)',
-                allow_module_level=True)
+SHARE = launch_share()
+import ament_index_python.packages as ament  # noqa: E402, I100
 try:   # the launch's recorder is ros2 bag record: without it the launch ends at once
     ament.get_package_prefix('ros2bag')
     ROS2 = shutil.which('ros2')

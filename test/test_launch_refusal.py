@@ -25,24 +25,13 @@ the reason otherwise.
 
 import os
 
-import pytest
 import yaml
 
-from loopback_dds import use_loopback_dds  # noqa: I100
+from launch_required import launch_share  # noqa: I100
 
-use_loopback_dds()
+SHARE = launch_share()
 
-# launch_ros first: a plain `import launch` finds the repository's launch/ folder as a
-# namespace package where launch is not installed
-pytest.importorskip('launch_ros', reason='launch_ros not importable: no ROS 2 here')
-launch = pytest.importorskip('launch')
-ament = pytest.importorskip('ament_index_python.packages')
-try:
-    SHARE = ament.get_package_share_directory('ride_comfort_ros')
-except ament.PackageNotFoundError:
-    pytest.skip('ride_comfort_ros is not installed in a ROS 2 workspace (colcon build)',
-                allow_module_level=True)
-
+import launch  # noqa: E402, I100
 import launch.actions  # noqa: E402, I100
 import launch.event_handlers  # noqa: E402, I100
 import launch.launch_description_sources  # noqa: E402, I100

@@ -31,7 +31,6 @@ reason otherwise. DDS stays on loopback, on a domain of its own.
 
 import math
 import os
-import random
 import signal
 import tempfile
 import time
@@ -40,20 +39,9 @@ import unittest
 import pytest
 import yaml
 
-from loopback_dds import use_loopback_dds  # noqa: I100
+from launch_required import launch_share  # noqa: I100
 
-use_loopback_dds()   # before rclpy (or a launched node) starts DDS
-# apart from the pip suite's domains (100..199, test/loopback_dds.py) that may run beside
-os.environ['ROS_DOMAIN_ID'] = str(random.randint(201, 232))
-
-launch_testing = pytest.importorskip('launch_testing',
-                                     reason='launch_testing not importable: no ROS 2 here')
-ament = pytest.importorskip('ament_index_python.packages')
-try:
-    SHARE = ament.get_package_share_directory('ride_comfort_ros')
-except ament.PackageNotFoundError:
-    pytest.skip('ride_comfort_ros is not installed in a ROS 2 workspace (colcon build)',
-                allow_module_level=True)
+SHARE = launch_share()
 
 import launch_testing.actions  # noqa: E402, I100
 import launch_testing.asserts  # noqa: E402, I100
