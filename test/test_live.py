@@ -277,6 +277,17 @@ def _node(module, *parameters):
     return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
+def _node_until(marker, module, *parameters):
+    """Start a node and read its output up to the line holding ``marker``."""
+    process = _node(module, *parameters)
+    deadline = time.monotonic() + 60
+    line = ''
+    while marker not in line:
+        line = process.stdout.readline()
+        assert line and time.monotonic() < deadline, line
+    return process
+
+
 def _stopped(process, signum, timeout=30):
     """Send ``signum``, return (exit code, everything the node printed)."""
     process.send_signal(signum)
@@ -350,40 +361,30 @@ def test_a_signal_stops_the_estimator_normally_with_its_last_block_published(sig
         context.try_shutdown()
 
 
+# when a signal reaches the simulator: while it runs (built, its timer about to publish),
+# and after it began ending by itself (its duration reached)
+MOMENTS = {'running': ('running at', 'duration:=0.0', (0.0, 0.37, 1.13)),
+           'ended': ('reached', 'duration:=1.0', (0.0, 0.05, 0.2))}
+
+
+@pytest.mark.parametrize('moment', MOMENTS)
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_a_signal_stops_the_simulator_normally(signum):
+def test_a_signal_stops_the_simulator_normally(signum, moment):
     # issue 20 (4): SIGTERM gave exit 1, and 1 stop in 5 printed "RCLError: failed to
     # initialize wait set: the given context is not valid" (rclpy's handler shut the
-    # context down from its own thread mid-spin). Three stops each, at different instants
-    # of the 20-ms publishing cycle
-    for delay in (0.0, 0.37, 1.13):
-        sim = _node('track_vehicle_sim', 'duration:=0.0')
-        deadline = time.monotonic() + 60
-        line = ''
-        while 'running at' not in line:       # built, its timer about to publish
-            line = sim.stdout.readline()
-            assert line and time.monotonic() < deadline, line
+    # context down from its own thread mid-spin): three stops each, at different instants
+    # of the 20-ms publishing cycle. And a signal after the node reached its duration
+    # (launch stopping a finished node, Ctrl-C reaching it twice) met Python's default
+    # handler once the runner had restored it: exit -2 at 0.05 and 0.2 s after the end
+    marker, duration, delays = MOMENTS[moment]
+    for delay in delays:
+        sim = _node_until(marker, 'track_vehicle_sim', duration)
         time.sleep(delay)
         code, out = _stopped(sim, signum)
-        assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, (delay, out)
-        assert f'{signal.Signals(signum).name}: stopping' in out, out
-
-
-@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_a_signal_while_the_node_ends_on_its_own_is_still_a_normal_stop(signum):
-    # a signal after the simulator reached its duration (launch stopping a finished node,
-    # Ctrl-C reaching it twice) met Python's default handler once the runner had restored
-    # it: exit -2 at 0.05 and 0.2 s after "duration ... reached" (exit 0 only at once)
-    for delay in (0.0, 0.05, 0.2):
-        sim = _node('track_vehicle_sim', 'duration:=1.0')
-        deadline = time.monotonic() + 60
-        line = ''
-        while 'reached' not in line:          # the node has begun ending by itself
-            line = sim.stdout.readline()
-            assert line and time.monotonic() < deadline, line
-        time.sleep(delay)
-        code, out = _stopped(sim, signum)
-        assert code == 0 and 'Traceback' not in out, (delay, code, out)
+        assert code == 0 and 'Traceback' not in out and 'RCLError' not in out, \
+            (delay, code, out)
+        if moment == 'running':
+            assert f'{signal.Signals(signum).name}: stopping' in out, out
 
 
 def test_a_misspelt_parameter_is_one_fatal_line_and_exit_2():
