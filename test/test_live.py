@@ -364,7 +364,7 @@ def test_a_signal_stops_the_estimator_normally_with_its_last_block_published(sig
 # when a signal reaches the simulator: while it runs (built, its timer about to publish),
 # and after it began ending by itself (its duration reached)
 MOMENTS = {'running': ('running at', 'duration:=0.0', (0.0, 0.37, 1.13)),
-           'ended': ('reached', 'duration:=1.0', (0.0, 0.05, 0.2))}
+           'ended': ('reached', 'duration:=1.0', (0.05, 0.2))}     # at once was exit 0 already
 
 
 @pytest.mark.parametrize('moment', MOMENTS)

@@ -208,8 +208,9 @@ def test_two_vehicles_in_their_namespaces_do_not_see_each_others_data(context):
         p.node.count_subscribers(f'{ns}/carbody/rear/imu') == 1 for ns, p in probes.items()))
     assert root.node.count_subscribers('/carbody/rear/imu') == 0
     spin_until(executor, lambda: False, timeout=1.0)   # let DDS finish matching endpoints
-    # the same 4-Hz sine, 0.4 m/s^2 on /veh1 and 0.8 on /veh2: N_MV is linear in it
-    stream(executor, {0.4: probes['/veh1'], 0.8: probes['/veh2']}, 10.0)
+    # the same 4-Hz sine, 0.4 m/s^2 on /veh1 and 0.8 on /veh2: N_MV is linear in it. 9 s:
+    # 3 s of settling and the window's 5 1-s blocks, 1 s to spare
+    stream(executor, {0.4: probes['/veh1'], 0.8: probes['/veh2']}, 9.0)
 
     def complete(probe):
         return any(dict(zip(m.name, m.position)).get('rear/warming_up') == 0.0
