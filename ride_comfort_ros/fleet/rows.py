@@ -41,7 +41,6 @@ from typing import Any, Iterable, Sequence
 from ..bags.reader import bag_files, SUFFIXES
 from ..comfort.estimator import DataIncident
 from ..errors import RideComfortError
-from ..interface.topics import resolve
 from ..pipeline.records import EstimatorSettings
 from ..pipeline.replay import replay
 
@@ -236,7 +235,7 @@ def bag_rows(bag: str, settings: FleetSettings, key: str | None = None) -> list[
         start, end = _block_span(record, point, settings)
         row.update(vehicle=vehicle, run=run, point=point, kind=BAG,
                    period_start=start, period_end=end,
-                   messages=int(record.counts.get(_topic_of(settings, point), 0)),
+                   messages=int(record.counts.get(record.topics.get(point, ''), 0)),
                    sample_rate=_number(summary['sample_rate'][point]),
                    warnings=list(record.warnings), warning_count=len(record.warnings))
         _values(row, {k: summary[k][point] for k in VALUE_KEYS})
@@ -246,11 +245,6 @@ def bag_rows(bag: str, settings: FleetSettings, key: str | None = None) -> list[
 
 def _within(incidents: Sequence[DataIncident], start: int, end: int) -> list[DataIncident]:
     return [i for i in incidents if start <= i.stamp_ns < end]
-
-
-def _topic_of(settings: FleetSettings, point: str) -> str:
-    # as replay counts it: a relative topic (the config's) is the bag's root one
-    return resolve(dict(zip(settings.points, settings.topics)).get(point, ''))
 
 
 def _block_span(record, point: str, settings: FleetSettings) -> tuple:

@@ -58,6 +58,7 @@ class ComfortRecord:
     summary: dict[str, dict] = field(default_factory=dict)      # key -> point -> value
     periods: dict[str, list[dict]] = field(default_factory=dict)   # point -> its periods
     counts: dict[str, int] = field(default_factory=dict)        # messages read per topic
+    topics: dict[str, str] = field(default_factory=dict)        # point -> the topic it read
     truncated: bool = False
     formats: list[str] = field(default_factory=list)            # storage of each bag file
     interrupted: int = 0            # the signal that stopped the run early (0: it ran out)

@@ -58,6 +58,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     chosen = _choose_topics(bag, topics, points, problems)
     extra = [t for t in keep if t in bag.topics and t not in chosen]
     record.points = list(chosen.values())
+    record.topics = {point: topic for topic, point in chosen.items()}
     monitor = estimator.monitor(list(chosen.values()))
     decoders = {t: ImuDecoder(t) for t in chosen}
     clocks = {t: StampChoice(estimator.stamps, t) for t in chosen}
