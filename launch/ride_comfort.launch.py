@@ -97,7 +97,7 @@ def _actions(context):
         cmd += ['--use-sim-time'] if sim_time else []
         # every topic the nodes publish with this config (its points and IMU topics)
         # (--custom-data takes every word after it: it comes last)
-        custom = [f'vehicle_id={vehicle}'] if vehicle else vehicle_custom_data(config, ns)
+        custom = vehicle_custom_data(config, ns, vehicle)
         recorder = ExecuteProcess(cmd=cmd + recorded_topics(config, ns)
                                   + (['--custom-data', *custom] if custom else []),
                                   output='screen')

@@ -72,3 +72,5 @@ def test_the_vehicle_id_goes_into_the_recorders_custom_data(tmp_path):
     user.write_text("/**:\n  ros__parameters:\n    vehicle_id: 'ICE 4711'\n")
     assert vehicle_custom_data(str(user), '/veh1') == ['vehicle_id=ICE 4711']
     assert vehicle_custom_data(str(default_config_path())) == []
+    # the launch argument vehicle_id:= wins over the config's
+    assert vehicle_custom_data(str(user), '/veh1', 'ICE-2') == ['vehicle_id=ICE-2']

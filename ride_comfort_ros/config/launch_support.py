@@ -94,9 +94,9 @@ def played_topics(topics: list[str], namespace: str = '/') -> tuple[list[str], l
     return played, remaps
 
 
-def vehicle_custom_data(config: str, namespace: str = '/') -> list[str]:
-    """Return ``ros2 bag record --custom-data`` pairs: the config's ``vehicle_id``, if any."""
-    vehicle = config_parameter(config, ESTIMATOR_NODE, 'vehicle_id', namespace) or ''
+def vehicle_custom_data(config: str, namespace: str = '/', given: str = '') -> list[str]:
+    """Return ``ros2 bag record --custom-data`` pairs: ``given``, else the config's vehicle_id."""
+    vehicle = given or config_parameter(config, ESTIMATOR_NODE, 'vehicle_id', namespace) or ''
     return [f'vehicle_id={vehicle}'] if vehicle else []
 
 
