@@ -24,8 +24,11 @@ whole.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+
+from .sampling import NS
 
 
 @dataclass
@@ -102,3 +105,29 @@ class TimeBins:
         if bin_ is not None and (bin_.index + 1) * self.width - last_stamp <= 1.5 * period_ns:
             return bin_
         return None
+
+
+class BinnedStage:
+    """
+    A stage over ``TimeBins``: every bin that closes is handed to ``close``, in time order.
+
+    The 5-s blocks and the seconds of Cc differ only in what ``close`` makes of a bin.
+    """
+
+    bins: TimeBins
+
+    def close(self, closed: TimeBin, rate: float) -> Any:
+        """Return what a closed bin gives (a subclass says what)."""
+        raise NotImplementedError
+
+    def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
+            rate: float, out: list) -> None:
+        """Accumulate weighted squares; append what every bin this closes gives to ``out``."""
+        for closed in self.bins.add(stamps, squares, settling):
+            out.append(self.close(closed, rate))
+
+    def finish(self, last_stamp: int, rate: float, out: list) -> None:
+        """End of data: close the open bin if the data reach its end."""
+        closed = self.bins.take_open(last_stamp, NS / rate)
+        if closed is not None:
+            out.append(self.close(closed, rate))

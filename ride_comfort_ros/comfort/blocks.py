@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .bins import TimeBin, TimeBins
+from .bins import BinnedStage, TimeBin, TimeBins
 from .history import BlockHistory
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks
 from .results import ComfortUpdate, triple
@@ -40,7 +40,7 @@ from .sampling import NS
 RATE_TOLERANCE = 0.02
 
 
-class BlockComfort:
+class BlockComfort(BinnedStage):
     """Blocks of ``block_duration`` s: ``add`` weighted squares, get a ``ComfortUpdate`` each."""
 
     def __init__(self, point: str, block_duration: float, evaluation_blocks: int):
@@ -54,18 +54,6 @@ class BlockComfort:
     def new_timeline(self) -> None:
         """Forget the open block (a time jump); the evaluation window and history stay."""
         self.bins = TimeBins(self.bins.width)
-
-    def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
-            rate: float, updates: list) -> None:
-        """Accumulate weighted squares; append an update for every block this closes."""
-        for block in self.bins.add(stamps, squares, settling):
-            updates.append(self.close(block, rate))
-
-    def finish(self, last_stamp: int, rate: float, updates: list) -> None:
-        """End of data: close the open block if the data reach its end."""
-        block = self.bins.take_open(last_stamp, NS / rate)
-        if block is not None:
-            updates.append(self.close(block, rate))
 
     def close(self, block: TimeBin, rate: float) -> ComfortUpdate:
         """Judge a closed block, record it, and return the rolling values after it."""

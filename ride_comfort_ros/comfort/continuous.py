@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .bins import TimeBin, TimeBins
+from .bins import BinnedStage, TimeBin, TimeBins
 from .blocks import RATE_TOLERANCE
 from .results import ContinuousComfort, triple
 from .sampling import NS
@@ -35,7 +35,7 @@ from .sampling import NS
 CC_WINDOW, CC_STEP = 5, 1    # s: continuous comfort, 5-s rms every second (EN 12299)
 
 
-class ContinuousWindow:
+class ContinuousWindow(BinnedStage):
     """Seconds of weighted squares in, a ``ContinuousComfort`` per closed second out."""
 
     def __init__(self, point: str):
@@ -47,18 +47,6 @@ class ContinuousWindow:
         """Start afresh (a time jump): seconds before it are not contiguous with those after."""
         self.bins = TimeBins(self.bins.width)
         self._seconds.clear()
-
-    def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
-            rate: float, continuous: list) -> None:
-        """Accumulate weighted squares; append a Cc value for every second this closes."""
-        for second in self.bins.add(stamps, squares, settling):
-            continuous.append(self.close(second, rate))
-
-    def finish(self, last_stamp: int, rate: float, continuous: list) -> None:
-        """End of data: close the open second if the data reach its end."""
-        second = self.bins.take_open(last_stamp, NS / rate)
-        if second is not None:
-            continuous.append(self.close(second, rate))
 
     def close(self, second: TimeBin, rate: float) -> ContinuousComfort:
         """Return Cc at the end of ``second``: over it and the seconds before it."""
