@@ -38,6 +38,11 @@ NMV_TITLE = ('N_MV (EN 12299, 5-min window): very good < 1 < good < 2 < acceptab
              'poor < 5 < very poor')
 
 
+def _colors(points: Sequence[str]) -> dict[str, str]:
+    """Return each point's colour, the same in both viewers' plots."""
+    return {p: COLORS[i % len(COLORS)] for i, p in enumerate(points)}
+
+
 def _name(topic: str, namespace: str) -> str:
     """Return a package topic as a node in ``namespace`` publishes it."""
     return resolve(node_topic(topic), namespace)
@@ -53,7 +58,7 @@ def foxglove_layout(points: Sequence[str], imu_topics: Sequence[str],
     """
     n_mv = POINT_FIELDS.index('n_mv_en12299')
     cc_z = CC_FIELDS.index('cc_z')
-    color = {p: COLORS[i % len(COLORS)] for i, p in enumerate(points)}
+    color = _colors(points)
 
     def path(value: str, label: str, point: str, **extra: Any) -> dict[str, Any]:
         return {'value': value, 'enabled': True, 'timestampMethod': 'headerStamp',
@@ -97,7 +102,7 @@ def foxglove_text(layout: dict[str, Any]) -> str:
 def plotjuggler_layout(points: Sequence[str], imu_topics: Sequence[str],
                        predicted_points: Sequence[str] = (), namespace: str = '/') -> str:
     """Return a PlotJuggler layout (XML) with the same plots, every curve by name."""
-    color = {p: COLORS[i % len(COLORS)] for i, p in enumerate(points)}
+    color = _colors(points)
     nmv = [(f'{_name(point_comfort_topic(p), namespace)}/n_mv_en12299/position', p)
            for p in points]
     nmv += [(f'{_name(PREDICTED_TOPIC, namespace)}/{p}/n_mv_gaussian/position', p)

@@ -107,8 +107,8 @@ class Recorder:
                 self.now_ns = max(self.now_ns, max(stamp_ns(d) for d, _ in taken))
             if self.sim_time and not self.now_ns:
                 # no sim time before the first /clock: logged at 0, the bag spanned 1.8e9 s
-                # of log time and play waited for ever. Held, and written at the first
-                # clock's time (they were published before it)
+                # of log time and play waited for ever. Held, and written at the sim time
+                # of the drain where the clock first comes (they were published before it)
                 self._held.append((topic, taken))
                 continue
             self._release_held()

@@ -44,6 +44,7 @@ from ..errors import RideComfortError
 EXIT_OK, EXIT_SHUTDOWN, EXIT_BAD_PARAMETER = 0, 1, 2
 SPIN_TIMEOUT = 0.5      # s: the longest a signal waits to be seen (the wait is in rcl, where
 #                         Python's handler cannot run; a timer callback returns it sooner)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)   # a normal stop: ros2 launch, systemd
 ACK_SLICE = 0.1         # s: the acknowledgement wait, in slices a second signal can cut
 
 
@@ -60,7 +61,7 @@ class StopSignals:
         self.count = 0
         self.signum = 0
         if threading.current_thread() is threading.main_thread():
-            for signum in (signal.SIGINT, signal.SIGTERM):
+            for signum in STOP_SIGNALS:
                 signal.signal(signum, self._handler)
 
     def _handler(self, signum, _frame) -> None:
@@ -134,6 +135,6 @@ def run(name: str, factory: Callable[[], Node], args=None) -> int:
         # scipy; an ignored signal it leaves ignored), and a signal there ended the node
         # with -2 instead of 0. Blocking it is not enough: the DDS threads take it
         if threading.current_thread() is threading.main_thread():
-            for signum in (signal.SIGINT, signal.SIGTERM):
+            for signum in STOP_SIGNALS:
                 signal.signal(signum, signal.SIG_IGN)
     return code
