@@ -17,7 +17,7 @@
 import numpy as np
 import pytest
 from ride_comfort_ros.comfort.carbody import CarbodyStream, SETTLE_TIME
-from ride_comfort_ros.comfort.weighting import CarbodyWeighting
+
 
 NS = 1_000_000_000
 FS = 100.0
@@ -27,7 +27,7 @@ CYCLE = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 def stream(rotation=CYCLE, spectrum_segment=None):
     s = CarbodyStream(spectrum_segment)
-    s.filters = CarbodyWeighting('en12299', FS)
+    s.design('en12299', FS)
     s.rotation = rotation
     return s
 
@@ -43,8 +43,8 @@ def sine_on_x(seconds, start_s=0.0, fs=FS):
 def test_a_segment_gives_every_sample_and_settles_for_its_first_seconds():
     stamps, force = sine_on_x(10.0)
     s = stream()
-    g1, _, settling1 = s.step(stamps, force, FS)
-    g2, _, settling2 = s.end_segment()
+    g1, _, settling1, _ = s.step(stamps, force, FS)
+    g2, _, settling2, _ = s.end_segment()
     # samples on the grid pass through; the resampler holds the last two until the end
     assert np.array_equal(np.concatenate([g1, g2]), stamps)
     settling = np.concatenate([settling1, settling2])
@@ -52,13 +52,13 @@ def test_a_segment_gives_every_sample_and_settles_for_its_first_seconds():
     assert settling[:300].all()
     # a new segment (after a gap) settles again from its own first sample
     later, force = sine_on_x(4.0, start_s=20.0)
-    _, _, settling = s.step(later, force, FS)
+    _, _, settling, _ = s.step(later, force, FS)
     assert settling.sum() == 300 and settling[:300].all()
 
 
 def test_the_rotation_takes_sensor_x_to_carbody_y():
     stamps, force = sine_on_x(10.0)
-    _, squares, _ = stream().step(stamps, force, FS)
+    _, squares, _, _ = stream().step(stamps, force, FS)
     # all of it on carbody y, exactly none on x and z (they are 0 * a sine)
     assert squares[:, 0].max() == 0.0 and squares[:, 2].max() == 0.0
     # W_d at 1 Hz passes about 0.95 of it (the curve peaks near 1.0 between 0.5 and 2 Hz);
@@ -71,7 +71,7 @@ def test_one_spectrum_per_rate_restarted_with_each_segment():
     stamps, force = sine_on_x(6.0)
     s.step(stamps, force, FS)
     s.end_segment()
-    s.filters = CarbodyWeighting('en12299', 200.0)
+    s.design('en12299', 200.0)
     stamps, force = sine_on_x(6.0, start_s=10.0, fs=200.0)
     s.step(stamps, force, 200.0)
     assert sorted(s.spectra) == [100.0, 200.0]

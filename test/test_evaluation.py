@@ -19,7 +19,7 @@ import math
 import numpy as np
 from ride_comfort_ros.comfort.evaluation import Evaluation
 from ride_comfort_ros.comfort.results import StepResult
-from ride_comfort_ros.comfort.weighting import CarbodyWeighting, weighting_magnitude
+from ride_comfort_ros.comfort.weighting import weighting_magnitude
 
 NS = 1_000_000_000
 FS = 100.0
@@ -27,7 +27,7 @@ FS = 100.0
 
 def evaluation():
     e = Evaluation('p', 5.0, 60, None)
-    e.stream.filters = CarbodyWeighting('en12299', FS)
+    e.stream.design('en12299', FS)
     e.stream.rotation = np.eye(3)
     return e
 

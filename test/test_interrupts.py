@@ -394,17 +394,17 @@ def test_a_signal_inside_an_estimator_step_waits_for_the_step(tmp_path, monkeypa
     # at the next check; before, it left the step half-way (no rate yet) and the
     # evaluation of what was read failed on it (TypeError, 'int' / 'NoneType'): a traceback.
     # 50 s: 25 000 messages a topic, so the first step comes while reading (at 20 000)
-    from ride_comfort_ros.comfort import estimator
+    from ride_comfort_ros.comfort import carbody
     assert cli(['simulate', '--speed', '250', '--duration', '50', '--out',
                 tmp_path / 'run'])[0] == 0
-    real, fired = estimator.CarbodyWeighting, []
+    real, fired = carbody.CarbodyWeighting, []
 
     def weighting(*args, **kwargs):
         if not fired:
             fired.append(True)
             os.kill(os.getpid(), signal.SIGINT)     # handled here, inside the step
         return real(*args, **kwargs)
-    monkeypatch.setattr(estimator, 'CarbodyWeighting', weighting)
+    monkeypatch.setattr(carbody, 'CarbodyWeighting', weighting)
     # a given mounting: the rate (and units) from 10 s, so the first drain measures
     code, _, err = cli(['replay', tmp_path / 'run', '--out', tmp_path / 'eval', '--mounting',
                         '0,0,0'])

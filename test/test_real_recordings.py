@@ -82,11 +82,21 @@ def test_phone_recording_replays_without_sample_rate(sample, tmp_path, capsys):
                                                  abs=1e-6)
     warnings = ' | '.join(out['warnings'])
     blocks = out['valid_blocks']['phone']
+    # every floor method beside N_MV: N_VD, ISO 2631-1 and Sperling, per axis
+    methods = [out['n_vd']['phone']] + [out['iso2631']['phone'][k][a] for k in
+                                        ('a_w_rms', 'vdv', 'mtvv') for a in 'xyz'] + \
+        [out['sperling_wz']['phone'][a] for a in 'xyz']
     if blocks == 0:        # 8.3 s: rate window, settling and one 5-s block do not fit
         assert out['n_mv_en12299']['phone'] is None and 'phone: no_valid_block' in warnings
+        assert methods == [None] * len(methods)
     else:                  # a value, with the word that it is not a 5-min EN 12299 N_MV
         assert 0.0 < out['n_mv_en12299']['phone'] < 5.0
         assert f'phone: short_record: {blocks} valid' in warnings
+        # a phone on a train moves on every axis: every value positive and plausible
+        # (below the 5 m/s^2 no ride reaches, Wz below Sperling's top of the scale, 5)
+        assert all(0.0 < v < 5.0 for v in methods), methods
+        assert all(out['iso2631']['phone']['crest_factor'][a] > 1.0 for a in 'xyz')
+    assert 'n_va' not in out          # no seat configured: no key at all
     if sample == 'sample3':   # two stretches 4 310 s apart: one gap, both stretches used
         assert warnings.count('phone: gap at') == 1 and blocks >= 2
 

@@ -69,6 +69,7 @@ def print_summary(title: str, summary: dict, points: Sequence[str],
     for key, label in (('n_mv_en12299', 'EN 12299 standard, 3 axes'),
                        ('n_mv_vertical_en12299', 'EN 12299 vertical, 6 a_ZP95'),
                        ('n_mv_gaussian', 'eq. 47 vertical (6 x 1.645 x rms)'),
+                       ('n_vd', 'EN 12299 N_VD, standing'),
                        ('predicted', 'spectral prediction, eq. 47')):
         if key in summary:
             cells = [f'{p} {v:.3f} ({comfort_class(v)})' if (v := summary[key][p]) == v
@@ -76,6 +77,23 @@ def print_summary(title: str, summary: dict, points: Sequence[str],
             print(f'  {label:34s} ' + '   '.join(cells))
     for p, why in (reasons or {}).items():
         print(f"  {'no value':34s} {p}: {why}")
+
+
+def print_methods(summary: dict, points: Sequence[str]) -> None:
+    """Print ISO 2631-1's VDV, MTVV and crest factor and Sperling's Wz, a line per point."""
+    from ..comfort.sperling import scale_description
+
+    def axes(values: dict, digits: int) -> str:
+        return ' '.join(f'{values[a]:.{digits}f}' if values[a] == values[a] else '–'
+                        for a in 'xyz')
+    for p in points:
+        iso, wz = summary.get('iso2631', {}).get(p), summary.get('sperling_wz', {}).get(p)
+        if iso is None or wz is None or iso['vdv']['z'] != iso['vdv']['z']:
+            continue
+        worst = max(wz.values())
+        print(f"  {p} ISO 2631-1 x y z: VDV {axes(iso['vdv'], 3)} m/s^1.75, MTVV "
+              f"{axes(iso['mtvv'], 3)} m/s^2, crest factor {axes(iso['crest_factor'], 1)}")
+        print(f'  {p} Sperling Wz x y z: {axes(wz, 2)} ({scale_description(worst)})')
 
 
 def print_warnings(warnings: Sequence[str], file=None) -> None:

@@ -23,7 +23,7 @@ import sys
 from typing import Any
 
 from . import estimator_inputs, options
-from .common import outcome, print_summary, print_warnings, to_json
+from .common import outcome, print_methods, print_summary, print_warnings, to_json
 from .. import interrupts
 from ..interface import provenance
 from ..outputs import StagedOutput
@@ -85,6 +85,8 @@ def _contract(record: Any, weighting: str) -> dict[str, Any]:
             'sample_rate': summary['sample_rate'],
             'mounting': summary['mounting'],
             'valid_blocks': summary['valid_blocks'],
+            'n_vd': summary['n_vd'], 'iso2631': summary['iso2631'],
+            'sperling_wz': summary['sperling_wz'],
             'messages': record.counts, 'weighting': weighting,
             'formats': record.formats,
             'provenance': provenance.parse(record.provenance) or None,
@@ -97,6 +99,7 @@ def _print_record(bag: str, record: Any) -> None:
     summary = record.summary
     counts = ', '.join(f'{t} {n} msgs' for t, n in record.counts.items())
     print_summary(f'{bag}: {counts}', summary, record.points, record.reasons)
+    print_methods(summary, record.points)
     made = provenance.describe(record.provenance)
     if made:
         print(f'  made by {made}')

@@ -37,6 +37,7 @@ class TimeBin:
 
     index: int
     squares: list[np.ndarray] = field(default_factory=list)   # (n, 3) pieces
+    extras: list[np.ndarray] = field(default_factory=list)    # the methods' (n, k) pieces
     count: int = 0
     excluded: bool = False
 
@@ -75,9 +76,9 @@ class TimeBins:
         for index in np.unique(np.asarray(stamps, dtype=np.int64) // self.width):
             self.exclude(int(index) * self.width)
 
-    def add(self, stamps: np.ndarray, squares: np.ndarray,
-            settling: np.ndarray) -> list[TimeBin]:
-        """Accumulate squared weighted samples (n, 3); return the bins this closed."""
+    def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
+            extras: np.ndarray | None = None) -> list[TimeBin]:
+        """Accumulate squared weighted samples (n, 3) (and ``extras``); return bins closed."""
         closed = []
         index = stamps // self.width
         cuts = np.flatnonzero(np.diff(index)) + 1
@@ -91,6 +92,8 @@ class TimeBins:
             if settling[lo:hi].any():
                 self.open.excluded = True
             self.open.squares.append(squares[lo:hi])
+            if extras is not None:
+                self.open.extras.append(extras[lo:hi])
             self.open.count += hi - lo
         return closed
 
@@ -121,9 +124,9 @@ class BinnedStage:
         raise NotImplementedError
 
     def add(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
-            rate: float, out: list) -> None:
+            rate: float, out: list, extras: np.ndarray | None = None) -> None:
         """Accumulate weighted squares; append what every bin this closes gives to ``out``."""
-        for closed in self.bins.add(stamps, squares, settling):
+        for closed in self.bins.add(stamps, squares, settling, extras):
             out.append(self.close(closed, rate))
 
     def finish(self, last_stamp: int, rate: float, out: list) -> None:

@@ -33,6 +33,7 @@ import numpy as np
 from .bins import BinnedStage, TimeBin, TimeBins
 from .history import BlockHistory
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks
+from .method_signals import block_values
 from .results import ComfortUpdate, triple
 from .sampling import NS
 
@@ -64,7 +65,7 @@ class BlockComfort(BinnedStage):
         rms = np.sqrt(block.sum_squares / block.count) if valid else np.full(3, math.nan)
         if valid:
             self._window.append(rms)
-        self.history.append(end, rms, bool(valid))
+        self.history.append(end, rms, bool(valid), block_values(block.extras), block.count)
         window = np.array(self._window).reshape(-1, 3)
         p95 = a_p95(window)
         return ComfortUpdate(

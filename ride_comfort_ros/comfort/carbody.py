@@ -16,29 +16,39 @@
 One point's samples into the carbody frame, weighted: what the blocks and Cc are summed from.
 
 Per segment of gap-free samples at a known rate: onto a uniform grid (``sampling``), a
-constant rotation into the carbody frame (``mounting``), the W_d / W_ab weightings (designed
-by the caller for the rate), squared. A segment starts the filters afresh, so its first
-``SETTLE_TIME`` s are marked as settling and the bins they fall in do not count. With a
-spectrum segment length, the Welch PSD of the carbody-frame force is kept per rate.
+constant rotation into the carbody frame (``mounting``), the W_d / W_ab weightings
+(designed by the caller for the rate), squared; beside them the columns of the other
+methods (``method_signals``: ISO 2631 and Sperling weightings, per sample). A segment
+starts the filters afresh, so its first ``SETTLE_TIME`` s are marked as settling and the
+bins they fall in do not count. With a spectrum segment length, the Welch PSD of the
+carbody-frame force is kept per rate.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .method_signals import MethodSignals, WIDTH
 from .sampling import NS, UniformResampler
 from .spectra import WelchSpectrum
 from .weighting import CarbodyWeighting
 
 SETTLE_TIME = 3.0            # s after a (re)start excluded: 5 time constants of the 0.4 Hz HP
-NOTHING = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0, bool))
+NOTHING = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0, bool),
+           np.zeros((0, WIDTH)))
+Weighted = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]
 
 
 class CarbodyStream:
-    """``step(stamps, force, rate) -> (grid stamps, weighted squares, settling)``, per segment."""
+    """
+    ``step(stamps, force, rate) -> (grid stamps, weighted squares, settling, methods)``.
+
+    Per segment; ``methods`` is (n, ``method_signals.WIDTH``).
+    """
 
     def __init__(self, spectrum_segment: float | None = None):
         self.filters: CarbodyWeighting | None = None     # set for each rate used
+        self.methods: MethodSignals | None = None        # likewise
         self.rotation: np.ndarray | None = None          # sensor -> carbody, once known
         self._resampler: UniformResampler | None = None  # None between segments
         self._settle_until = 0
@@ -46,15 +56,21 @@ class CarbodyStream:
         self.spectra: dict[float, WelchSpectrum] = {}    # per rate used
         self.spectrum: WelchSpectrum | None = None       # the one in use
 
+    def design(self, weighting: str, rate: float, backrest: bool = False,
+               methods: bool = True) -> None:
+        """Design the weightings for ``rate``: N_MV's, and the methods' unless not ``methods``."""
+        self.filters = CarbodyWeighting(weighting, rate, backrest)
+        self.methods = MethodSignals(weighting, rate) if methods else None
+
     def step(self, stamps: np.ndarray, values: np.ndarray,
-             rate: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+             rate: float) -> Weighted:
         """Run samples of the running segment (starting one at ``rate`` if none runs)."""
         if self._resampler is None:
             self._start(int(stamps[0]), rate)
         assert self._resampler is not None
         return self._weigh(*self._resampler.step(stamps, values))
 
-    def end_segment(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def end_segment(self) -> Weighted:
         """End the running segment (a gap, a restart, the end): what its resampler holds."""
         if self._resampler is None:
             return NOTHING
@@ -65,6 +81,8 @@ class CarbodyStream:
         self._resampler = UniformResampler(rate, 3)
         assert self.filters is not None, 'designed with the rate'
         self.filters.reset()
+        if self.methods is not None:
+            self.methods.reset()
         if self._spectrum_segment is not None:
             if rate not in self.spectra:
                 self.spectra[rate] = WelchSpectrum(rate, 3, self._spectrum_segment)
@@ -72,8 +90,7 @@ class CarbodyStream:
             self.spectrum.restart()       # a new resampler segment: not contiguous
         self._settle_until = stamp + int(SETTLE_TIME * NS)
 
-    def _weigh(self, stamps: np.ndarray,
-               values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _weigh(self, stamps: np.ndarray, values: np.ndarray) -> Weighted:
         if len(stamps) == 0:
             return NOTHING
         # R f row by row, element-wise: a BLAS product picks another kernel for one-row
@@ -83,5 +100,7 @@ class CarbodyStream:
         carbody = values[:, 0:1] * r[:, 0] + values[:, 1:2] * r[:, 1] + values[:, 2:3] * r[:, 2]
         if self.spectrum is not None:
             self.spectrum.add(carbody)
-        squares = np.square(self.filters.step(carbody))
-        return stamps, squares, stamps < self._settle_until
+        weighted = self.filters.step(carbody)
+        settling = stamps < self._settle_until
+        return (stamps, np.square(weighted), settling, None if self.methods is None
+                else self.methods.step(carbody, weighted, settling))

@@ -71,7 +71,7 @@ from .screening import Screening
 from .sensor_frame import SensorFrame
 from .specific_force import ForceUnits
 from .spectra import WelchSpectrum
-from .weighting import CarbodyWeighting, rate_assessment
+from .weighting import rate_assessment
 
 # the estimator's names, where its users import them from (one definition each, above)
 __all__ = ['a_p95', 'BlockCollator', 'CC_STEP', 'comfort_of_blocks', 'ComfortMonitor',
@@ -89,15 +89,21 @@ class PointEstimator:
     or not: the weightings remove any constant); a 1-D array is taken as z alone. Stamps
     are int nanoseconds (header stamps). ``sample_rate`` None measures it from the stamps;
     ``mounting`` None is ``auto`` with yaw 0. ``units``: 'auto' (m/s^2 or g, read off the
-    median |f|), 'm/s2' or 'g'.
+    median |f|), 'm/s2' or 'g'. ``backrest``: the point is a seat's backrest sensor, its
+    x weighted with W_c (N_VA's a_XD) instead of W_d. ``methods`` False leaves out the
+    ISO 2631 and Sperling weightings (their values are NaN): the baseline of
+    ``bench/bench_methods.py``.
     """
 
     def __init__(self, point: str, sample_rate: float | None = None,
                  weighting: str = 'en12299', block_duration: float = 5.0,
                  evaluation_blocks: int = 60, mounting: MountingSpec | None = None,
                  mounting_window: float = MOUNTING_WINDOW, rate_window: float = RATE_WINDOW,
-                 spectrum_segment: float | None = None, units: str = 'auto'):
+                 spectrum_segment: float | None = None, units: str = 'auto',
+                 backrest: bool = False, methods: bool = True):
         self.point = point
+        self.methods = bool(methods)         # False: N_MV and Cc only (the others NaN)
+        self.backrest = bool(backrest)       # a seat's backrest sensor: W_c on x
         self.weighting = weighting
         self.fixed_rate = float(sample_rate) if sample_rate is not None else None
         self.block_duration = float(block_duration)
@@ -145,7 +151,7 @@ class PointEstimator:
         self.rate = float(rate)
         if rate not in self.rates:
             self.rates.append(float(rate))
-        self._eval.stream.filters = CarbodyWeighting(self.weighting, rate)
+        self._eval.stream.design(self.weighting, rate, self.backrest, self.methods)
 
     @property
     def _known_rate(self) -> float:
@@ -351,6 +357,7 @@ class ComfortMonitor:
     mountings: dict[str, MountingSpec] = field(default_factory=dict)   # absent: auto
     spectrum_segment: float | None = None         # s; None: no measured spectra
     units: str = 'auto'                           # of the samples: auto, m/s2 or g
+    methods: bool = True                          # False: no ISO 2631 / Sperling values
     estimators: dict[str, PointEstimator] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -358,7 +365,7 @@ class ComfortMonitor:
                                              self.block_duration, self.evaluation_blocks,
                                              self.mountings.get(p),
                                              spectrum_segment=self.spectrum_segment,
-                                             units=self.units)
+                                             units=self.units, methods=self.methods)
                            for p in self.points}
 
     def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:

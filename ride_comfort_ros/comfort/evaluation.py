@@ -80,9 +80,9 @@ class Evaluation:
             self.cc.finish(last_stamp, rate, out.continuous)
 
     def _weighted(self, stamps: np.ndarray, squares: np.ndarray, settling: np.ndarray,
-                  rate: float | None, out: StepResult) -> None:
-        """Sum weighted squares into the blocks and the seconds of Cc."""
+                  methods: np.ndarray | None, rate: float | None, out: StepResult) -> None:
+        """Sum weighted squares into the blocks (with the methods' columns) and Cc's seconds."""
         if len(stamps):
             assert rate is not None, 'samples are weighted at a known rate'
-            self.blocks.add(stamps, squares, settling, rate, out.updates)
+            self.blocks.add(stamps, squares, settling, rate, out.updates, methods)
             self.cc.add(stamps, squares, settling, rate, out.continuous)

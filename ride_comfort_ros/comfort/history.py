@@ -16,7 +16,8 @@
 Every closed block of one point, kept for the whole-record values and the evaluation periods.
 
 An exact 95th percentile needs every value it is taken over, so each block's end, per-axis
-rms (NaN when excluded) and validity are kept: 33 bytes per block, 0.6 MB per point and day.
+rms (NaN when excluded), validity, sample count and the 15 numbers of the other methods
+(``method_signals``) are kept: 161 bytes per block, 2.8 MB per point and day.
 """
 
 from __future__ import annotations
@@ -26,19 +27,29 @@ import math
 import numpy as np
 
 from .columns import GrowingTable
+from .complete_method import n_vd_of_blocks
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks
+from .method_signals import methods_of_blocks, WIDTH
 from .weighting import AXES
 
 
 def comfort_of_blocks(block_rms: np.ndarray) -> dict:
-    """N_MV (three ways), a_P95 per axis (m/s^2) and the count of valid blocks (m, 3)."""
+    """N_MV (three ways), a_P95 per axis (m/s^2), N_VD and the count of valid blocks (m, 3)."""
     blocks = np.asarray(block_rms, dtype=float).reshape(-1, 3)
     p95 = a_p95(blocks)
     return {'n_mv_en12299': n_mv_en12299(p95) if len(blocks) else math.nan,
             'n_mv_vertical_en12299': 6.0 * float(p95[2]),
             'n_mv_gaussian': n_mv_gaussian_of_blocks(blocks[:, 2]),
             'a_p95': dict(zip(AXES, map(float, p95))),
-            'valid_blocks': int(len(blocks))}
+            'valid_blocks': int(len(blocks)),
+            'n_vd': n_vd_of_blocks(blocks)}
+
+
+def values_of_rows(rows: np.ndarray) -> dict:
+    """Every method over the valid blocks among history ``rows``."""
+    valid = rows[rows['valid']]
+    return {**comfort_of_blocks(valid['rms']),
+            **methods_of_blocks(valid['methods'], valid['count'])}
 
 
 class BlockHistory:
@@ -47,20 +58,22 @@ class BlockHistory:
     def __init__(self, block_ns: int, evaluation_blocks: int):
         self.block_ns = int(block_ns)
         self.evaluation_blocks = int(evaluation_blocks)
-        self._table = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?')])
+        self._table = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?'),
+                                    ('methods', 'f8', (WIDTH,)), ('count', 'i8')])
 
     @property
     def rows(self) -> np.ndarray:
-        """Every block so far: ``end_ns``, ``rms`` (3,) and ``valid``."""
+        """Every block so far: ``end_ns``, ``rms`` (3,), ``valid``, ``methods``, ``count``."""
         return self._table.rows
 
-    def append(self, end_ns: int, rms: np.ndarray, valid: bool) -> None:
-        self._table.append([(end_ns, rms, valid)])
+    def append(self, end_ns: int, rms: np.ndarray, valid: bool,
+               methods: np.ndarray | None = None, count: int = 0) -> None:
+        self._table.append([(end_ns, rms, valid,
+                             np.full(WIDTH, math.nan) if methods is None else methods, count)])
 
     def summary(self) -> dict:
         """Whole-record values over every valid block."""
-        rows = self.rows
-        return comfort_of_blocks(rows['rms'][rows['valid']])
+        return values_of_rows(self.rows)
 
     def first_valid_block_start(self) -> int | None:
         """Stamp (ns) where the first valid block began; None without one."""
@@ -90,5 +103,5 @@ class BlockHistory:
             begin = origin_ns + int(index[lo]) * period_ns
             # the end of its last closed block: start + 5 min unless the record ends first
             out.append({'period_start': begin, 'period_end': int(part['end_ns'][-1]),
-                        **comfort_of_blocks(part['rms'][part['valid']])})
+                        **values_of_rows(part)})
         return out

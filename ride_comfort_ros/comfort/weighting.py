@@ -82,16 +82,61 @@ def iso2631_wb() -> list[AnalogSection]:
     return [h_t, h_s]
 
 
+def transition(f: float, q4: float = 0.63) -> list[AnalogSection]:
+    """
+    Acceleration-velocity transition H_t with f_3 = f_4 = ``f`` (Hz), K = 1.
+
+    H_t = (1 + s/w3) / (1 + s/(Q_4 w4) + s^2/w4^2), multiplied through by w4^2.
+    """
+    w3 = w4 = TWO_PI * f
+    return [(np.array([0.0, w4 * w4 / w3, w4 * w4]), np.array([1.0, w4 / q4, w4 * w4]))]
+
+
 def wd() -> list[AnalogSection]:
     """
     W_d (horizontal, seated and standing): transition H_t with f_3 = f_4 = 2 Hz, Q_4 = 0.63.
 
-    H_t = (1 + s/w3) / (1 + s/(Q_4 w4) + s^2/w4^2), K = 1; the constants are the same in
-    EN 12299 and ISO 2631-1, only the band limiting Q differs between the two sets.
+    The constants are the same in EN 12299 and ISO 2631-1, only the band limiting Q
+    differs between the two sets.
     """
-    w3 = w4 = TWO_PI * 2.0
-    q4 = 0.63
-    return [(np.array([0.0, w4 * w4 / w3, w4 * w4]), np.array([1.0, w4 / q4, w4 * w4]))]
+    return transition(2.0)
+
+
+def wc() -> list[AnalogSection]:
+    """
+    W_c (backrest, x): transition H_t with f_3 = f_4 = 8 Hz, Q_4 = 0.63, K = 1, no step.
+
+    ISO 2631-1 Table 3 and EN 12299 give the same constants; W_c is W_d's curve moved up
+    two octaves (docs/methods.md).
+    """
+    return transition(8.0)
+
+
+SPERLING = (0.588, 1.911, 0.25, 0.277, 1.563, 0.0368)   # B(f) constants (docs/methods.md)
+SPERLING_LATERAL = 1.25                                  # B_y = 1.25 B_z
+
+
+def sperling_sections(axis: str) -> list[AnalogSection]:
+    """
+    Sperling's ride-index weighting B(f) as analogue sections in s (x and y lateral, z vertical).
+
+    B_z(f) = 0.588 sqrt((1.911 f^2 + (0.25 f^2)^2) / ((1 - 0.277 f^2)^2 + (1.563 f -
+    0.0368 f^3)^2)) is |N(jf) / D(jf)| with N(p) = 0.25 p^2 + sqrt(1.911) p and D(p) =
+    0.0368 p^3 + 0.277 p^2 + 1.563 p + 1, p = s / 2 pi: a rational filter, stable (D is
+    Hurwitz), with a zero at 0 Hz that removes gravity. D is split into its real root and
+    a quadratic. No band limiting: Sperling's curve has none of its own.
+    """
+    gain, n1, n2, d2, d1, d3 = SPERLING
+    scale = gain * (SPERLING_LATERAL if axis in ('x', 'y') else 1.0)
+    p = 1.0 / TWO_PI                       # p = s / (2 pi): coefficients of s^k get p^k
+    roots = np.roots([d3, d2, d1, 1.0])
+    real = roots[np.argmin(np.abs(roots.imag))].real
+    quadratic = np.real(np.poly(roots[np.abs(roots - real) > 1e-9]))
+    # D(p) = d3 (p - real) (p^2 + q1 p + q0); in s: p^k -> s^k p^k
+    num = scale * np.array([n2 * p * p, math.sqrt(n1) * p, 0.0])
+    den_quadratic = d3 * np.array([quadratic[0] * p * p, quadratic[1] * p, quadratic[2]])
+    den_linear = np.array([0.0, p, -real])
+    return [(num, den_quadratic), (np.array([0.0, 0.0, 1.0]), den_linear)]
 
 
 def _band_q(name: str) -> float:
@@ -102,14 +147,26 @@ def _band_q(name: str) -> float:
     raise ParameterError(f"weighting {name!r}: must be one of {', '.join(WEIGHTINGS)}")
 
 
+CURVES = ('wc', 'sperling_x', 'sperling_y', 'sperling_z')   # beside the axes' W_d, W_b
+
+
 def weighting_sections(name: str, axis: str = 'z') -> list[AnalogSection]:
-    """Analogue sections of the named set for a carbody axis: W_ab on z, W_ad on x and y."""
+    """
+    Analogue sections of the named set for a carbody axis: W_ab on z, W_ad on x and y.
+
+    ``axis`` may also name a curve of ``CURVES``: ``wc`` (W_c with the set's band
+    limiting, a backrest's x) or ``sperling_<axis>`` (Sperling's B, the same in both sets).
+    """
     q = _band_q(name)
     if axis == 'z':
         return band_limiting(q) + (en12299_wb() if name == 'en12299' else iso2631_wb())
     if axis in ('x', 'y'):
         return band_limiting(q) + wd()
-    raise ParameterError(f"axis {axis!r}: must be one of {', '.join(AXES)}")
+    if axis == 'wc':
+        return band_limiting(q) + wc()
+    if axis in CURVES:
+        return sperling_sections(axis[-1])
+    raise ParameterError(f"axis {axis!r}: must be one of {', '.join(AXES + CURVES)}")
 
 
 def wb_sections(name: str) -> list[AnalogSection]:
@@ -176,7 +233,7 @@ def _matched_z(b: np.ndarray, a: np.ndarray, sample_rate: float) -> np.ndarray:
     zeros = np.roots(finite) if len(finite) > 1 else np.zeros(0)
     num = np.atleast_1d(np.real(np.poly(np.exp(zeros * period))))
     den = np.real(np.poly(np.exp(np.roots(a) * period)))
-    return np.concatenate([num, np.zeros(3 - len(num)), den])
+    return np.concatenate([num, np.zeros(3 - len(num)), den, np.zeros(3 - len(den))])
 
 
 def digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
@@ -274,7 +331,11 @@ _SOS_CACHE: dict[tuple[str, float, str], np.ndarray] = {}
 
 def cached_digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
     """``digital_sos`` computed once per (set, rate, axis): the prewarp search takes ~0.2 s."""
-    key = (name, float(sample_rate), 'x' if axis == 'y' else axis)    # x, y share W_d
+    # x, y share W_d; Sperling's x and y share B_y, and B does not depend on the set
+    key = (name, float(sample_rate), 'x' if axis == 'y' else axis)
+    if axis.startswith('sperling_'):
+        key = ('sperling', float(sample_rate), 'sperling_z' if axis == 'sperling_z'
+               else 'sperling_x')
     if key not in _SOS_CACHE:
         _SOS_CACHE[key] = digital_sos(name, sample_rate, axis)
     return _SOS_CACHE[key].copy()
@@ -358,20 +419,28 @@ class CarbodyWeighting:
     """
     The three axes at once: W_d on x and y (one ``sosfilt`` call for both), W_ab on z.
 
-    ``step(f) -> y`` with ``f`` (n, 3) in the carbody frame; two ``WeightingFilter``s.
+    ``step(f) -> y`` with ``f`` (n, 3) in the carbody frame; two ``WeightingFilter``s. A
+    ``backrest`` sensor has W_c on x (EN 12299's a_XD for N_VA), so x and y run apart.
     """
 
-    def __init__(self, name: str, sample_rate: float):
+    def __init__(self, name: str, sample_rate: float, backrest: bool = False):
+        self.x = WeightingFilter(name, sample_rate, 'wc') if backrest else None
         self.xy = WeightingFilter(name, sample_rate, 'x')
         self.z = WeightingFilter(name, sample_rate, 'z')
 
     def reset(self) -> None:
+        if self.x is not None:
+            self.x.reset()
         self.xy.reset()
         self.z.reset()
 
     def step(self, f: np.ndarray) -> np.ndarray:
         y = np.empty((len(f), 3))
         if len(f):
-            y[:, :2] = self.xy.step(f[:, :2])
+            if self.x is None:
+                y[:, :2] = self.xy.step(f[:, :2])
+            else:
+                y[:, 0] = self.x.step(f[:, 0])
+                y[:, 1] = self.xy.step(f[:, 1])
             y[:, 2] = self.z.step(f[:, 2])
         return y

@@ -32,6 +32,7 @@ from ..comfort.estimator import (BlockCollator, CC_STEP, ComfortMonitor, Comfort
 from ..comfort.mounting import MountingSpec
 from ..comfort.series import ContinuousSeries, UpdateSeries
 from ..comfort.spectra import WelchSpectrum
+from ..comfort.vibration_dose import crest_warning
 from ..interface import provenance
 from ..interface.diagnostics import point_status
 from ..interface.messages import cc_message, comfort_message, diagnostics_message, point_message
@@ -42,7 +43,7 @@ NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
 OUTPUT_BATCH = 4096          # replay's outputs are written this many rows at a time
 SUMMARY_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95',
-                'valid_blocks', 'sample_rate', 'mounting')
+                'valid_blocks', 'sample_rate', 'mounting', 'n_vd', 'iso2631', 'sperling_wz')
 
 
 @dataclass
@@ -126,13 +127,15 @@ class EstimatorSettings:
     spectrum_segment: float | None = None          # s: keep measured spectra (the report)
     units: str = 'auto'                            # of the IMU samples: auto, m/s2 or g
     stamps: str = 'auto'                           # which time stamps them: auto, header, log
+    methods: bool = True                           # False: N_MV and Cc only (bench baseline)
 
     def monitor(self, points: Sequence[str]) -> ComfortMonitor:
         specs = list(self.mountings) * len(points) if len(self.mountings) == 1 \
             else list(self.mountings)
         return ComfortMonitor(list(points), self.sample_rate, self.weighting,
                               self.block_duration, self.evaluation_blocks,
-                              dict(zip(points, specs)), self.spectrum_segment, self.units)
+                              dict(zip(points, specs)), self.spectrum_segment, self.units,
+                              self.methods)
 
 
 def closing(writer: BagWriter) -> list[str]:
@@ -156,6 +159,8 @@ def conclude(record: ComfortRecord, monitor: ComfortMonitor,
     notes: list[str] = []
     for p, est in monitor.estimators.items():
         notes += est.notes
+        crest = record.summary['iso2631'][p]['crest_factor']
+        notes += [w for axis, factor in crest.items() if (w := crest_warning(p, axis, factor))]
         valid = record.summary['valid_blocks'][p]
         if est.refusal:
             record.reasons[p] = est.refusal         # said in its notes already

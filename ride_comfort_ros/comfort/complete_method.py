@@ -1,0 +1,52 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+EN 12299's complete methods: N_VD for standing passengers, N_VA for seated ones.
+
+Both take percentiles of the 5-s block rms values over the evaluation period, as N_MV's
+P95 (``indices.a_p95``), W_d on x and y and W_b on z:
+
+* ``N_VD = 3 sqrt(16 a_XP50^2 + 4 a_YP50^2 + a_ZP50^2) + 5 a_YP95`` (floor);
+* ``N_VA = 4 a_ZP95 (floor) + 2 sqrt(a_YA95^2 + a_ZA95^2) (seat pan) + 4 a_XD95 (backrest,
+  W_c)``: three sensors of one seat (``seats`` in the config).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def percentile(block_rms: np.ndarray, q: float) -> np.ndarray:
+    """Per-axis ``q``-th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
+    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, 3)
+    return np.percentile(block_rms, q, axis=0) if len(block_rms) else np.full(3, math.nan)
+
+
+def n_vd(p50: np.ndarray, p95: np.ndarray) -> float:
+    """Standing passengers: 3 sqrt(16 a_XP50^2 + 4 a_YP50^2 + a_ZP50^2) + 5 a_YP95."""
+    x, y, z = (float(v) for v in p50)
+    return 3.0 * math.sqrt(16.0 * x * x + 4.0 * y * y + z * z) + 5.0 * float(p95[1])
+
+
+def n_vd_of_blocks(block_rms: np.ndarray) -> float:
+    """N_VD over valid block rms values (m, 3); NaN without blocks."""
+    return n_vd(percentile(block_rms, 50.0), percentile(block_rms, 95.0))
+
+
+def n_va(floor_z95: float, seat_y95: float, seat_z95: float, backrest_x95: float) -> float:
+    """Seated passengers: 4 a_ZP95 + 2 sqrt(a_YA95^2 + a_ZA95^2) + 4 a_XD95 (m/s^2 each)."""
+    return 4.0 * floor_z95 + 2.0 * math.hypot(seat_y95, seat_z95) + 4.0 * backrest_x95
