@@ -38,26 +38,41 @@ def vertical_sine(stamps: np.ndarray, amplitude: float = 0.5, frequency: float =
     return force
 
 
+def imu_payload(stamp: int, force) -> bytes:
+    """One CDR sensor_msgs/msg/Imu with header stamp ``stamp`` (ns) and ``force`` (x, y, z)."""
+    types = STORE.types
+    vec = types['geometry_msgs/msg/Vector3']
+    x, y, z = force
+    header = types['std_msgs/msg/Header'](
+        stamp=types['builtin_interfaces/msg/Time'](sec=stamp // NS, nanosec=stamp % NS),
+        frame_id='imu')
+    msg = types['sensor_msgs/msg/Imu'](
+        header=header,
+        orientation=types['geometry_msgs/msg/Quaternion'](x=0, y=0, z=0, w=1),
+        orientation_covariance=np.array([-1.0] + [0.0] * 8),
+        angular_velocity=vec(x=0.0, y=0.0, z=0.0),
+        angular_velocity_covariance=np.zeros(9),
+        linear_acceleration=vec(x=x, y=y, z=z),
+        linear_acceleration_covariance=np.zeros(9))
+    return bytes(STORE.serialize_cdr(msg, 'sensor_msgs/msg/Imu'))
+
+
 def write_imu_bag(path, stamps, force, log=None, topic='/imu'):
     """Write a rosbag2 MCAP bag of one Imu topic: header stamps ``stamps``, log ``log``."""
     log = stamps if log is None else log
-    types = STORE.types
-    vec = types['geometry_msgs/msg/Vector3']
     with Writer(path, version=9) as writer:
         conn = writer.add_connection(topic, 'sensor_msgs/msg/Imu', typestore=STORE)
-        for stamp, logged, (x, y, z) in zip(np.asarray(stamps).tolist(),
-                                            np.asarray(log).tolist(), force.tolist()):
-            header = types['std_msgs/msg/Header'](
-                stamp=types['builtin_interfaces/msg/Time'](sec=stamp // NS,
-                                                           nanosec=stamp % NS),
-                frame_id='imu')
-            msg = types['sensor_msgs/msg/Imu'](
-                header=header,
-                orientation=types['geometry_msgs/msg/Quaternion'](x=0, y=0, z=0, w=1),
-                orientation_covariance=np.array([-1.0] + [0.0] * 8),
-                angular_velocity=vec(x=0.0, y=0.0, z=0.0),
-                angular_velocity_covariance=np.zeros(9),
-                linear_acceleration=vec(x=x, y=y, z=z),
-                linear_acceleration_covariance=np.zeros(9))
-            writer.write(conn, logged, STORE.serialize_cdr(msg, 'sensor_msgs/msg/Imu'))
+        for stamp, logged, f in zip(np.asarray(stamps).tolist(), np.asarray(log).tolist(),
+                                    force.tolist()):
+            writer.write(conn, logged, imu_payload(stamp, f))
+    return path
+
+
+def write_imu_topics(path, streams):
+    """Write a rosbag2 MCAP bag of Imu topics: ``streams`` = {topic: (stamps, force)}."""
+    with Writer(path, version=9) as writer:
+        for topic, (stamps, force) in streams.items():
+            conn = writer.add_connection(topic, 'sensor_msgs/msg/Imu', typestore=STORE)
+            for stamp, f in zip(np.asarray(stamps).tolist(), force.tolist()):
+                writer.write(conn, stamp, imu_payload(stamp, f))
     return path

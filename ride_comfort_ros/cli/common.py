@@ -96,6 +96,16 @@ def print_methods(summary: dict, points: Sequence[str]) -> None:
         print(f'  {p} Sperling Wz x y z: {axes(wz, 2)} ({scale_description(worst)})')
 
 
+def print_seats(seats: dict[str, dict]) -> None:
+    """Print each seat's EN 12299 N_VA with its class and the blocks it is over, a line each."""
+    from ..comfort.indices import comfort_class
+    for name, s in seats.items():
+        value = s['n_va']
+        text = f'{value:.3f} ({comfort_class(value)})' if value == value else '–'
+        print(f"  {'EN 12299 N_VA, seated':34s} seat {name} {text} over {s['valid_blocks']} "
+              'blocks valid on floor, seat pan and backrest')
+
+
 def print_warnings(warnings: Sequence[str], file=None) -> None:
     """Print each warning of a run on a line of its own (stdout unless ``file``)."""
     for w in warnings:

@@ -27,7 +27,7 @@ from typing import Sequence
 
 from ..comfort.weighting import rate_assessment
 from ..config.parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
-                                 load_config, SPECS)
+                                 load_config, parse_seat_options, SEATS, SPECS)
 from ..errors import ParameterError, RateError
 
 
@@ -45,12 +45,12 @@ def settings(config: Config, args: argparse.Namespace, points: Sequence[str] = (
     Return the estimator's settings: its config section, then the command line's.
 
     ``args``: the estimator inputs (``--weighting``, ``--sample-rate``, ``--mounting``,
-    ``--units``, ``--stamps``). ``spectrum_segment`` (s): keep the measured spectra with
-    Welch segments this long.
+    ``--units``, ``--stamps``, ``--seat``: the seats given replace the config's).
+    ``spectrum_segment`` (s): keep the measured spectra with Welch segments this long.
     """
-    weighting, sample_rate, mounting, units, stamps = (
+    weighting, sample_rate, mounting, units, stamps, seat = (
         getattr(args, name, None) for name in ('weighting', 'sample_rate', 'mounting', 'units',
-                                               'stamps'))
+                                               'stamps', 'seat'))
     from ..pipeline.records import EstimatorSettings
     node = config.node(ESTIMATOR_NODE)
     rate = node['sample_rate'] if sample_rate is None else \
@@ -68,9 +68,10 @@ def settings(config: Config, args: argparse.Namespace, points: Sequence[str] = (
     specs = check_mountings(texts, list(points) or node['point_names'], where)
     units = node['units'] if units is None else SPECS['units'].check(units, '--units')
     stamps = node['stamps'] if stamps is None else SPECS['stamps'].check(stamps, '--stamps')
+    seats = node[SEATS] if seat is None else parse_seat_options(seat)
     return EstimatorSettings(rate, weighting, node['block_duration'],
                              node['evaluation_blocks'], tuple(specs), spectrum_segment,
-                             units, stamps)
+                             units, stamps, seats=seats)
 
 
 def weighting_only(config: Config, weighting: str | None):

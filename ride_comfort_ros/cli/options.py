@@ -73,6 +73,10 @@ def estimator_inputs(p: Parser) -> None:
     p.add_argument('--stamps', metavar='auto|header|log', help='what times a sample: '
                    "auto (header stamps where they advance, else the bag's log time), "
                    'header or log (default from config: auto)')
+    p.add_argument('--seat', action='append', metavar='NAME=FLOOR,SEAT,BACKREST',
+                   help="a seat's three Imu topics (floor, seat pan, backrest) for its "
+                   "EN 12299 N_VA; repeatable; replaces the config's seats (default: the "
+                   "config's, none)")
 
 
 def evaluation(p: Parser, force_option: bool = True) -> None:

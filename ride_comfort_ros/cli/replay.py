@@ -23,7 +23,8 @@ import sys
 from typing import Any
 
 from . import estimator_inputs, options
-from .common import outcome, print_methods, print_summary, print_warnings, to_json
+from .common import (outcome, print_methods, print_seats, print_summary, print_warnings,
+                     to_json)
 from .. import interrupts
 from ..interface import provenance
 from ..outputs import StagedOutput
@@ -78,6 +79,9 @@ def run(args: argparse.Namespace) -> int:
 def _contract(record: Any, weighting: str) -> dict[str, Any]:
     """Return the JSON object of ``replay --json`` (a contract for scripts: keys stay)."""
     summary = record.summary
+    # with seats only (no seat: no key at all): N_VA per seat, and how each was reached
+    seats = {'n_va': {name: s['n_va'] for name, s in record.seats.items()},
+             'seats': record.seats} if record.seats else {}
     return {'n_mv_en12299': summary['n_mv_en12299'],
             'n_mv_vertical_en12299': summary['n_mv_vertical_en12299'],
             'n_mv_gaussian': summary['n_mv_gaussian'],
@@ -91,7 +95,7 @@ def _contract(record: Any, weighting: str) -> dict[str, Any]:
             'formats': record.formats,
             'provenance': provenance.parse(record.provenance) or None,
             'truncated': record.truncated, 'warnings': record.warnings,
-            'reasons': {p: record.reasons.get(p) for p in record.points}}
+            'reasons': {p: record.reasons.get(p) for p in record.points}, **seats}
 
 
 def _print_record(bag: str, record: Any) -> None:
@@ -100,6 +104,7 @@ def _print_record(bag: str, record: Any) -> None:
     counts = ', '.join(f'{t} {n} msgs' for t, n in record.counts.items())
     print_summary(f'{bag}: {counts}', summary, record.points, record.reasons)
     print_methods(summary, record.points)
+    print_seats(record.seats)
     made = provenance.describe(record.provenance)
     if made:
         print(f'  made by {made}')

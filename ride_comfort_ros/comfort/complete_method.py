@@ -50,3 +50,39 @@ def n_vd_of_blocks(block_rms: np.ndarray) -> float:
 def n_va(floor_z95: float, seat_y95: float, seat_z95: float, backrest_x95: float) -> float:
     """Seated passengers: 4 a_ZP95 + 2 sqrt(a_YA95^2 + a_ZA95^2) + 4 a_XD95 (m/s^2 each)."""
     return 4.0 * floor_z95 + 2.0 * math.hypot(seat_y95, seat_z95) + 4.0 * backrest_x95
+
+
+def seat_blocks(floor_rows: np.ndarray, seat_rows: np.ndarray,
+                backrest_rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Return the block ends (ns) valid on all three sensors and their rms (m, 4), m/s^2.
+
+    Rows are ``BlockHistory.rows`` (``end_ns``, ``rms`` (3,), ``valid``); the columns are
+    floor z, seat pan y, seat pan z and backrest x, in N_VA's order.
+    """
+    floor, seat, back = (r[r['valid']] for r in (floor_rows, seat_rows, backrest_rows))
+    # ends need not be sorted (a time jump starts a new timeline): intersect1d sorts them
+    ends, i_floor, i_seat = np.intersect1d(floor['end_ns'], seat['end_ns'],
+                                           return_indices=True)
+    ends, i_both, i_back = np.intersect1d(ends, back['end_ns'], return_indices=True)
+    floor, seat, back = floor['rms'][i_floor[i_both]], seat['rms'][i_seat[i_both]], \
+        back['rms'][i_back]
+    return ends, np.column_stack([floor[:, 2], seat[:, 1], seat[:, 2], back[:, 0]])
+
+
+def n_va_of_blocks(floor_rows: np.ndarray, seat_rows: np.ndarray,
+                   backrest_rows: np.ndarray) -> dict:
+    """
+    N_VA of one seat over the blocks valid on all three sensors (``seat_blocks``).
+
+    Return ``n_va``, the four P95 (m/s^2: ``a_zp95_floor``, ``a_ya95``, ``a_za95``,
+    ``a_xd95``) and ``valid_blocks``; NaN without a common valid block.
+    """
+    _, rms = seat_blocks(floor_rows, seat_rows, backrest_rows)
+    if len(rms):
+        p95 = np.percentile(rms, 95.0, axis=0)
+    else:
+        p95 = np.full(4, math.nan)
+    z_floor, y_seat, z_seat, x_back = (float(v) for v in p95)
+    return {'n_va': n_va(z_floor, y_seat, z_seat, x_back), 'a_zp95_floor': z_floor,
+            'a_ya95': y_seat, 'a_za95': z_seat, 'a_xd95': x_back, 'valid_blocks': len(rms)}

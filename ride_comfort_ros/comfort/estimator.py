@@ -358,6 +358,7 @@ class ComfortMonitor:
     spectrum_segment: float | None = None         # s; None: no measured spectra
     units: str = 'auto'                           # of the samples: auto, m/s2 or g
     methods: bool = True                          # False: no ISO 2631 / Sperling values
+    backrests: frozenset[str] = frozenset()       # seats' backrest points: W_c on x
     estimators: dict[str, PointEstimator] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -365,7 +366,9 @@ class ComfortMonitor:
                                              self.block_duration, self.evaluation_blocks,
                                              self.mountings.get(p),
                                              spectrum_segment=self.spectrum_segment,
-                                             units=self.units, methods=self.methods)
+                                             units=self.units,
+                                             backrest=p in self.backrests,
+                                             methods=self.methods)
                            for p in self.points}
 
     def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from .columns import GrowingTable
-from .complete_method import n_vd_of_blocks
+from .complete_method import n_va_of_blocks, n_vd_of_blocks
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks
 from .method_signals import methods_of_blocks, WIDTH
 from .weighting import AXES
@@ -95,7 +95,7 @@ class BlockHistory:
         if not len(rows):
             return []
         period_ns = self.evaluation_blocks * self.block_ns
-        index = (rows['end_ns'] - self.block_ns - origin_ns) // period_ns
+        index = period_index(rows['end_ns'], origin_ns, self.block_ns, self.evaluation_blocks)
         starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
         out = []
         for lo, hi in zip(starts, np.r_[starts[1:], len(rows)]):
@@ -105,3 +105,30 @@ class BlockHistory:
             out.append({'period_start': begin, 'period_end': int(part['end_ns'][-1]),
                         **values_of_rows(part)})
         return out
+
+
+def period_index(end_ns: np.ndarray, origin_ns: int, block_ns: int,
+                 evaluation_blocks: int) -> np.ndarray:
+    """Return the evaluation period (0, 1, ...) of each block end from ``origin_ns`` on."""
+    return (np.asarray(end_ns) - block_ns - origin_ns) // (evaluation_blocks * block_ns)
+
+
+def seat_periods(floor_rows: np.ndarray, seat_rows: np.ndarray, backrest_rows: np.ndarray,
+                 origin_ns: int, block_ns: int, evaluation_blocks: int) -> list[dict]:
+    """
+    Return a seat's N_VA per evaluation period, on the grid of ``BlockHistory.periods``.
+
+    A period is listed when one of the three sensors closed a block in it; its values are
+    over the blocks all three have valid in it (``n_va_of_blocks``).
+    """
+    parts = [r[r['end_ns'] - block_ns >= origin_ns]
+             for r in (floor_rows, seat_rows, backrest_rows)]
+    index = [period_index(r['end_ns'], origin_ns, block_ns, evaluation_blocks) for r in parts]
+    out = []
+    for k in np.unique(np.concatenate(index)).tolist():
+        floor, seat, back = (r[i == k] for r, i in zip(parts, index))
+        out.append({'period_start': origin_ns + k * evaluation_blocks * block_ns,
+                    'period_end': int(max(r['end_ns'].max() for r in (floor, seat, back)
+                                          if len(r))),
+                    **n_va_of_blocks(floor, seat, back)})
+    return out

@@ -36,6 +36,7 @@ from ..comfort.specific_force import UNITS
 from ..comfort.stamps import STAMPS
 from ..comfort.weighting import WEIGHTINGS
 from ..errors import ParameterError
+from ..interface.seats import ROLES, Seat
 from ..model.track import MAX_SPEED_KMH, SPEED_LIMIT_REASON, TRACK_QUALITIES
 from ..model.vehicle_parameters import VehicleParameters
 
@@ -46,6 +47,11 @@ ESTIMATOR_NODE = 'comfort_estimator'
 NODES = (SIMULATOR_NODE, ESTIMATOR_NODE)
 ALL_NODES = '/**'
 AUTO = 'auto'
+# the estimator's seats (N_VA): ROS flattens the YAML mapping seats: {NAME: {floor: TOPIC,
+# ...}} into the string parameters seats.NAME.floor etc., which a node can declare from its
+# overrides; the command line reads the same flat names (one form for both)
+SEATS = 'seats'
+SEAT_NAME = re.compile(r'[A-Za-z][A-Za-z0-9_]*')    # a ROS parameter name token
 
 
 @dataclass(frozen=True)
@@ -414,6 +420,9 @@ def load_config(path: str | Path | None = None) -> Config:
         raise ParameterError(f"{where} ({SIMULATOR_NODE}): parameter 'sample_rate' = auto: "
                              'the simulator needs a rate in Hz (auto is for the estimator)')
     estimator = nodes[ESTIMATOR_NODE]
+    estimator[SEATS] = check_seats(
+        {k: v for k, v in node_view(raw, ESTIMATOR_NODE).items() if k.startswith(SEATS + '.')},
+        f'{where} ({ESTIMATOR_NODE})')
     check_point_topics(estimator['imu_topics'], estimator['point_names'], where)
     check_mountings(estimator['mounting'], estimator['point_names'], where)
     return Config(vehicle=vehicle, nodes=nodes, path=path)
@@ -455,12 +464,86 @@ def read_sections(document: Any, where: str) -> list[tuple[str, dict[str, Any]]]
         if not isinstance(params, dict):
             raise ParameterError(f"{where}: section '{given}' has no ros__parameters mapping")
         allowed = {s.name for s in SECTIONS[nodes[0] if len(nodes) == 1 else ALL_NODES]}
+        params = _flat_seats(params, f"{where}: section '{given}'")
         for name in params:
-            if name not in allowed:
+            seats = nodes == (ESTIMATOR_NODE,) and name.startswith(SEATS + '.')
+            if name not in allowed and not seats:
                 raise ParameterError(
                     f"{where}: unknown parameter '{name}' in section '{given}'")
         sections.append((given, dict(params)))
     return sections
+
+
+def _flat_seats(params: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """Return ``params`` with a ``seats`` mapping as ROS flattens it: ``seats.NAME.ROLE``."""
+    out = {}
+    for name, value in params.items():
+        if name != SEATS:
+            out[name] = value
+            continue
+        if not isinstance(value, dict):
+            raise ParameterError(f"{where}: '{SEATS}' = {value!r}: must be a mapping "
+                                 'NAME: {floor: TOPIC, seat: TOPIC, backrest: TOPIC}')
+        for seat, roles in value.items():
+            if not isinstance(roles, dict):
+                raise ParameterError(f"{where}: seat '{seat}' = {roles!r}: must be a mapping "
+                                     f"of {', '.join(ROLES)} topics")
+            out.update((f'{SEATS}.{seat}.{role}', topic) for role, topic in roles.items())
+    return out
+
+
+def check_seats(flat: Mapping[str, Any], where: str) -> tuple[Seat, ...]:
+    """
+    Return the seats of the flat ``seats.NAME.ROLE`` -> topic parameters (one line if wrong).
+
+    Each name a ROS name token, each of the three roles there once with a topic of its own
+    (a non-empty string), no other key.
+    """
+    topics: dict[str, dict[str, str]] = {}
+    for key, topic in flat.items():
+        parts = key.split('.')
+        if len(parts) != 3 or parts[0] != SEATS:
+            raise ParameterError(f"{where}: parameter '{key}': expected "
+                                 f"{SEATS}.NAME.{'|'.join(ROLES)}")
+        _, name, role = parts
+        if not SEAT_NAME.fullmatch(name):
+            raise ParameterError(f"{where}: seat name {name!r}: must be a letter, then "
+                                 'letters, digits or _')
+        if role not in ROLES:
+            raise ParameterError(f"{where}: seat '{name}': unknown key '{role}' (expected "
+                                 f"{', '.join(ROLES)})")
+        if not isinstance(topic, str) or not topic.strip() or ',' in topic:
+            raise ParameterError(f"{where}: seat '{name}': {role} = {topic!r}: must be an Imu "
+                                 'topic name')
+        topics.setdefault(name, {})[role] = topic.strip()
+    seats = []
+    for name, given in topics.items():
+        missing = [r for r in ROLES if r not in given]
+        if missing:
+            raise ParameterError(f"{where}: seat '{name}': no {missing[0]} topic (a seat needs "
+                                 f"{', '.join(ROLES)})")
+        twice = sorted({t for t in given.values() if list(given.values()).count(t) > 1})
+        if twice:
+            raise ParameterError(f"{where}: seat '{name}': topic {twice[0]} given for two of "
+                                 'its sensors (floor, seat pan and backrest are three)')
+        seats.append(Seat(name, **given))
+    return tuple(seats)
+
+
+def parse_seat_options(items: Iterable[str], where: str = '--seat') -> tuple[Seat, ...]:
+    """Return the seats of ``NAME=FLOOR,SEAT,BACKREST`` strings (one line if wrong)."""
+    seats: list[Seat] = []
+    for item in items:
+        name, sep, raw = item.partition('=')
+        topics = [t.strip() for t in raw.split(',')]
+        if not sep or len(topics) != len(ROLES) or not all(topics):
+            raise ParameterError(f'{where} {item!r}: expected NAME=FLOOR,SEAT,BACKREST '
+                                 '(three Imu topics)')
+        if any(s.name == name.strip() for s in seats):
+            raise ParameterError(f"{where}: seat '{name.strip()}' given twice")
+        seats += check_seats({f'{SEATS}.{name.strip()}.{r}': t for r, t in zip(ROLES, topics)},
+                             f'{where} {item!r}')
+    return tuple(seats)
 
 
 def _named_nodes(key: Any) -> tuple[str, ...]:

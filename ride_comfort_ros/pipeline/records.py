@@ -24,11 +24,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Sequence
 
-
 from ..bags.writer import BagWriter
+from ..comfort.complete_method import n_va_of_blocks
 from ..comfort.estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
                                  ContinuousComfort, DataIncident, MOUNTING_WINDOW, RATE_WINDOW,
                                  SETTLE_TIME, StepResult)
+from ..comfort.history import BlockHistory, seat_periods
 from ..comfort.mounting import MountingSpec
 from ..comfort.series import ContinuousSeries, UpdateSeries
 from ..comfort.spectra import WelchSpectrum
@@ -36,6 +37,7 @@ from ..comfort.vibration_dose import crest_warning
 from ..interface import provenance
 from ..interface.diagnostics import point_status
 from ..interface.messages import cc_message, comfort_message, diagnostics_message, point_message
+from ..interface.seats import ROLES, Seat
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
                                 JOINT_STATE_TYPE, point_comfort_topic)
 
@@ -71,6 +73,10 @@ class ComfortRecord:
     spectra: dict[str, WelchSpectrum] = field(default_factory=dict)
     kept: dict[str, list[bytes]] = field(default_factory=dict)  # replay(keep=...): payloads
     reasons: dict[str, str] = field(default_factory=dict)      # point -> why it has no value
+    # seat name -> role (floor, seat, backrest) -> its point (replay with seats)
+    seat_points: dict[str, dict[str, str]] = field(default_factory=dict)
+    # seat name -> its topics, N_VA, the four P95, valid_blocks and periods (``conclude``)
+    seats: dict[str, dict] = field(default_factory=dict)
 
     def add(self, result: StepResult) -> None:
         self.updates.extend(result.updates)
@@ -128,14 +134,19 @@ class EstimatorSettings:
     units: str = 'auto'                            # of the IMU samples: auto, m/s2 or g
     stamps: str = 'auto'                           # which time stamps them: auto, header, log
     methods: bool = True                           # False: N_MV and Cc only (bench baseline)
+    seats: tuple[Seat, ...] = ()                   # N_VA's seats (replay adds their points)
 
-    def monitor(self, points: Sequence[str]) -> ComfortMonitor:
+    def monitor(self, points: Sequence[str],
+                backrests: frozenset[str] = frozenset()) -> ComfortMonitor:
+        """Return the estimators of ``points``; a seat's ``backrests`` weight x with W_c."""
+        # one mounting for all reaches a seat's own points too; per-point ones are the
+        # given points' (a seat's own point is then auto)
         specs = list(self.mountings) * len(points) if len(self.mountings) == 1 \
             else list(self.mountings)
         return ComfortMonitor(list(points), self.sample_rate, self.weighting,
                               self.block_duration, self.evaluation_blocks,
                               dict(zip(points, specs)), self.spectrum_segment, self.units,
-                              self.methods)
+                              self.methods, frozenset(backrests))
 
 
 def closing(writer: BagWriter) -> list[str]:
@@ -156,7 +167,7 @@ def conclude(record: ComfortRecord, monitor: ComfortMonitor,
               if (f := est.first_valid_block_start()) is not None]
     record.periods = {p: est.periods(min(firsts)) for p, est in monitor.estimators.items()} \
         if firsts else {}
-    notes: list[str] = []
+    notes = _seats(record, monitor, estimator, min(firsts) if firsts else None)
     for p, est in monitor.estimators.items():
         notes += est.notes
         crest = record.summary['iso2631'][p]['crest_factor']
@@ -169,6 +180,36 @@ def conclude(record: ComfortRecord, monitor: ComfortMonitor,
             if valid == 0:
                 record.reasons[p] = _no_block_reason(est, estimator)
     record.warnings += notes + [str(i) for i in record.incidents]
+
+
+def _seats(record: ComfortRecord, monitor: ComfortMonitor, estimator: EstimatorSettings,
+           origin: int | None) -> list[str]:
+    """Fill ``record.seats``: each seat's N_VA over the blocks its three points share."""
+    notes = []
+    for seat in estimator.seats:
+        points = record.seat_points.get(seat.name, {})
+        topics = {role: seat.topic(role) for role in ROLES}
+        missing = [r for r in ROLES if points.get(r) not in monitor.estimators]
+        rows = [monitor.estimators[points[r]].history.rows for r in ROLES] \
+            if not missing else None
+        values = n_va_of_blocks(*rows) if rows else n_va_of_blocks(*[BlockHistory(1, 1).rows] * 3)
+        periods = seat_periods(*rows, origin, monitor.estimators[points['floor']].block_ns,
+                               estimator.evaluation_blocks) if rows and origin is not None \
+            else []
+        record.seats[seat.name] = {**topics, 'points': dict(points), **values,
+                                   'periods': periods}
+        valid, period = values['valid_blocks'], estimator.evaluation_blocks
+        if missing:
+            notes.append(f'seat {seat.name}: no N_VA: its {missing[0]} topic '
+                         f'{topics[missing[0]]} is not in the bag')
+        elif valid == 0:
+            notes.append(f'seat {seat.name}: no_valid_block: no {estimator.block_duration:g}-s '
+                         'block valid on all three of its sensors, so N_VA is null')
+        elif valid < period:
+            notes.append(f'seat {seat.name}: short_record: {valid} blocks valid on all three '
+                         f'sensors of the {period} an evaluation period needs; the value is '
+                         'not an EN 12299 N_VA (5-min evaluation period)')
+    return notes
 
 
 def no_value(record: ComfortRecord) -> str:

@@ -34,6 +34,7 @@ from ..bags.writer import BagWriter
 from ..comfort.stamps import StampChoice
 from ..errors import BagError
 from ..interface.messages import ImuDecoder
+from ..interface.seats import seat_points
 from ..interface.topics import IMU_TYPE, resolve
 
 
@@ -44,22 +45,29 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     """
     Evaluate the Imu topics of a recorded bag; ``topics[i]`` is carbody point ``points[i]``.
 
+    The seats of ``estimator.seats`` add their sensors' points (``interface.seats``) and
+    their N_VA (``record.seats``).
+
     A relative topic name (the config's ``carbody/centre/imu``) is the root namespace's.
 
     ``custom_data``: the provenance of the comfort bag ``out_bag`` (see ``provenance``).
     ``keep``: other topics whose messages to keep as read (``record.kept``), in the same
     pass over the bag (chunks hold every topic, so a second pass would read it all again).
     """
-    topics = [resolve(t) for t in topics]       # a relative name is under / in a bag
+    # a seat's sensors are points too: a topic already evaluated is that point (interface.seats)
+    seats = seat_points(topics, points, estimator.seats)
+    topics = [resolve(t) for t in seats.topics]   # a relative name is under / in a bag
+    points = seats.points
     bag = open_bag(path)
     record = ComfortRecord(list(points))
+    record.seat_points = seats.roles
     record.provenance = custom_data_of(bag)
     problems: list[str] = []
     chosen = _choose_topics(bag, topics, points, problems)
     extra = [t for t in keep if t in bag.topics and t not in chosen]
     record.points = list(chosen.values())
     record.topics = {point: topic for topic, point in chosen.items()}
-    monitor = estimator.monitor(list(chosen.values()))
+    monitor = estimator.monitor(list(chosen.values()), seats.backrests)
     decoders = {t: ImuDecoder(t) for t in chosen}
     clocks = {t: StampChoice(estimator.stamps, t) for t in chosen}
     pending: dict[str, list] = {t: [] for t in chosen}
