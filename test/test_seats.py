@@ -1,0 +1,227 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""EN 12299 N_VA: a seat's three sensors over the blocks all three have valid."""
+
+import json
+import math
+
+from imu_bags import G, NS, uniform_stamps, write_imu_topics
+import numpy as np
+import pytest
+from ride_comfort_ros.cli import estimator_inputs
+from ride_comfort_ros.cli.main import main
+from ride_comfort_ros.comfort.complete_method import n_va, n_va_of_blocks
+from ride_comfort_ros.comfort.history import BlockHistory, seat_periods
+from ride_comfort_ros.comfort.weighting import weighting_magnitude
+from ride_comfort_ros.config.parameters import default_config_path, ESTIMATOR_NODE, load_config
+from ride_comfort_ros.errors import ParameterError
+from ride_comfort_ros.interface.seats import Seat
+import yaml
+
+FS = 100.0                  # Hz: the lowest round rate inside ISO 8041's 2 % (from 70 Hz)
+SECONDS = 40.0              # 7 valid 5-s blocks after the filters settle (5 s)
+BLOCK_NS = 5 * NS
+FIXED = ['--sample-rate', '100', '--mounting', '0,0,0', '--units', 'm/s2']   # no 10-s windows
+R = 1 / math.sqrt(2)        # rms of a unit sine
+
+
+def gain(frequency, curve):
+    return float(weighting_magnitude(np.array([frequency]), 'en12299', curve)[0])
+
+
+# -- the combination, on block rows ------------------------------------------------------
+def history(ends_s, rms, valid):
+    h = BlockHistory(BLOCK_NS, 60)
+    for end, r, ok in zip(ends_s, rms, valid):
+        h.append(end * NS, np.asarray(r, float) if ok else np.full(3, np.nan), ok)
+    return h.rows
+
+
+def test_n_va_of_blocks_takes_the_blocks_valid_on_all_three_sensors():
+    # blocks end at 5..50 s; the seat pan misses 20 s (excluded) and the backrest 35 s
+    # (never closed): 8 of 10 blocks count. The floor is loud exactly in those two blocks,
+    # so counting either would raise its P95 (0.1 -> 0.9 for the 95th of 10 values).
+    ends = np.arange(1, 11) * 5
+    z = np.where(np.isin(ends, (20, 35)), 1.0, 0.1) + ends * 1e-4     # distinct values
+    floor = history(ends, [(0, 0, v) for v in z], [True] * 10)
+    seat = history(ends, [(0, 0.2 + e * 1e-3, 0.3) for e in ends], ends != 20)
+    back_ends = ends[ends != 35]
+    back = history(back_ends, [(0.05, 0, 0)] * 9, [True] * 9)
+    out = n_va_of_blocks(floor, seat, back)
+    kept = ~np.isin(ends, (20, 35))
+    assert out['valid_blocks'] == 8
+    p95 = [np.percentile(z[kept], 95), np.percentile(0.2 + ends[kept] * 1e-3, 95), 0.3, 0.05]
+    # exact: the same numpy percentile over the same eight values
+    assert [out[k] for k in ('a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95')] == \
+        pytest.approx(p95, rel=1e-12)
+    assert out['a_zp95_floor'] < 0.11
+    assert out['n_va'] == pytest.approx(n_va(*p95), rel=1e-12)
+    # per period: 30-s periods (6 blocks) from 0 s; each over its own common blocks
+    periods = seat_periods(floor, seat, back, 0, BLOCK_NS, 6)
+    assert [(p['period_start'], p['period_end'], p['valid_blocks']) for p in periods] == \
+        [(0, 30 * NS, 5), (30 * NS, 50 * NS, 3)]
+    # nothing in common: null, no error
+    none = n_va_of_blocks(floor, seat, history([], [], []))
+    assert none['valid_blocks'] == 0 and math.isnan(none['n_va'])
+
+
+# -- the pipeline, from a bag --------------------------------------------------------------
+def force(stamps, *components, loud_from=None):
+    """Gravity on z plus sines [(axis, amplitude m/s^2, Hz)]; x3 from ``loud_from`` s."""
+    t = (stamps - stamps[0]) / NS
+    f = np.zeros((len(t), 3))
+    f[:, 2] = G
+    scale = np.where(t >= loud_from, 3.0, 1.0) if loud_from is not None else 1.0
+    for axis, a, frequency in components:
+        f[:, 'xyz'.index(axis)] += scale * a * np.sin(2 * np.pi * frequency * t)
+    return f
+
+
+FLOOR = [('z', 0.3, 2.0)]
+PAN = [('y', 0.2, 1.0), ('z', 0.4, 4.0)]
+BACK = [('x', 0.5, 6.0)]
+
+
+@pytest.fixture(scope='module')
+def bags(tmp_path_factory):
+    """The seat's bag, and one with a gap on the seat pan in the last block (floor loud)."""
+    root = tmp_path_factory.mktemp('seats')
+    t = uniform_stamps(SECONDS, FS)
+    plain = write_imu_topics(root / 'plain', {'/floor': (t, force(t, *FLOOR)),
+                                              '/pan': (t, force(t, *PAN)),
+                                              '/back': (t, force(t, *BACK))})
+    # the last block is 35-40 s: the floor triples there (a zero crossing of its 2-Hz sine,
+    # and no later block for the filter's transient to reach), the seat pan misses 36-37 s
+    rel = (t - t[0]) / NS
+    gap = (rel < 36.0) | (rel >= 37.0)
+    gapped = write_imu_topics(root / 'gapped', {
+        '/floor': (t, force(t, *FLOOR, loud_from=35.0)),
+        '/pan': (t[gap], force(t, *PAN)[gap]), '/back': (t, force(t, *BACK))})
+    return plain, gapped
+
+
+def replay(capsys, bag, *args):
+    code = main(['replay', str(bag), '--topics', '/floor', *FIXED, '--json', *args])
+    return code, json.loads(capsys.readouterr().out)
+
+
+def test_n_va_of_three_sines_is_the_closed_form(bags, capsys):
+    code, out = replay(capsys, bags[0], '--seat', 'A=/floor,/pan,/back')
+    assert code == 0
+    seat = out['seats']['A']
+    # the floor topic is the evaluated point 'floor'; seat pan and backrest are points
+    assert seat['points'] == {'floor': 'floor', 'seat': 'A/seat', 'backrest': 'A/backrest'}
+    assert set(out['valid_blocks']) == {'floor', 'A/seat', 'A/backrest'}
+    assert (seat['floor'], seat['seat'], seat['backrest']) == ('/floor', '/pan', '/back')
+    # a sine's weighted rms is a |W(f)| / sqrt(2) (whole periods in every 5-s block); the
+    # digital filters at 100 Hz meet the analogue curves within 0.5 % at 1-6 Hz (measured:
+    # N_VA 0.14 % high), the tolerance of test_comfort_methods' one-axis checks
+    expected = {'a_zp95_floor': 0.3 * gain(2.0, 'z') * R, 'a_ya95': 0.2 * gain(1.0, 'y') * R,
+                'a_za95': 0.4 * gain(4.0, 'z') * R, 'a_xd95': 0.5 * gain(6.0, 'wc') * R}
+    for key, value in expected.items():
+        assert seat[key] == pytest.approx(value, rel=0.005), key
+    assert out['n_va']['A'] == pytest.approx(n_va(*expected.values()), rel=0.005)
+    # the backrest's x is W_c weighted: W_d would read 2.2x less at 6 Hz
+    assert gain(6.0, 'wc') > 2 * gain(6.0, 'x')
+    assert seat['valid_blocks'] == 7 and len(seat['periods']) == 1
+    assert seat['periods'][0]['n_va'] == out['n_va']['A']
+    assert 'seat A: short_record: 7 blocks' in ' | '.join(out['warnings'])
+
+
+def test_no_seat_no_n_va_key(bags, capsys):
+    code, out = replay(capsys, bags[0])
+    assert code == 0 and 'n_va' not in out and 'seats' not in out
+    assert list(out['valid_blocks']) == ['floor']
+
+
+def test_a_gap_on_the_seat_pan_drops_exactly_its_block(bags, capsys):
+    code, out = replay(capsys, bags[1], '--seat', 'A=/floor,/pan,/back')
+    assert code == 0
+    seat = out['seats']['A']
+    assert out['valid_blocks'] == {'floor': 7, 'A/seat': 6, 'A/backrest': 7}
+    assert seat['valid_blocks'] == 6
+    # the floor's own P95 holds its loud last block (x3); the seat's, without it, does not
+    assert out['a_p95']['floor']['z'] > 2 * seat['a_zp95_floor']
+    assert seat['a_zp95_floor'] == pytest.approx(0.3 * gain(2.0, 'z') * R, rel=0.005)
+
+
+def test_text_summary_has_a_line_per_seat_with_its_class(bags, capsys):
+    assert main(['replay', str(bags[0]), '--topics', '/floor', *FIXED,
+                 '--seat', 'A=/floor,/pan,/back']) == 0
+    line = [s for s in capsys.readouterr().out.splitlines() if 'N_VA, seated' in s]
+    # 2.31: EN 12299's 2 <= N < 4 class
+    assert len(line) == 1 and 'seat A 2.31' in line[0] and '(acceptable)' in line[0]
+    assert 'over 7 blocks' in line[0]
+
+
+@pytest.mark.parametrize('args,message', [
+    (['--seat', 'A=/floor,/pan'], "--seat 'A=/floor,/pan': expected NAME=FLOOR,SEAT,BACKREST"),
+    (['--seat', 'A-1=/floor,/pan,/back'], "seat name 'A-1': must be a letter"),
+    (['--seat', 'A=/floor,/pan,/pan'], "seat 'A': topic /pan given for two of its sensors"),
+    (['--seat', 'A=/floor,/pan,/back', '--seat', 'A=/floor,/p,/b'], "seat 'A' given twice"),
+    (['--seat', 'A=/pan,/back,/floor'], "seat 'A': backrest topic /floor is also point 'floor'"),
+])
+def test_a_bad_seat_is_one_line_and_exit_2(bags, capsys, args, message):
+    code = main(['replay', str(bags[0]), '--topics', '/floor', *FIXED, *args])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count('\n') == 1 and 'Traceback' not in err
+
+
+# -- the config ------------------------------------------------------------------------------
+def config_with(tmp_path, seats, section=ESTIMATOR_NODE):
+    document = yaml.safe_load(default_config_path().read_text())
+    document.setdefault(section, {'ros__parameters': {}})['ros__parameters']['seats'] = seats
+    path = tmp_path / 'c.yaml'
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+GOOD = {'A': {'floor': 'carbody/centre/imu', 'seat': 'seat_a/pan', 'backrest': 'seat_a/back'}}
+
+
+def test_config_seats_and_the_command_line_over_them(tmp_path):
+    assert load_config().node(ESTIMATOR_NODE)['seats'] == ()       # default: no seat
+    config = load_config(config_with(tmp_path, GOOD))
+    assert config.node(ESTIMATOR_NODE)['seats'] == (
+        Seat('A', 'carbody/centre/imu', 'seat_a/pan', 'seat_a/back'),)
+    # the flat names ROS makes of the mapping are the same seats
+    document = yaml.safe_load(config_with(tmp_path, {}).read_text())
+    document[ESTIMATOR_NODE]['ros__parameters'].update(
+        {f'seats.A.{role}': topic for role, topic in GOOD['A'].items()})
+    (tmp_path / 'flat.yaml').write_text(yaml.safe_dump(document))
+    assert load_config(tmp_path / 'flat.yaml').node(ESTIMATOR_NODE)['seats'] == \
+        config.node(ESTIMATOR_NODE)['seats']
+    args = type('Args', (), {'seat': ['B=/f,/s,/b']})()
+    assert estimator_inputs.settings(config, args).seats == (Seat('B', '/f', '/s', '/b'),)
+    assert estimator_inputs.settings(config, type('Args', (), {})()).seats == \
+        config.node(ESTIMATOR_NODE)['seats']
+
+
+@pytest.mark.parametrize('seats,section,message', [
+    ({'A': {'floor': '/f', 'seat': '/s'}}, ESTIMATOR_NODE, "seat 'A': no backrest topic"),
+    ({'A': {**GOOD['A'], 'armrest': '/r'}}, ESTIMATOR_NODE,
+     "seat 'A': unknown key 'armrest' (expected floor, seat, backrest)"),
+    ({'2A': GOOD['A']}, ESTIMATOR_NODE, "seat name '2A': must be a letter"),
+    ({'A': {**GOOD['A'], 'seat': 3}}, ESTIMATOR_NODE, "seat 'A': seat = 3: must be an Imu topic"),
+    (['A'], ESTIMATOR_NODE, "'seats' = ['A']: must be a mapping NAME: {floor: TOPIC"),
+    ({'A': '/f'}, ESTIMATOR_NODE, "seat 'A' = '/f': must be a mapping of floor, seat, backrest"),
+    (GOOD, '/**', "unknown parameter 'seats.A."),    # a seat is the estimator's
+])
+def test_a_bad_seat_in_the_config_is_one_line(tmp_path, seats, section, message):
+    path = config_with(tmp_path, seats, section)
+    with pytest.raises(ParameterError) as info:
+        load_config(path)
+    text = str(info.value)
+    assert message in text and str(path) in text and '\n' not in text
