@@ -96,7 +96,7 @@ BACK = [('x', 0.5, 6.0)]
 
 @pytest.fixture(scope='module')
 def bags(tmp_path_factory):
-    """The seat's bag, and one with a gap on the seat pan in the last block (floor loud)."""
+    """Write the seat's bag, and one with a seat-pan gap in the last block (floor loud)."""
     root = tmp_path_factory.mktemp('seats')
     t = uniform_stamps(SECONDS, FS)
     plain = write_imu_topics(root / 'plain', {'/floor': (t, force(t, *FLOOR)),
@@ -192,21 +192,21 @@ GOOD = {'A': {'floor': 'carbody/centre/imu', 'seat': 'seat_a/pan', 'backrest': '
 
 
 def test_config_seats_and_the_command_line_over_them(tmp_path):
-    assert load_config().node(ESTIMATOR_NODE)['seats'] == ()       # default: no seat
+    assert load_config().seats == ()       # default: no seat
     config = load_config(config_with(tmp_path, GOOD))
-    assert config.node(ESTIMATOR_NODE)['seats'] == (
+    assert config.seats == (
         Seat('A', 'carbody/centre/imu', 'seat_a/pan', 'seat_a/back'),)
     # the flat names ROS makes of the mapping are the same seats
     document = yaml.safe_load(config_with(tmp_path, {}).read_text())
     document[ESTIMATOR_NODE]['ros__parameters'].update(
         {f'seats.A.{role}': topic for role, topic in GOOD['A'].items()})
     (tmp_path / 'flat.yaml').write_text(yaml.safe_dump(document))
-    assert load_config(tmp_path / 'flat.yaml').node(ESTIMATOR_NODE)['seats'] == \
-        config.node(ESTIMATOR_NODE)['seats']
+    assert load_config(tmp_path / 'flat.yaml').seats == \
+        config.seats
     args = type('Args', (), {'seat': ['B=/f,/s,/b']})()
     assert estimator_inputs.settings(config, args).seats == (Seat('B', '/f', '/s', '/b'),)
     assert estimator_inputs.settings(config, type('Args', (), {})()).seats == \
-        config.node(ESTIMATOR_NODE)['seats']
+        config.seats
 
 
 @pytest.mark.parametrize('seats,section,message', [
@@ -225,3 +225,23 @@ def test_a_bad_seat_in_the_config_is_one_line(tmp_path, seats, section, message)
         load_config(path)
     text = str(info.value)
     assert message in text and str(path) in text and '\n' not in text
+
+
+def test_a_flat_seat_name_outside_the_form_is_one_line(tmp_path):
+    # ROS's flat form written by hand: seats.NAME.ROLE, nothing shorter
+    document = yaml.safe_load(default_config_path().read_text())
+    document[ESTIMATOR_NODE]['ros__parameters']['seats.A'] = '/f'
+    path = tmp_path / 'flat.yaml'
+    path.write_text(yaml.safe_dump(document))
+    with pytest.raises(ParameterError, match=r"parameter 'seats.A': expected "
+                       r'seats.NAME.floor\|seat\|backrest$'):
+        load_config(path)
+
+
+def test_a_seat_sensor_missing_from_the_bag_is_null_and_said(bags, capsys):
+    code, out = replay(capsys, bags[0], '--seat', 'A=/floor,/pan,/nowhere')
+    assert code == 0 and out['n_va'] == {'A': None}      # the floor still has its values
+    assert out['seats']['A']['valid_blocks'] == 0
+    warnings = ' | '.join(out['warnings'])
+    assert 'seat A: no N_VA: its backrest topic /nowhere is not in the bag' in warnings
+    assert '/nowhere: not in the bag; point skipped' in warnings

@@ -27,7 +27,7 @@ from typing import Sequence
 
 from ..comfort.weighting import rate_assessment
 from ..config.parameters import (check_mountings, check_point_topics, Config, ESTIMATOR_NODE,
-                                 load_config, parse_seat_options, SEATS, SPECS)
+                                 load_config, parse_seat_options, SPECS)
 from ..errors import ParameterError, RateError
 
 
@@ -68,7 +68,7 @@ def settings(config: Config, args: argparse.Namespace, points: Sequence[str] = (
     specs = check_mountings(texts, list(points) or node['point_names'], where)
     units = node['units'] if units is None else SPECS['units'].check(units, '--units')
     stamps = node['stamps'] if stamps is None else SPECS['stamps'].check(stamps, '--stamps')
-    seats = node[SEATS] if seat is None else parse_seat_options(seat)
+    seats = config.seats if seat is None else parse_seat_options(seat)
     return EstimatorSettings(rate, weighting, node['block_duration'],
                              node['evaluation_blocks'], tuple(specs), spectrum_segment,
                              units, stamps, seats=seats)

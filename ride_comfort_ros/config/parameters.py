@@ -346,6 +346,7 @@ class Config:
     vehicle: VehicleParameters
     nodes: Mapping[str, Mapping[str, Any]]    # node name -> parameter name -> value
     path: Path
+    seats: tuple[Seat, ...] = ()              # the estimator's (``check_seats``)
 
     def node(self, name: str) -> Mapping[str, Any]:
         return self.nodes[name]
@@ -420,12 +421,12 @@ def load_config(path: str | Path | None = None) -> Config:
         raise ParameterError(f"{where} ({SIMULATOR_NODE}): parameter 'sample_rate' = auto: "
                              'the simulator needs a rate in Hz (auto is for the estimator)')
     estimator = nodes[ESTIMATOR_NODE]
-    estimator[SEATS] = check_seats(
+    seats = check_seats(
         {k: v for k, v in node_view(raw, ESTIMATOR_NODE).items() if k.startswith(SEATS + '.')},
         f'{where} ({ESTIMATOR_NODE})')
     check_point_topics(estimator['imu_topics'], estimator['point_names'], where)
     check_mountings(estimator['mounting'], estimator['point_names'], where)
-    return Config(vehicle=vehicle, nodes=nodes, path=path)
+    return Config(vehicle=vehicle, nodes=nodes, path=path, seats=seats)
 
 
 # A section key as rclpy matches it against a node's fully qualified name (rclpy's
@@ -507,7 +508,7 @@ def check_seats(flat: Mapping[str, Any], where: str) -> tuple[Seat, ...]:
                                  f"{SEATS}.NAME.{'|'.join(ROLES)}")
         _, name, role = parts
         if not SEAT_NAME.fullmatch(name):
-            raise ParameterError(f"{where}: seat name {name!r}: must be a letter, then "
+            raise ParameterError(f'{where}: seat name {name!r}: must be a letter, then '
                                  'letters, digits or _')
         if role not in ROLES:
             raise ParameterError(f"{where}: seat '{name}': unknown key '{role}' (expected "

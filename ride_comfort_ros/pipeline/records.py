@@ -190,12 +190,14 @@ def _seats(record: ComfortRecord, monitor: ComfortMonitor, estimator: EstimatorS
         points = record.seat_points.get(seat.name, {})
         topics = {role: seat.topic(role) for role in ROLES}
         missing = [r for r in ROLES if points.get(r) not in monitor.estimators]
-        rows = [monitor.estimators[points[r]].history.rows for r in ROLES] \
-            if not missing else None
-        values = n_va_of_blocks(*rows) if rows else n_va_of_blocks(*[BlockHistory(1, 1).rows] * 3)
-        periods = seat_periods(*rows, origin, monitor.estimators[points['floor']].block_ns,
-                               estimator.evaluation_blocks) if rows and origin is not None \
-            else []
+        values = n_va_of_blocks(*[BlockHistory(1, 1).rows] * 3)    # no rows: null
+        periods: list[dict] = []
+        if not missing:
+            floor, pan, back = (monitor.estimators[points[r]].history for r in ROLES)
+            values = n_va_of_blocks(floor.rows, pan.rows, back.rows)
+            if origin is not None:
+                periods = seat_periods(floor.rows, pan.rows, back.rows, origin, floor.block_ns,
+                                       floor.evaluation_blocks)
         record.seats[seat.name] = {**topics, 'points': dict(points), **values,
                                    'periods': periods}
         valid, period = values['valid_blocks'], estimator.evaluation_blocks
