@@ -27,7 +27,7 @@ from ride_comfort_ros.comfort.history import BlockHistory, seat_periods
 from ride_comfort_ros.comfort.weighting import weighting_magnitude
 from ride_comfort_ros.config.parameters import default_config_path, ESTIMATOR_NODE, load_config
 from ride_comfort_ros.errors import ParameterError
-from ride_comfort_ros.interface.seats import Seat
+from ride_comfort_ros.interface.seats import Seat, seat_points
 import yaml
 
 FS = 100.0                  # Hz: the lowest round rate inside ISO 8041's 2 % (from 70 Hz)
@@ -75,6 +75,18 @@ def test_n_va_of_blocks_takes_the_blocks_valid_on_all_three_sensors():
     # nothing in common: null, no error
     none = n_va_of_blocks(floor, seat, history([], [], []))
     assert none['valid_blocks'] == 0 and math.isnan(none['n_va'])
+
+
+def test_a_topic_is_one_point_whoever_names_it():
+    # the relative floor topic is the given point 'centre'; a second seat on the same floor
+    # and a seat pan that is a given point reuse their points; the rest are the seats' own
+    out = seat_points(['carbody/centre/imu', '/cab'], ['centre', 'cab'],
+                      [Seat('A', '/carbody/centre/imu', '/a/pan', '/a/back'),
+                       Seat('B', 'carbody/centre/imu', '/cab', '/b/back')])
+    assert out.points == ['centre', 'cab', 'A/seat', 'A/backrest', 'B/backrest']
+    assert out.topics[2:] == ['/a/pan', '/a/back', '/b/back']
+    assert out.roles['B'] == {'floor': 'centre', 'seat': 'cab', 'backrest': 'B/backrest'}
+    assert out.backrests == {'A/backrest', 'B/backrest'}
 
 
 # -- the pipeline, from a bag --------------------------------------------------------------
