@@ -78,12 +78,13 @@ def test_n_va_of_blocks_takes_the_blocks_valid_on_all_three_sensors():
 
 
 def test_a_topic_is_one_point_whoever_names_it():
-    # B's relative floor topic is the given point 'centre' and its seat pan the given 'cab';
-    # C sits on A's floor, which is no given point: A made it 'A/floor', C shares it
-    out = seat_points(['/carbody/centre/imu', '/cab'], ['centre', 'cab'],
+    # B's floor is the given point 'centre' (named relative there: the same topic in a bag)
+    # and its seat pan the given 'cab'; C sits on A's floor (relative again), no given
+    # point: A made it 'A/floor', C shares it
+    out = seat_points(['carbody/centre/imu', '/cab'], ['centre', 'cab'],
                       [Seat('A', '/a/floor', '/a/pan', '/a/back'),
-                       Seat('B', 'carbody/centre/imu', '/cab', '/b/back'),
-                       Seat('C', '/a/floor', '/c/pan', '/c/back')])
+                       Seat('B', '/carbody/centre/imu', '/cab', '/b/back'),
+                       Seat('C', 'a/floor', '/c/pan', '/c/back')])
     assert out.points == ['centre', 'cab', 'A/floor', 'A/seat', 'A/backrest', 'B/backrest',
                           'C/seat', 'C/backrest']
     assert out.topics[2:] == ['/a/floor', '/a/pan', '/a/back', '/b/back', '/c/pan', '/c/back']
