@@ -136,17 +136,24 @@ class EstimatorSettings:
     methods: bool = True                           # False: N_MV and Cc only (bench baseline)
     seats: tuple[Seat, ...] = ()                   # N_VA's seats (replay adds their points)
 
-    def monitor(self, points: Sequence[str],
-                backrests: frozenset[str] = frozenset()) -> ComfortMonitor:
-        """Return the estimators of ``points``; a seat's ``backrests`` weight x with W_c."""
-        # one mounting for all reaches a seat's own points too; per-point ones are the
-        # given points' (a seat's own point is then auto)
-        specs = list(self.mountings) * len(points) if len(self.mountings) == 1 \
-            else list(self.mountings)
+    def monitor(self, points: Sequence[str], backrests: frozenset[str] = frozenset(),
+                given: Sequence[str] | None = None) -> ComfortMonitor:
+        """
+        Return the estimators of ``points``; a seat's ``backrests`` weight x with W_c.
+
+        Per-point mountings belong to the ``given`` points in order (default ``points``):
+        a point left out of ``points`` (its topic not in the bag) takes its mounting with
+        it rather than passing it on to the next, and a point not given (a seat's own)
+        is auto. One mounting for all reaches every point.
+        """
+        given = list(points) if given is None else list(given)
+        specs = dict.fromkeys(points, self.mountings[0]) if len(self.mountings) == 1 \
+            else dict(zip(given, self.mountings))
         return ComfortMonitor(list(points), self.sample_rate, self.weighting,
                               self.block_duration, self.evaluation_blocks,
-                              dict(zip(points, specs)), self.spectrum_segment, self.units,
-                              self.methods, frozenset(backrests))
+                              {p: specs[p] for p in points if p in specs},
+                              self.spectrum_segment, self.units, self.methods,
+                              frozenset(backrests))
 
 
 def closing(writer: BagWriter) -> list[str]:

@@ -56,6 +56,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     """
     # a seat's sensors are points too: a topic already evaluated is that point (interface.seats)
     seats = seat_points(topics, points, estimator.seats)
+    given = list(points)          # the points per-point mountings are given for, in order
     topics = [resolve(t) for t in seats.topics]   # a relative name is under / in a bag
     points = seats.points
     bag = open_bag(path)
@@ -67,7 +68,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     extra = [t for t in keep if t in bag.topics and t not in chosen]
     record.points = list(chosen.values())
     record.topics = {point: topic for topic, point in chosen.items()}
-    monitor = estimator.monitor(list(chosen.values()), seats.backrests)
+    monitor = estimator.monitor(list(chosen.values()), seats.backrests, given)
     decoders = {t: ImuDecoder(t) for t in chosen}
     clocks = {t: StampChoice(estimator.stamps, t) for t in chosen}
     pending: dict[str, list] = {t: [] for t in chosen}
