@@ -34,6 +34,7 @@ import time
 
 from mcap.reader import make_reader
 from mcap.writer import Writer as McapWriter
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 from ride_comfort_ros.cli.main import main
@@ -188,6 +189,64 @@ def test_bag_rows_equal_replay_json(fleet, reference, capsys):
                 [printed['a_p95'][p][a] for a in 'xyz']
             assert row['messages'] == printed['messages'][f'/carbody/{p}/imu']
             assert row['warnings'] == printed['warnings']
+            assert row['n_vd'] == printed['n_vd'][p], (name, p)
+            assert _methods_of_row(row) == _methods_of_values(printed, p), (name, p)
+
+
+# the other methods' columns against where replay --json and the periods keep them
+METHOD_KEYS = {'iso_a_w_rms': ('iso2631', 'a_w_rms'), 'vdv': ('iso2631', 'vdv'),
+               'mtvv': ('iso2631', 'mtvv'), 'crest_factor': ('iso2631', 'crest_factor'),
+               'wz': ('sperling_wz',)}
+NEW_COLUMNS = ['n_vd'] + [f'{c}_{a}' for c in METHOD_KEYS for a in 'xyz']
+
+
+def _methods_of_row(row: dict) -> dict:
+    return {f'{c}_{a}': row[f'{c}_{a}'] for c in METHOD_KEYS for a in 'xyz'}
+
+
+def _methods_of_values(values: dict, point: str | None = None) -> dict:
+    out = {}
+    for column, where in METHOD_KEYS.items():
+        per_axis = values[where[0]] if point is None else values[where[0]][point]
+        for key in where[1:]:
+            per_axis = per_axis[key]
+        # NaN (no value: e.g. a crest factor of a zero rms) is a null in the table
+        out.update({f'{column}_{a}': None if per_axis[a] != per_axis[a] else per_axis[a]
+                    for a in 'xyz'})
+    return out
+
+
+def test_period_rows_hold_the_pipelines_periods_of_every_method(fleet, reference):
+    # the new columns are the pipeline's own per-period values (BlockHistory.periods),
+    # bit for bit: the same floats through Parquet's float64, so no tolerance
+    from argparse import Namespace
+    from ride_comfort_ros.cli import estimator_inputs
+    from ride_comfort_ros.pipeline.replay import replay
+    _, topics, points, estimator = estimator_inputs.read(
+        Namespace(config=str(fleet / 'fleet.yaml'), topics=None, points=None))
+    rows = reference[0].to_pylist()
+    for name in ('run_1', 'run_3'):
+        (bag,) = {r['bag'] for r in rows if Path(r['bag']).name == name}
+        record = replay(Path(bag), topics, points, estimator)
+        for point in points:
+            got = sorted((r for r in rows if r['bag'] == bag and r['point'] == point
+                          and r['kind'] == 'period'), key=lambda r: r['period_start'])
+            expected = record.periods[point]
+            assert [r['period_start'] for r in got] == [e['period_start'] for e in expected]
+            assert len(got) == 3, (name, point)        # 11 valid blocks in periods of 4
+            for row, period in zip(got, expected):
+                assert row['n_vd'] == period['n_vd']
+                assert _methods_of_row(row) == _methods_of_values(period)
+                # values, not nulls. The model moves in x and z only (no lateral dynamics):
+                # y is 0 and its crest factor (0 / 0) null
+                assert row['iso_a_w_rms_y'] == row['wz_y'] == 0.0
+                assert row['crest_factor_y'] is None
+                # a Gaussian signal's VDV over T seconds is (3 T)^(1/4) times its rms
+                # (E a^4 = 3 sigma^4); 10 %: the fourth moment of 15-20 s of a 1-2 Hz
+                # carbody response scatters by ~20 %, its fourth root by ~5 %
+                seconds = row['valid_blocks'] * 5.0
+                gaussian = (3.0 * seconds) ** 0.25 * row['iso_a_w_rms_z']
+                assert row['vdv_z'] == pytest.approx(gaussian, rel=0.10), (name, point)
 
 
 def test_copies_in_other_formats_give_the_same_values(reference):
@@ -375,6 +434,39 @@ def test_dask_listens_on_loopback_only():
         engine.close()
 
 
+def test_results_written_before_the_methods_are_read_and_resumed(fleet, reference, capsys):
+    # an old RESULTS: every row but run_1's, in a part without the new columns
+    import pyarrow as pa
+    table = reference[0]
+    old = table.drop_columns(NEW_COLUMNS).filter(pa.array(
+        [Path(b).name != 'run_1' for b in table.column('bag').to_pylist()]))
+    (fleet / 'old').mkdir()
+    pq.write_table(old, fleet / 'old' / 'part-00000000000000000001-1-00001.parquet')
+    assert 'n_vd' not in pq.read_schema(next((fleet / 'old').iterdir())).names
+    # fleet resumes into it: only run_1 is evaluated, into a part with the new columns
+    done = _fleet(fleet, 'old')
+    assert done.returncode == 0, done.stderr
+    assert '7 bags: 1 evaluated (0 failed), 6 already there' in done.stdout
+    rows = read_results(fleet / 'old').to_pylist()
+    assert len(rows) == table.num_rows
+    new = reference[0].to_pylist()
+    for row, then in zip(rows, new):
+        assert (row['bag'], row['point'], row['kind'], row['period_start']) == \
+            (then['bag'], then['point'], then['kind'], then['period_start'])
+        if Path(row['bag']).name == 'run_1':
+            assert row == then                  # the new part: every column
+        else:                                   # the old part: the new columns null
+            assert all(row[c] is None for c in NEW_COLUMNS)
+            assert {k: v for k, v in row.items() if k not in NEW_COLUMNS} == \
+                {k: v for k, v in then.items() if k not in NEW_COLUMNS}
+    capsys.readouterr()
+    assert main(['fleet-report', str(fleet / 'old'), '--out', str(fleet / 'old_report')]) == 0
+    report = (fleet / 'old_report' / 'report.md').read_text()
+    # run_1's whole periods alone have the other methods: 2 of 4 blocks per point
+    for point in ('centre', 'front', 'rear'):
+        assert f'| {point} | 2 |' in report.split('Other methods per point')[1], point
+
+
 def test_a_parquet_reader_reads_the_results(reference, fleet):
     # pyarrow's dataset reader on the directory, as pandas, DuckDB and Spark read it
     table = pq.read_table(fleet / 'local_2')
@@ -424,6 +516,17 @@ def test_fleet_report_shows_the_distributions_and_the_worst_periods(fleet, refer
         count = sum(r['vehicle'] == vehicle for r in whole)
         assert f'| {vehicle} | {count} |' in report, vehicle
     assert 'corrupt.mcap' in report.split('could not be evaluated')[-1]
+    # the other methods per point: the median N_VD and the largest crest factor of its
+    # whole periods, to the 3 decimals printed
+    methods = report.split('Other methods per point')[1].split('##')[0]
+    for point in ('centre', 'front', 'rear'):
+        mine = [r for r in whole if r['point'] == point]
+        cells = [line for line in methods.splitlines() if line.startswith(f'| {point} |')]
+        assert cells, point
+        cells = cells[0].strip('|').split('|')
+        assert cells[1].strip() == str(len(mine))
+        assert cells[2].strip() == f"{float(np.median([r['n_vd'] for r in mine])):.3f}"
+        assert cells[6].strip() == f"{max(r['crest_factor_z'] for r in mine):.3f}"
     with (fleet / 'report' / 'worst_periods.csv').open() as f:
         assert float(next(csv.DictReader(f))['n_mv_en12299']) == worst['n_mv_en12299']
     # nothing is overwritten

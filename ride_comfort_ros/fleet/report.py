@@ -78,6 +78,36 @@ def _boxes(groups: dict[str, list[float]], title: str, xlabel: str, path: Path) 
     return save(fig, path)
 
 
+# (column, label with unit, statistic) of the other methods' table, per point
+METHODS_TABLE = (('n_vd', 'median N_VD', np.median),
+                 ('iso_a_w_rms_z', 'median a_w rms z [m/s²]', np.median),
+                 ('vdv_z', 'median VDV z [m/s^1.75]', np.median),
+                 ('mtvv_z', 'max MTVV z [m/s²]', np.max),
+                 ('crest_factor_z', 'max crest factor z', np.max),
+                 ('wz_z', 'median Sperling Wz z', np.median))
+
+
+def _methods_lines(whole: Sequence[dict[str, Any]]) -> list[str]:
+    """Return the other methods per point over the whole periods that have them."""
+    # results written before the columns existed read them as null: those rows are left out
+    having = [r for r in whole if r['n_vd'] is not None]
+    if not having:
+        return ['No whole period has the other methods (N_VD, ISO 2631-1, Sperling): the '
+                'results were written before they were added.']
+    by_point: dict[str, list[dict[str, Any]]] = {}
+    for r in having:
+        by_point.setdefault(r['point'], []).append(r)
+    table = []
+    for point, rows in sorted(by_point.items()):
+        cells = [point, str(len(rows))]
+        for column, _, statistic in METHODS_TABLE:
+            values = [r[column] for r in rows if r[column] is not None]
+            cells.append(f'{float(statistic(values)):.3f}' if values else '–')
+        table.append(cells)
+    return _table(['point', 'whole periods with them'] + [label for _, label, _ in
+                                                          METHODS_TABLE], table)
+
+
 def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
     def cells(values):
         return '| ' + ' | '.join(str(v).replace('|', '\\|') for v in values) + ' |'
@@ -126,6 +156,10 @@ def write_report(results: str | Path, out: Path) -> list[Path]:
                                  r['period_end'], r['bag'], r['content_key'],
                                  r['warning_count']])
         written.append(out / 'worst_periods.csv')
+        lines += ['', '## Other methods per point', '',
+                  'EN 12299 N_VD (standing), ISO 2631-1 (W_k z) and Sperling Wz (B_z) over the '
+                  'same whole periods; columns of the results (docs/fleet.md).', '']
+        lines += _methods_lines(whole)
     else:
         lines += ['No whole evaluation period: nothing to plot.']
     if failed:

@@ -40,11 +40,16 @@ from typing import Any, Iterable, Sequence
 
 from ..bags.reader import bag_files, SUFFIXES
 from ..comfort.estimator import DataIncident
+from ..comfort.weighting import AXES
 from ..errors import RideComfortError
 from ..pipeline.records import EstimatorSettings
 from ..pipeline.replay import replay
 
 NS = 1_000_000_000
+# column prefix -> where its per-axis values are in a summary (replay --json's layout)
+METHOD_COLUMNS = {'iso_a_w_rms': ('iso2631', 'a_w_rms'), 'vdv': ('iso2631', 'vdv'),
+                  'mtvv': ('iso2631', 'mtvv'), 'crest_factor': ('iso2631', 'crest_factor'),
+                  'wz': ('sperling_wz',)}
 KEY_SPAN = 1 << 20              # bytes hashed at each end of a storage file
 PERIOD, BAG = 'period', 'bag'   # the values of the ``kind`` column
 # (name, type) of every column, in order; types are pyarrow's names (fleet_results)
@@ -72,9 +77,16 @@ COLUMNS = (
     ('error', 'string'),                # null, or the one-line reason the bag failed
     ('package_version', 'string'),
     ('weighting', 'string'),
-)
+    # the other methods (issue 22), over the same valid blocks; appended, so that the
+    # columns above keep their places; null without a valid block, and null in a file
+    # written before them (read_results fills them in)
+    ('n_vd', 'float64'),                # EN 12299 N_VD, standing (comfort index, no unit)
+) + tuple((f'{column}_{axis}', 'float64') for column in METHOD_COLUMNS for axis in AXES)
+# ISO 2631-1 (W_d x and y, W_k z): iso_a_w_rms_* m/s^2, vdv_* m/s^1.75, mtvv_* m/s^2 (max
+# 1-s running rms), crest_factor_* (peak / rms, no unit); wz_*: Sperling's Wz (no unit)
 COLUMN_NAMES = tuple(name for name, _ in COLUMNS)
-VALUE_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95', 'valid_blocks')
+VALUE_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95', 'valid_blocks',
+              'n_vd', 'iso2631', 'sperling_wz')
 VEHICLE_KEY, RUN_KEY = 'vehicle_id', 'run_id'    # in a bag's custom_data ('vehicle' is the model)
 
 
@@ -191,6 +203,13 @@ def _values(row: dict[str, Any], values: dict[str, Any]) -> None:
     for axis, value in values['a_p95'].items():
         row[f'a_p95_{axis}'] = _number(value)
     row['valid_blocks'] = int(values['valid_blocks'])
+    row['n_vd'] = _number(values['n_vd'])
+    for column, where in METHOD_COLUMNS.items():
+        per_axis = values
+        for key in where:
+            per_axis = per_axis[key]
+        for axis in AXES:
+            row[f'{column}_{axis}'] = _number(per_axis[axis])
 
 
 def bag_rows(bag: str, settings: FleetSettings, key: str | None = None) -> list[dict[str, Any]]:
