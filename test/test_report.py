@@ -118,6 +118,69 @@ def test_the_table_holds_replays_values_and_classes(simulated):
         assert cls == cls_ga == 'good'
 
 
+# every value of the methods table, as replay --json keeps it: (quantity, axis) -> path
+METHODS = {('N_MV standard (3 axes)', '–'): ('n_mv_en12299',),
+           ('N_MV vertical (6·a_ZP95)', '–'): ('n_mv_vertical_en12299',),
+           ('N_MV eq. (47)', '–'): ('n_mv_gaussian',),
+           ('N_VD (standing)', '–'): ('n_vd',)}
+METHODS.update({(quantity, a): ('iso2631', key, a) for key, quantity in (
+    ('a_w_rms', 'a_w rms'), ('vdv', 'VDV'), ('mtvv', 'MTVV (largest 1-s rms)'),
+    ('crest_factor', 'crest factor')) for a in 'xyz'})
+METHODS.update({('Wz', a): ('sperling_wz', a) for a in 'xyz'})
+
+
+def _methods_table(page: _Page) -> dict[tuple[str, str], dict[str, str]]:
+    (table,) = [t for t in page.tables if t[0][:4] == ['method', 'quantity', 'axis', 'unit']]
+    points = table[0][4:]
+    return {(row[1], row[2]): dict(zip(points, row[4:])) | {'unit': row[3]}
+            for row in table[1:]}
+
+
+def _of(replayed: dict, path: tuple, point: str):
+    value = replayed[path[0]][point]
+    for key in path[1:]:
+        value = value[key]
+    return value
+
+
+def test_the_methods_table_holds_replays_values(simulated):
+    from ride_comfort_ros.comfort.sperling import scale_description
+    _, _, page, text, replayed = simulated
+    table = _methods_table(page)
+    assert sorted(table) == sorted(METHODS)         # every value, none twice, none more
+    nulls = 0
+    for (quantity, axis), path in METHODS.items():
+        for p in POINTS:
+            value, cell = _of(replayed, path, p), table[quantity, axis][p]
+            if value is None:                       # JSON null: no value
+                assert cell == '–', (quantity, axis, p)
+                nulls += 1
+                continue
+            number, _, words = cell.partition(' (')
+            # printed to 4 significant digits: half a unit of the 4th is <= 5e-4 of it
+            assert float(number) == pytest.approx(value, rel=5e-4), (quantity, axis, p)
+            if quantity == 'Wz':
+                assert words == scale_description(value) + ')', (axis, p)
+    # the model has no lateral dynamics: y's crest factor (0 / 0) alone is null
+    assert nulls == len(POINTS)
+    assert table['VDV', 'z']['unit'] == 'm/s^1.75' and table['MTVV (largest 1-s rms)', 'x'][
+        'unit'] == 'm/s²' and table['a_w rms', 'y']['unit'] == 'm/s²'
+    # 310 s of Gaussian ride: peaks 3-5 rms, far from ISO 2631-1's 9
+    assert 'No crest factor above 9' in text
+    assert 'P_CT and P_DE (EN 12299) are not computed' in text
+
+
+def test_crest_factors_above_9_are_warned_per_point_and_axis():
+    from ride_comfort_ros.reports.page import crest_warnings
+    nan = float('nan')
+    summary = {'iso2631': {'centre': {'crest_factor': {'x': 9.0, 'y': nan, 'z': 12.5}},
+                           'rear': {'crest_factor': {'x': 9.01, 'y': 3.0, 'z': 4.0}}}}
+    warned = crest_warnings(summary, ['centre', 'rear'])
+    # 9 itself is not above 9; NaN (no rms) is no warning
+    assert [w.split(' above')[0] for w in warned] == [
+        'centre: crest factor 12.5 on z', 'rear: crest factor 9.0 on x']
+
+
 def test_measured_vertical_rms_is_the_models(simulated):
     """The spectra the page plots: measured a_z rms against the model's, same band."""
     _, _, page, _, _ = simulated

@@ -34,6 +34,9 @@ import numpy as np
 from .figures import POINT_TITLES, pyplot, rolling_figure
 from ..comfort.indices import comfort_class
 from ..comfort.spectra import band_rms
+from ..comfort.sperling import scale_description
+from ..comfort.vibration_dose import crest_warning
+from ..comfort.weighting import AXES
 from ..model.vehicle import POINT_NAMES
 
 # the band over which measured and modelled vertical rms are compared: the model's
@@ -132,6 +135,79 @@ POINT_HEADER = ('point', 'N_MV EN 12299 (3 axes)', 'class', 'N_MV vertical (6·a
                 f'a_z rms {RMS_BAND[0]:g}–{RMS_BAND[1]:g} Hz measured [m/s²]',
                 'a_z rms model [m/s²]')
 
+# every method's row of the methods table: (method, quantity, unit, where it is in the
+# summary: key, then the per-axis key or None); the summary's layout is replay --json's
+METHOD_ROWS = (
+    ('EN 12299', 'N_MV standard (3 axes)', '–', ('n_mv_en12299', None)),
+    ('EN 12299', 'N_MV vertical (6·a_ZP95)', '–', ('n_mv_vertical_en12299', None)),
+    ('paper', 'N_MV eq. (47)', '–', ('n_mv_gaussian', None)),
+    ('EN 12299', 'N_VD (standing)', '–', ('n_vd', None)),
+    ('ISO 2631-1', 'a_w rms', 'm/s²', ('iso2631', 'a_w_rms')),
+    ('ISO 2631-1', 'VDV', 'm/s^1.75', ('iso2631', 'vdv')),
+    ('ISO 2631-1', 'MTVV (largest 1-s rms)', 'm/s²', ('iso2631', 'mtvv')),
+    ('ISO 2631-1', 'crest factor', '–', ('iso2631', 'crest_factor')),
+    ('Sperling', 'Wz', '–', ('sperling_wz', None)),
+)
+METHODS_HEADER = ('method', 'quantity', 'axis', 'unit')
+SIGNIFICANT = 4              # digits of the methods table (its values span 1e-3 to 10)
+
+
+def _significant(x: float) -> str:
+    # '#': trailing zeros kept, so that a column's digits line up (1.400, not 1.4)
+    return '–' if not math.isfinite(x) else f'{x:#.{SIGNIFICANT}g}'
+
+
+def method_rows(summary: dict, points: Sequence[str]) -> list[list[str]]:
+    """Return a row per method, quantity and axis, a column per point (Wz: with its words)."""
+    rows = []
+    for method, quantity, unit, (key, inner) in METHOD_ROWS:
+        per_point = {p: summary[key][p] for p in points}
+        if inner is not None:
+            per_point = {p: v[inner] for p, v in per_point.items()}
+        axes = AXES if isinstance(next(iter(per_point.values()), None), dict) else ('',)
+        for axis in axes:
+            cells = []
+            for p in points:
+                value = float(per_point[p][axis] if axis else per_point[p])
+                cell = _significant(value)
+                if key == 'sperling_wz' and math.isfinite(value):
+                    cell += f' ({scale_description(value)})'
+                cells.append(cell)
+            rows.append([method, quantity, axis or '–', unit] + cells)
+    return rows
+
+
+def crest_warnings(summary: dict, points: Sequence[str]) -> list[str]:
+    """ISO 2631-1's warning for every point and axis with a crest factor above 9."""
+    return [w for p in points for axis, factor in summary['iso2631'][p]['crest_factor'].items()
+            if (w := crest_warning(p, axis, factor))]
+
+
+def _methods_section(record) -> list[str]:
+    points = list(record.points)
+    parts = ['<h2>Every method per point</h2>',
+             '<table class="methods"><thead><tr>' + ''.join(
+                 f'<th>{html.escape(h)}</th>' for h in list(METHODS_HEADER) + points)
+             + '</tr></thead><tbody>' + ''.join(
+                 '<tr>' + ''.join(f'<td>{html.escape(c)}</td>' for c in row) + '</tr>'
+                 for row in method_rows(record.summary, points)) + '</tbody></table>']
+    parts.append('<p class="note">All over the same valid 5-s blocks. N_VD: EN 12299 '
+                 'complete method, standing (W_d x, y; W_b z). ISO 2631-1: W_d x, y and ISO '
+                 "2631-4's W_b z, whichever set N_MV uses. Sperling's Wz: B_y x, y; B_z z, "
+                 "with Sperling's words for the value. – : no value (no valid block, or a "
+                 'crest factor of a zero rms). Sources and formulas: docs/methods.md.</p>')
+    warned = crest_warnings(record.summary, points)
+    if warned:
+        parts.append('<ul>' + ''.join(f'<li class="warn">{html.escape(w)}</li>'
+                                      for w in warned) + '</ul>')
+    else:
+        parts.append('<p class="note">No crest factor above 9: ISO 2631-1\'s basic (rms) '
+                     'method holds on every point and axis.</p>')
+    parts.append('<p class="note">No curve-transition or discrete events: P_CT and P_DE '
+                 '(EN 12299) are not computed (docs/methods.md).</p>')
+    return parts
+
+
 STYLE = """
 body { font-family: sans-serif; margin: 1.5em auto; max-width: 1200px; color: #222; }
 h1 { font-size: 1.4em; } h2 { font-size: 1.15em; margin-top: 1.6em; }
@@ -156,6 +232,7 @@ def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, 
                  "a_ZP95²) over the record's 5-s blocks; eq. (47) of the paper: 6 × 1.645 "
                  '× the W_b-weighted vertical rms (Gaussian). Classes: Table 1 (below 1 very '
                  'good, 1–2 good, 2–4 acceptable, 4–5 poor, above 5 very poor).</p>')
+    parts += _methods_section(record)
     parts.append('<h2>N_MV and Cc against time</h2>')
     if len(record.updates):
         parts.append(f'<img alt="N_MV and Cc against time" src="{_png(rolling_figure(record))}">')
