@@ -19,10 +19,12 @@ A simulated run (3 IMU topics at 500 Hz) written as rosbag2 MCAP by ``simulate``
 replayed with ``EstimatorSettings(methods=True)`` (the default: N_MV, N_VD, ISO 2631-1,
 Sperling) and ``EstimatorSettings(methods=False)`` (N_MV and Cc only: the replay before the
 methods), interleaved so that a change in the shared machine's load hits both alike; the
-best of ``--repeats`` of each is kept (the least disturbed run). Issue 22's bound: the ratio
-of the two times <= 1.3.
+best of ``--repeats`` of each is kept (the least disturbed run), and beside it the median of
+the ratios of each pair run one after the other (another job's load on the shared machine
+stretches whichever run it overlaps; two neighbours in time share most of it). Issue 22's
+bound: ratio <= 1.3.
 
-Run: python bench/bench_methods.py [--minutes M] [--repeats N]   (default 4 min, best of 3)
+Run: python bench/bench_methods.py [--minutes M] [--repeats N]   (default 4 min, 7 pairs)
       python bench/bench_methods.py --profile   (also: where the methods' time goes)
 """
 
@@ -33,6 +35,7 @@ import pstats
 import tempfile
 import time
 
+import numpy as np
 from ride_comfort_ros.config.parameters import load_config
 from ride_comfort_ros.model.track import KMH, ROUGHNESS_A
 from ride_comfort_ros.model.vehicle import POINT_NAMES
@@ -54,7 +57,7 @@ def seconds(path: Path, methods: bool) -> tuple[float, int]:
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument('--minutes', type=float, default=4.0)
-    parser.add_argument('--repeats', type=int, default=3)
+    parser.add_argument('--repeats', type=int, default=7)
     parser.add_argument('--profile', action='store_true',
                         help='profile one replay of each and print the top functions')
     args = parser.parse_args()
@@ -65,21 +68,25 @@ def main():
                  progress=lambda done, total: None)
         for methods in (True, False):    # the weighting designs are cached per process
             seconds(bag, methods)
-        best = {True: float('inf'), False: float('inf')}
+        times: dict[bool, list[float]] = {True: [], False: []}
         n = 0
-        for _ in range(args.repeats):
-            for methods in (False, True):
+        for k in range(args.repeats):
+            # alternate which goes first, so that neither always follows the other's cache
+            for methods in ((False, True) if k % 2 == 0 else (True, False)):
                 t, n = seconds(bag, methods)
-                best[methods] = min(best[methods], t)
-        ratio = best[True] / best[False]
+                times[methods].append(t)
+        best = {m: min(t) for m, t in times.items()}
+        pairs = float(np.median(np.divide(times[True], times[False])))
         print(f'{n:,} IMU messages ({args.minutes:g} min, 3 x 500 Hz), best of '
               f'{args.repeats}, interleaved')
         print(f'{"replay":34s} {"s":>7s} {"msg/s":>10s}')
         for methods, label in ((False, 'N_MV and Cc only (methods=False)'),
                                (True, 'every method (methods=True)')):
             print(f'{label:34s} {best[methods]:7.2f} {n / best[methods]:10,.0f}')
-        print(f'ratio every method / N_MV only: {ratio:.3f} (bound {BOUND:g}: '
-              f'{"within" if ratio <= BOUND else "ABOVE"})')
+        for what, ratio in (('best of each', best[True] / best[False]),
+                            ('median of the pairs', pairs)):
+            print(f'ratio every method / N_MV only, {what}: {ratio:.3f} (bound {BOUND:g}: '
+                  f'{"within" if ratio <= BOUND else "ABOVE"})')
         if args.profile:
             for methods in (False, True):
                 profile = cProfile.Profile()
