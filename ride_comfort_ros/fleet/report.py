@@ -157,8 +157,9 @@ def write_report(results: str | Path, out: Path) -> list[Path]:
                                  r['warning_count']])
         written.append(out / 'worst_periods.csv')
         lines += ['', '## Other methods per point', '',
-                  'EN 12299 N_VD (standing), ISO 2631-1 (W_k z) and Sperling Wz (B_z) over the '
-                  'same whole periods; columns of the results (docs/fleet.md).', '']
+                  'EN 12299 N_VD (standing), ISO 2631-1 (ISO 2631-4 W_b z) and Sperling Wz '
+                  '(B_z) over the same whole periods; columns of the results '
+                  '(docs/fleet.md).', '']
         lines += _methods_lines(whole)
     else:
         lines += ['No whole evaluation period: nothing to plot.']

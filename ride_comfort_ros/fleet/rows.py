@@ -82,8 +82,9 @@ COLUMNS = (
     # written before them (read_results fills them in)
     ('n_vd', 'float64'),                # EN 12299 N_VD, standing (comfort index, no unit)
 ) + tuple((f'{column}_{axis}', 'float64') for column in METHOD_COLUMNS for axis in AXES)
-# ISO 2631-1 (W_d x and y, W_k z): iso_a_w_rms_* m/s^2, vdv_* m/s^1.75, mtvv_* m/s^2 (max
-# 1-s running rms), crest_factor_* (peak / rms, no unit); wz_*: Sperling's Wz (no unit)
+# ISO 2631-1 (W_d x, y; ISO 2631-4 W_b z): iso_a_w_rms_* m/s^2, vdv_* m/s^1.75, mtvv_*
+# m/s^2 (the largest 1-s running rms), crest_factor_* (peak / rms, no unit); wz_*:
+# Sperling's Wz (no unit)
 COLUMN_NAMES = tuple(name for name, _ in COLUMNS)
 VALUE_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95', 'valid_blocks',
               'n_vd', 'iso2631', 'sperling_wz')
