@@ -170,6 +170,20 @@ def test_the_methods_table_holds_replays_values(simulated):
     assert 'P_CT and P_DE (EN 12299) are not computed' in text
 
 
+def test_a_bag_without_a_valid_block_gets_a_page_of_no_values(tmp_path, capsys):
+    # 5 s: no whole 10-s spectrum segment and no valid block; the page says so (it was a
+    # traceback: the spectra figure took the all-NaN PSD's limits), the exit status is 3
+    bag = tmp_path / 'short'
+    assert main(['simulate', '--speed', '250', '--duration', '5', '--out', str(bag)]) == 0
+    assert _run(['report', str(bag), '--out', str(tmp_path / 'r')])[0] == 3
+    assert 'Traceback' not in capsys.readouterr().err
+    text = (tmp_path / 'r' / 'report.html').read_text(encoding='utf-8')
+    assert 'No spectrum: no point had a whole 10-s segment of data.' in text
+    table = _methods_table(_Page(text))
+    assert sorted(table) == sorted(METHODS)
+    assert all(row[p] == '–' for row in table.values() for p in POINTS)
+
+
 def test_crest_factors_above_9_are_warned_per_point_and_axis():
     from ride_comfort_ros.reports.page import crest_warnings
     nan = float('nan')

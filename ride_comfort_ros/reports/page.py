@@ -68,7 +68,7 @@ def _png(fig) -> str:
 def spectra_figure(record, prediction: Prediction | None):
     """Measured carbody-frame PSDs per point (z bold, x and y faint), the model's z beside."""
     plt = pyplot()
-    points = [p for p in record.points if p in record.spectra]
+    points = [p for p in record.points if p in record.spectra and record.spectra[p].segments]
     fig, axes = plt.subplots(1, len(points), figsize=(5.2 * len(points), 4.4), sharey=True,
                              constrained_layout=True, squeeze=False)
     for ax, point in zip(axes[0], points):
@@ -239,7 +239,8 @@ def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, 
     else:
         parts.append('<p class="warn">No block was evaluated.</p>')
     parts.append('<h2>Acceleration spectra</h2>')
-    if record.spectra:
+    # a point read for less than one whole segment has a spectrum of none (all NaN)
+    if any(spectrum.segments for spectrum in record.spectra.values()):
         parts.append(f'<img alt="acceleration PSDs" '
                      f'src="{_png(spectra_figure(record, prediction))}">')
     else:
