@@ -254,6 +254,7 @@ def test_copies_in_other_formats_give_the_same_values(reference):
     # their sources: every value of every row is the same
     rows = reference[0].to_pylist()
     values = [c for c in COLUMN_NAMES if c.startswith(('n_mv', 'a_p95', 'period', 'valid'))]
+    values += NEW_COLUMNS                   # the other methods: the same too
 
     def of(name):
         return sorted(tuple(r[c] for c in ['point', 'kind'] + values)
