@@ -268,6 +268,10 @@ def test_chunking_changes_no_method_value():
 
 
 def test_sperling_scale_words():
-    assert scale_description(0.5) == 'just noticeable'
-    assert scale_description(2.4) == 'more pronounced but not unpleasant'
+    # a value reads as the highest level of Sperling's scale it reaches
+    assert scale_description(0.0) == scale_description(0.99) == 'below just noticeable'
+    assert scale_description(1.0) == 'just noticeable'
+    assert scale_description(2.4) == 'clearly noticeable'
+    assert scale_description(2.5) == 'more pronounced but not unpleasant'
+    assert scale_description(4.7) == 'extremely unpleasant, harmful on prolonged exposure'
     assert scale_description(math.nan) == ''

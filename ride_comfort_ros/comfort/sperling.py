@@ -30,11 +30,13 @@ import math
 
 CM = 100.0                 # cm per m: Sperling's formula takes cm/s^2
 
-# Sperling's scale for passenger comfort (upper bound, description)
-WZ_SCALE = ((1.0, 'just noticeable'), (2.0, 'clearly noticeable'),
-            (2.5, 'more pronounced but not unpleasant'), (3.0, 'strong, irregular, tolerable'),
-            (3.25, 'very irregular'), (3.5, 'extremely irregular, unpleasant'),
-            (4.0, 'extremely unpleasant'), (math.inf, 'harmful on prolonged exposure'))
+# Sperling's scale for passenger comfort: each level and its words, a value reading as the
+# highest level it reaches (2.4 has reached "clearly noticeable", not yet 2.5's words)
+WZ_SCALE = ((0.0, 'below just noticeable'), (1.0, 'just noticeable'),
+            (2.0, 'clearly noticeable'), (2.5, 'more pronounced but not unpleasant'),
+            (3.0, 'strong, irregular, but still tolerable'), (3.25, 'very irregular'),
+            (3.5, 'extremely irregular, unpleasant'),
+            (4.0, 'extremely unpleasant, harmful on prolonged exposure'))
 
 
 def ride_index(mean_square: float) -> float:
@@ -63,4 +65,4 @@ def scale_description(wz: float) -> str:
     """Sperling's words for a Wz value ('' for NaN)."""
     if math.isnan(wz):
         return ''
-    return next(words for upper, words in WZ_SCALE if wz < upper)
+    return [words for level, words in WZ_SCALE if wz >= level][-1]
