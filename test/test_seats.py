@@ -14,8 +14,10 @@
 
 """EN 12299 N_VA: a seat's three sensors over the blocks all three have valid."""
 
+import html
 import json
 import math
+import re
 
 from imu_bags import G, NS, uniform_stamps, write_imu_topics
 import numpy as np
@@ -24,6 +26,7 @@ from ride_comfort_ros.cli import estimator_inputs
 from ride_comfort_ros.cli.main import main
 from ride_comfort_ros.comfort.complete_method import n_va, n_va_of_blocks
 from ride_comfort_ros.comfort.history import BlockHistory, seat_periods
+from ride_comfort_ros.comfort.indices import comfort_class
 from ride_comfort_ros.comfort.weighting import weighting_magnitude
 from ride_comfort_ros.config.parameters import default_config_path, ESTIMATOR_NODE, load_config
 from ride_comfort_ros.errors import ParameterError
@@ -261,3 +264,24 @@ def test_a_seat_sensor_missing_from_the_bag_is_null_and_said(bags, capsys):
     warnings = ' | '.join(out['warnings'])
     assert 'seat A: no N_VA: its backrest topic /nowhere is not in the bag' in warnings
     assert '/nowhere: not in the bag; point skipped' in warnings
+
+
+def test_the_report_has_each_seats_n_va_and_p95(bags, tmp_path, capsys):
+    # the page's seat table holds replay's numbers: N_VA with its class, the four P95 and
+    # the blocks used, to the page's 4 significant digits (half a unit: rel 5e-4)
+    _, out = replay(capsys, bags[0], '--seat', 'A=/floor,/pan,/back')
+    code = main(['report', str(bags[0]), '--out', str(tmp_path / 'page'), '--topics',
+                 '/floor', *FIXED, '--seat', 'A=/floor,/pan,/back'])
+    capsys.readouterr()
+    assert code == 0
+    page = (tmp_path / 'page' / 'report.html').read_text()
+    table = re.search(r'<table class="seats">(.*?)</table>', page, re.S)
+    assert table is not None, 'no seat table'
+    cells = re.findall(r'<td>(.*?)</td>', table.group(1))
+    seat = out['seats']['A']
+    assert cells[0] == 'A' and cells[6] == str(seat['valid_blocks'])
+    value, klass = re.fullmatch(r'([\d.]+) \((.+)\)', html.unescape(cells[1])).groups()
+    assert float(value) == pytest.approx(out['n_va']['A'], rel=5e-4)
+    assert klass == comfort_class(out['n_va']['A'])
+    for cell, key in zip(cells[2:6], ('a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95')):
+        assert float(cell) == pytest.approx(seat[key], rel=5e-4), key

@@ -177,6 +177,23 @@ def method_rows(summary: dict, points: Sequence[str]) -> list[list[str]]:
     return rows
 
 
+SEAT_HEADER = ('seat', 'N_VA (class)', 'a_ZP95 floor', 'a_YA95 seat pan', 'a_ZA95 seat pan',
+               'a_XD95 backrest (W_c)', 'valid blocks')
+
+
+def seat_rows(seats: dict[str, dict]) -> list[list[str]]:
+    """Return a row per seat: N_VA with its class, the four P95 (m/s^2), the blocks it used."""
+    rows = []
+    for name, seat in seats.items():
+        n_va = float(seat['n_va'])
+        rows.append([name, _significant(n_va) + (f' ({comfort_class(n_va)})'
+                                                 if math.isfinite(n_va) else '')]
+                    + [_significant(float(seat[k])) for k in
+                       ('a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95')]
+                    + [str(seat['valid_blocks'])])
+    return rows
+
+
 def crest_warnings(summary: dict, points: Sequence[str]) -> list[str]:
     """ISO 2631-1's warning for every point and axis with a crest factor above 9."""
     return [w for p in points for axis, factor in summary['iso2631'][p]['crest_factor'].items()
@@ -196,6 +213,13 @@ def _methods_section(record) -> list[str]:
                  "2631-4's W_b z, whichever set N_MV uses. Sperling's Wz: B_y x, y; B_z z, "
                  "with Sperling's words for the value. – : no value (no valid block, or a "
                  'crest factor of a zero rms). Sources and formulas: docs/methods.md.</p>')
+    if record.seats:
+        parts.append('<h2>Seated passengers: N_VA per seat</h2>'
+                     + _table(SEAT_HEADER, seat_rows(record.seats), 'seats')
+                     + '<p class="note">EN 12299 complete method, seated: 4 a_ZP95 (floor, '
+                     'W_b) + 2 sqrt(a_YA95^2 + a_ZA95^2) (seat pan, W_d y, W_b z) + 4 a_XD95 '
+                     '(backrest, W_c), in m/s^2, over the 5-s blocks valid on all three '
+                     'sensors.</p>')
     warned = crest_warnings(record.summary, points)
     if warned:
         parts.append('<ul>' + ''.join(f'<li class="warn">{html.escape(w)}</li>'
