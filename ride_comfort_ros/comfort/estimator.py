@@ -371,6 +371,10 @@ class ComfortMonitor:
     def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:
         return self.estimators[point].step(stamps_ns, force)
 
+    def histories(self) -> dict:
+        """Point -> its ``BlockHistory`` (every closed block: what ``PeriodStream`` reads)."""
+        return {p: est.history for p, est in self.estimators.items()}
+
     def finish(self) -> StepResult:
         """End of data on every point (see ``PointEstimator.finish``)."""
         out = StepResult([], [], [])

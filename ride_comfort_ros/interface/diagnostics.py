@@ -51,7 +51,8 @@ class PointStatus:
 def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
                  problem: str = '', failure: str = '',
                  extra: tuple[tuple[str, str], ...] = (), received: bool = True,
-                 warm_up: str = '') -> PointStatus:
+                 warm_up: str = '', period: tuple[tuple[str, float], ...] = ()
+                 ) -> PointStatus:
     """
     Status of ``point`` after ``update`` (None: no block yet).
 
@@ -60,7 +61,9 @@ def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
     ``warm_up``, what the estimator still measures) while data arrives and the first
     value is not there yet (WARN if an incident excluded the blocks so far).
     ``failure``: the point cannot be evaluated at all (e.g. a refused sample rate): ERROR.
-    ``extra``: key-values appended (sample rate, mounting).
+    ``extra``: key-values appended (sample rate, mounting). ``period``: the latest closed
+    evaluation period's values by field (``messages.named_period_values``), shown as
+    ``period_<field>`` beside the rolling values.
     """
     name = f'ride_comfort: {point}'
     hardware_id = HARDWARE_ID_PREFIX + point
@@ -95,8 +98,17 @@ def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
               ('block_rms_weighted', f'{update.block_rms:.5f}'),
               ('warming_up', str(update.warming_up).lower()),
               ('valid_blocks', str(update.valid_blocks)),
-              ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}')) + tuple(extra)
+              ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}')) \
+        + tuple((f'period_{key}', _period_text(key, value)) for key, value in period) \
+        + tuple(extra)
     return PointStatus(level, name, message + suffix, hardware_id, values)
+
+
+def _period_text(key: str, value: float) -> str:
+    """Return a period value as a status shows it: a count whole, a stamp to the ms."""
+    if key == 'valid_blocks':
+        return str(int(value))
+    return f'{value:.3f}' if key == 'end_stamp' else f'{value:.4f}'
 
 
 CONDITION_NAME = 'ride_comfort: condition'

@@ -29,11 +29,13 @@ from typing import Any, Sequence
 import numpy as np
 
 from .diagnostics import PointStatus
-from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE, JOINT_STATE_TYPE,
-                     POINT_FIELDS, SPEED_FRAME, SPEED_STEP, SPEED_TYPE, STRING_TYPE)
+from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE, ISO2631_FIELDS,
+                     JOINT_STATE_TYPE, METHOD_FIELDS, POINT_FIELDS, SPEED_FRAME, SPEED_STEP,
+                     SPEED_TYPE, STRING_TYPE)
 from ..bags.cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from ..bags.writer import typestore
 from ..comfort.estimator import ComfortUpdate, ContinuousComfort
+from ..comfort.periods import message_stamp, PeriodValues
 from ..errors import StampError
 from ..model.imu import ImuSamples, NOT_PROVIDED, UNKNOWN
 
@@ -155,6 +157,34 @@ def cc_message(stamp_ns: int, values: Sequence[ContinuousComfort]) -> Any:
     return joint_state(header=header(stamp_ns), name=names,
                        position=np.array([x for c in values for x in c.cc], dtype=float),
                        velocity=np.zeros(0), effort=np.zeros(0))
+
+
+def period_values(period: PeriodValues) -> tuple[float, ...]:
+    """One point's values over a closed period, in the order of topics.METHOD_FIELDS."""
+    v = period.values
+    values = ((v['n_vd'],) + tuple(v['iso2631'][key][axis] for key in ISO2631_FIELDS
+                                   for axis in 'xyz')
+              + tuple(v['sperling_wz'][axis] for axis in 'xyz')
+              + (v['n_mv_en12299'], v['valid_blocks'],
+                 (period.end_ns - period.stamp_ns) / NS))
+    assert len(values) == len(METHOD_FIELDS), 'one value per field'
+    return tuple(map(float, values))
+
+
+def named_period_values(period: PeriodValues) -> tuple[tuple[str, float], ...]:
+    """(field, value) of ``period_values``, and ``end_stamp`` (s): what a status shows."""
+    return tuple(zip(METHOD_FIELDS, period_values(period))) + (('end_stamp',
+                                                                period.end_ns / NS),)
+
+
+def methods_message(periods: Sequence[PeriodValues]) -> Any:
+    """/comfort/methods: JointState stamped with the period's end, names <point>/<field>."""
+    joint_state = typestore().types[JOINT_STATE_TYPE]
+    names = [f'{p.point}/{name}' for p in periods for name in METHOD_FIELDS]
+    values = [x for p in periods for x in period_values(p)]
+    return joint_state(header=header(message_stamp(list(periods))), name=names,
+                       position=np.array(values, dtype=float), velocity=np.zeros(0),
+                       effort=np.zeros(0))
 
 
 def predicted_message(stamp_ns: int, points: Sequence[str], n_mv: Sequence[float]) -> Any:

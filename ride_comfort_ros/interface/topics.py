@@ -41,6 +41,12 @@ the root (``resolve``).
   point's update, ``name`` = ``POINT_FIELDS`` in that fixed order (``n_mv_en12299`` first,
   so ``position[0]``; ``warming_up`` 1/0 and ``valid_blocks``, the count of valid blocks in
   its window, tell a warming-up value from a whole 5-min N_MV).
+* ``/comfort/methods`` (sensor_msgs/msg/JointState), once per closed evaluation period
+  (``comfort.periods``), stamped with the end of its last block: for every point that
+  closed it, ``name`` entries ``<point>/<field>`` for ``METHOD_FIELDS``, values in
+  ``position``: N_VD, ISO 2631-1 a_w rms (m/s^2), VDV (m/s^1.75), MTVV (m/s^2) and crest
+  factor per axis, Sperling's Wz per axis, N_MV over the period, its valid blocks and its
+  duration (s, from the period start to the end of the point's last block in it).
 * ``/comfort/predicted_n_mv`` (sensor_msgs/msg/JointState, transient local): the spectral
   model's eq. (47) value, names ``<point>/n_mv_gaussian``.
 * ``/diagnostics`` (diagnostic_msgs/msg/DiagnosticArray): one status per point, and
@@ -66,6 +72,7 @@ STRING_TYPE = 'std_msgs/msg/String'
 TRACK_TOPIC = '/track/irregularity'
 COMFORT_TOPIC = '/comfort/n_mv'
 CC_TOPIC = '/comfort/cc'
+METHODS_TOPIC = '/comfort/methods'
 PREDICTED_TOPIC = '/comfort/predicted_n_mv'
 DIAGNOSTICS_TOPIC = '/diagnostics'
 CLOCK_TOPIC = '/clock'
@@ -77,6 +84,12 @@ AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
 COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
                   'n_mv_vertical_en12299')
 CC_FIELDS = ('cc_x', 'cc_y', 'cc_z')
+# /comfort/methods: per point and closed evaluation period, in this order (names
+# <point>/<field>; messages.period_values gives the values in it)
+ISO2631_FIELDS = ('a_w_rms', 'vdv', 'mtvv', 'crest_factor')
+METHOD_FIELDS = (('n_vd',) + tuple(f'{key}_{axis}' for key in ISO2631_FIELDS for axis in 'xyz')
+                 + tuple(f'sperling_wz_{axis}' for axis in 'xyz')
+                 + ('n_mv_en12299', 'valid_blocks', 'period_duration'))
 # /comfort/<point>/n_mv: one point's values, in this fixed order (the viewers index them)
 POINT_FIELDS = COMFORT_FIELDS + ('valid_blocks',)
 
@@ -130,6 +143,7 @@ def package_topics(points) -> dict[str, tuple[str, str]]:
     topics.update({TRACK_TOPIC: (JOINT_STATE_TYPE, SENSOR),
                    COMFORT_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
                    CC_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
+                   METHODS_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
                    PREDICTED_TOPIC: (JOINT_STATE_TYPE, LATCHED),
                    DIAGNOSTICS_TOPIC: (DIAGNOSTICS_TYPE, RELIABLE),
                    CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE),

@@ -19,8 +19,10 @@ The topics may come from live drivers, the simulator, or ``ros2 bag play``.
 
 Subscribes to ``imu_topics`` (best effort, sensor-data QoS); publishes ``/comfort/n_mv``
 (sensor_msgs/JointState, see ``topics.py``), ``/comfort/cc`` (continuous comfort, 1 Hz of
-data), ``/comfort/<point>/n_mv`` (sensor_msgs/JointState: one point's values, stamped) and
-``/diagnostics`` (one DiagnosticStatus per point, 1 Hz, STALE when a topic goes silent).
+data), ``/comfort/<point>/n_mv`` (sensor_msgs/JointState: one point's values, stamped),
+``/comfort/methods`` (N_VD, ISO 2631, Sperling per closed evaluation period, as
+``replay --out`` writes it) and ``/diagnostics`` (one DiagnosticStatus per point, 1 Hz,
+STALE when a topic goes silent).
 With ``sample_rate: auto`` the rate is measured from the first 10 s of stamps, with
 ``mounting: auto`` the mounting from the first 120 s; both are then frozen and logged.
 Data problems are logged once per incident with topic and stamp, and never stop the node;
@@ -66,6 +68,7 @@ from .outbox import Outbox, PACE
 from .recorder import never_called, take_all
 from .runner import run
 from ..comfort.estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
+from ..comfort.periods import PeriodStream, PeriodValues
 from ..comfort.stamps import StampChoice
 from ..condition.identification import NAMES, nominal_values, SEGMENT
 from ..condition.monitor import ConditionMonitor
@@ -76,7 +79,7 @@ from ..interface import messages
 from ..interface.diagnostics import condition_status, of_vehicle, point_status
 from ..interface.messages import ImuDecoder
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
-                                DIAGNOSTICS_TYPE, JOINT_STATE_TYPE, node_topic,
+                                DIAGNOSTICS_TYPE, JOINT_STATE_TYPE, METHODS_TOPIC, node_topic,
                                 point_comfort_topic, SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH,
                                 STRING_TYPE)
 from ..model.track import roughness_for
@@ -132,6 +135,8 @@ class ComfortEstimator(Node):
         self._newest: int | None = None
         self.collator = BlockCollator(self.points, p['block_duration'])
         self.cc_collator = BlockCollator(self.points, CC_STEP)
+        self.periods = PeriodStream(self.monitor.histories())
+        self._period: dict[str, PeriodValues] = {}      # each point's latest closed period
         self._failure: dict[str, str] = dict.fromkeys(self.points, '')
         self._reported: dict[str, tuple] = dict.fromkeys(self.points, (None, None, 0))
         self._latest: dict[str, ComfortUpdate] = {}
@@ -166,6 +171,7 @@ class ComfortEstimator(Node):
         self._cc = self._publisher(JointState, CC_TOPIC, OUTPUT_DEPTH)
         self._per_point = {pt: self._publisher(JointState, point_comfort_topic(pt), OUTPUT_DEPTH)
                            for pt in self.points}
+        self._methods = self._publisher(JointState, METHODS_TOPIC, OUTPUT_DEPTH)
         self._diagnostics = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         if self.condition is not None:
             self._condition_publisher = self._publisher(String, CONDITION_TOPIC, LATCHED_QOS)
@@ -292,9 +298,15 @@ class ComfortEstimator(Node):
 
     def _publish(self, updates: list[ComfortUpdate], continuous: list,
                  final: bool = False) -> None:
+        closed = []
         for u in updates:
             self._latest[u.point] = u
             self._outbox.add(self._per_point[u.point], messages.cdr(messages.point_message(u)))
+        for point in dict.fromkeys(u.point for u in updates):
+            closed += self.periods.add(point)       # its history: every block it closed
+        for periods in closed + (self.periods.finish() if final else []):
+            self._period.update((p.point, p) for p in periods)
+            self._outbox.add(self._methods, messages.cdr(messages.methods_message(periods)))
         blocks = self.collator.add(updates) + (self.collator.flush() if final else [])
         for stamp_ns, block in blocks:
             self._outbox.add(self._comfort,
@@ -390,7 +402,9 @@ class ComfortEstimator(Node):
                 point, self._latest.get(point), stale, self._problem[point],
                 self._failure[point] or self.monitor.estimators[point].refusal,
                 self._extra(point), received=arrival is not None,
-                warm_up=self.monitor.estimators[point].warm_up()))
+                warm_up=self.monitor.estimators[point].warm_up(),
+                period=messages.named_period_values(self._period[point])
+                if point in self._period else ()))
         if self.condition is not None:
             statuses.append(condition_status(self._condition,
                                              self.condition.waiting(self._newest)))

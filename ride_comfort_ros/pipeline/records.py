@@ -29,15 +29,18 @@ from ..bags.writer import BagWriter
 from ..comfort.estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
                                  ContinuousComfort, DataIncident, MOUNTING_WINDOW, RATE_WINDOW,
                                  SETTLE_TIME, StepResult)
+from ..comfort.history import BlockHistory
 from ..comfort.mounting import MountingSpec
+from ..comfort.periods import message_stamp, PeriodStream, PeriodValues
 from ..comfort.series import ContinuousSeries, UpdateSeries
 from ..comfort.spectra import WelchSpectrum
 from ..comfort.vibration_dose import crest_warning
 from ..interface import provenance
 from ..interface.diagnostics import point_status
-from ..interface.messages import cc_message, comfort_message, diagnostics_message, point_message
+from ..interface.messages import (cc_message, comfort_message, diagnostics_message,
+                                  methods_message, named_period_values, point_message)
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
-                                JOINT_STATE_TYPE, point_comfort_topic)
+                                JOINT_STATE_TYPE, METHODS_TOPIC, point_comfort_topic)
 
 NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
@@ -79,32 +82,52 @@ class ComfortRecord:
 
 
 class ComfortOutputs:
-    """Writes the estimator's outputs to a bag: /comfort/n_mv and /cc, per point, /diagnostics."""
+    """
+    Writes the estimator's outputs to a bag, as the node publishes them.
 
-    def __init__(self, writer: BagWriter, points: Sequence[str], block_duration: float = 5.0):
+    /comfort/n_mv and /cc, per point, /comfort/methods (a ``PeriodStream`` over the points'
+    ``histories``, each period when the update of its end block is written) and
+    /diagnostics (per block, with each point's latest period).
+    """
+
+    def __init__(self, writer: BagWriter, points: Sequence[str], block_duration: float = 5.0,
+                 *, histories: dict[str, BlockHistory]):
         self.writer = writer
         self.points = list(points)
         writer.add_topic(COMFORT_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(CC_TOPIC, JOINT_STATE_TYPE)
+        writer.add_topic(METHODS_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE)
         for p in self.points:
             writer.add_topic(point_comfort_topic(p), JOINT_STATE_TYPE)
         self.collator = BlockCollator(self.points, block_duration)
         self.cc_collator = BlockCollator(self.points, CC_STEP)
+        self.periods = PeriodStream({p: histories[p] for p in self.points})
         self._latest: dict[str, ComfortUpdate] = {}
+        self._period: dict[str, PeriodValues] = {}
 
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
+        closed = []
         for u in updates:
             self.writer.write(point_comfort_topic(u.point), u.stamp_ns, point_message(u))
+            # the history holds the whole run: a period closes with the update of its end
+            closed += self.periods.add(u.point, u.stamp_ns)
+        self._write_periods(closed)
         self._write(self.collator.add(list(updates)))
         for stamp, latest in self.cc_collator.add(list(continuous)):
             self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
 
     def flush(self) -> None:
+        self._write_periods(self.periods.finish())
         self._write(self.collator.flush())
         for stamp, latest in self.cc_collator.flush():
             self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
+
+    def _write_periods(self, messages: list[list[PeriodValues]]) -> None:
+        for periods in messages:
+            self.writer.write(METHODS_TOPIC, message_stamp(periods), methods_message(periods))
+            self._period.update((p.point, p) for p in periods)
 
     def _write(self, blocks: list[tuple[int, list[ComfortUpdate]]]) -> None:
         for stamp, block in blocks:
@@ -112,7 +135,12 @@ class ComfortOutputs:
             # a message holds only its stamp's updates; the status is each point's latest
             self._latest.update((u.point, u) for u in block)
             self.writer.write(DIAGNOSTICS_TOPIC, stamp, diagnostics_message(
-                stamp, [point_status(p, self._latest.get(p)) for p in self.points]))
+                stamp, [point_status(p, self._latest.get(p), period=self._period_items(p))
+                        for p in self.points]))
+
+    def _period_items(self, point: str) -> tuple[tuple[str, float], ...]:
+        period = self._period.get(point)
+        return named_period_values(period) if period is not None else ()
 
 
 @dataclass(frozen=True)

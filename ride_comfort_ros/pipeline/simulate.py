@@ -83,7 +83,8 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         writer.add_topic(TRACK_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(PREDICTED_TOPIC, JOINT_STATE_TYPE, transient_local=True)
         writer.add_topic(SPEED_TOPIC, SPEED_TYPE)
-        outputs = ComfortOutputs(writer, points, estimator.block_duration)
+        outputs = ComfortOutputs(writer, points, estimator.block_duration,
+                                 histories=monitor.histories())
         writer.write(PREDICTED_TOPIC, START_NS, predicted_message(START_NS, points, predicted))
         done = 0
         try:

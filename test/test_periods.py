@@ -1,0 +1,101 @@
+# Copyright 2026 ride_comfort_ros contributors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The evaluation periods as they close (``PeriodStream``): the values of ``periods``."""
+
+import numpy as np
+from ride_comfort_ros.comfort.estimator import ComfortMonitor
+from ride_comfort_ros.comfort.history import BlockHistory
+from ride_comfort_ros.comfort.method_signals import WIDTH
+from ride_comfort_ros.comfort.mounting import MountingSpec
+from ride_comfort_ros.comfort.periods import message_stamp, PeriodStream
+
+NS = 1_000_000_000
+G = 9.80665
+
+
+def test_the_stream_gives_every_period_of_the_record_bit_for_bit_as_it_closes():
+    # three points at 500 Hz, 1-s blocks, 5-block periods; rear starts 2.5 s late (its
+    # first valid block later than the others': the origin is centre's), front loses 0.6 s
+    # (a gap: its blocks there are excluded). Fed in 0.3-s chunks as the node drains
+    fs, seconds = 500, 22.5
+    points = ('centre', 'front', 'rear')
+    level = MountingSpec(auto=False)      # known to sit level: no 120-s wait
+    monitor = ComfortMonitor(list(points), float(fs), 'en12299', 1.0, 5,
+                             dict.fromkeys(points, level), units='m/s2')
+    stream = PeriodStream(monitor.histories())
+    rng = np.random.default_rng(7)
+    t = 1000 * NS + np.arange(int(seconds * fs)) * (NS // fs)
+    force = np.c_[0.3 * rng.standard_normal(len(t)), 0.2 * rng.standard_normal(len(t)),
+                  G + 0.5 * rng.standard_normal(len(t))]
+    keep = {'centre': np.ones(len(t), bool), 'front': (t < 1011 * NS) | (t >= 1011.6 * NS),
+            'rear': t >= 1002.5 * NS}
+    given = []                  # (newest sample fed, message)
+    chunk = int(0.3 * fs)
+    for lo in range(0, len(t), chunk):
+        for p in points:
+            part = slice(lo, lo + chunk)
+            sel = keep[p][part]
+            monitor.step(p, t[part][sel], force[part][sel])
+            given += [(int(t[part][-1]), m) for m in stream.add(p)]
+    monitor.finish()
+    given += [(None, m) for m in stream.finish()]
+    firsts = [e.first_valid_block_start() for e in monitor.estimators.values()]
+    origin = min(firsts)
+    assert origin == stream.origin() == 1003 * NS       # 3 s of settling, then valid
+    for p in points:
+        offline = monitor.estimators[p].periods(origin)
+        streamed = [v.values for _, m in given for v in m if v.point == p]
+        assert len(offline) == 4 and len(streamed) == 4, (p, len(offline), len(streamed))
+        # the same rows through the same code: equal to the last bit (NaN equal to NaN)
+        np.testing.assert_equal(streamed, offline)
+    # one message per period with every point; the whole ones while the data came, right
+    # after the block at their end closed (a sample past it arrived), the partial one at
+    # the end: [1003, 1008), [1008, 1013), [1013, 1018), [1018, 1023) cut at 1022 s (the
+    # data end at 1022.5 s: the block 1022-1023 is dropped)
+    assert [[v.point for v in m] for _, m in given] == [list(points)] * 4
+    assert [message_stamp(m) for _, m in given] == [s * NS for s in (1008, 1013, 1018, 1022)]
+    for newest, m in given[:3]:
+        assert message_stamp(m) < newest <= message_stamp(m) + int(0.3 * NS), newest
+    assert given[3][0] is None
+    # front's gap at 1011 s: the block it touches and the 3 s of settling after it are
+    # excluded (blocks ending 1011-1015 s), 2 valid of 5 in its second period, 3 in its third;
+    # rear valid from its block ending 1007 s (2 in the first period)
+    assert [[v.values['valid_blocks'] for v in m] for _, m in given] == \
+        [[5, 5, 2], [5, 2, 5], [5, 3, 5], [4, 4, 4]]
+    # the methods are there: 0.5 m/s^2 white noise on z weighted is well under it
+    assert 0.05 < given[0][1][0].values['iso2631']['a_w_rms']['z'] < 0.5
+
+
+def test_a_point_that_stops_does_not_hold_the_others_and_comes_once_at_the_end():
+    # a closes [10, 12) with its block at 12; b is inside it (newest block 11): waited for.
+    # Then b stops: at a's block 14 (a period further) [10, 12) and [12, 14) go without b,
+    # and b's values of [10, 12), cut at 11 s, follow at the end in a message of their own
+    a, b = BlockHistory(NS, 2), BlockHistory(NS, 2)     # 1-s blocks, 2-s periods
+    stream = PeriodStream({'a': a, 'b': b})
+    b.append(11 * NS, np.full(3, 0.1), True, np.zeros(WIDTH), 500)
+    assert stream.add('b') == []
+    for end in (11, 12):
+        a.append(end * NS, np.full(3, 0.2), True, np.zeros(WIDTH), 500)
+    assert stream.add('a') == []                  # b is inside [10, 12): it is waited for
+    for end in (13, 14):
+        a.append(end * NS, np.full(3, 0.2), True, np.zeros(WIDTH), 500)
+    out = stream.add('a')
+    assert [[(v.point, v.stamp_ns // NS, v.end_ns // NS) for v in m] for m in out] == \
+        [[('a', 10, 12)], [('a', 12, 14)]]
+    assert stream.origin() == 10 * NS
+    out = stream.finish()
+    assert [[(v.point, v.stamp_ns // NS, v.end_ns // NS) for v in m] for m in out] == \
+        [[('b', 10, 11)]]
+    assert out[0][0].values['valid_blocks'] == 1
