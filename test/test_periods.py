@@ -14,7 +14,10 @@
 
 """The evaluation periods as they close (``PeriodStream``): the values of ``periods``."""
 
+import math
+
 import numpy as np
+import pytest
 from ride_comfort_ros.comfort.estimator import ComfortMonitor
 from ride_comfort_ros.comfort.history import BlockHistory
 from ride_comfort_ros.comfort.method_signals import WIDTH
@@ -99,3 +102,71 @@ def test_a_point_that_stops_does_not_hold_the_others_and_comes_once_at_the_end()
     assert [[(v.point, v.stamp_ns // NS, v.end_ns // NS) for v in m] for m in out] == \
         [[('b', 10, 11)]]
     assert out[0][0].values['valid_blocks'] == 1
+
+
+def test_replay_out_bag_holds_one_methods_message_per_period_with_replays_values(tmp_path):
+    # 20.5 s of a level sensor on two points, 0.5 m/s^2 at 4 Hz vertical; 1-s blocks,
+    # 5-block periods from the first valid block (3 s of settling): [1003, 1008),
+    # [1008, 1013), [1013, 1018), [1018, 1023) cut at 1020 s (the block 1020-1021 is not
+    # reached). The bag ComfortOutputs writes (replay --out) holds each once, with the
+    # values replay reports per period (record.periods, conclude's), float64 exactly
+    from ride_comfort_ros.bags.writer import BagWriter, typestore
+    from ride_comfort_ros.interface.messages import ImuEncoder
+    from ride_comfort_ros.model.imu import ImuSamples
+    from ride_comfort_ros.pipeline.records import EstimatorSettings
+    from ride_comfort_ros.pipeline.replay import replay
+    from rosbags.rosbag2 import Reader
+    points = ('centre', 'rear')
+    topics = [f'/carbody/{p}/imu' for p in points]
+    t = 1000 * NS + np.arange(int(20.5 * 500)) * 2_000_000
+    force = np.zeros((len(t), 3))
+    force[:, 2] = G + 0.5 * np.sin(2 * np.pi * 4.0 * (t - t[0]) / NS)
+    with BagWriter(tmp_path / 'in') as writer:
+        for p, topic in zip(points, topics):
+            writer.add_topic(topic, 'sensor_msgs/msg/Imu')
+            writer.write_rows(topic, t, ImuEncoder(p).encode(
+                t, ImuSamples(force, np.zeros_like(force))))
+    settings = EstimatorSettings(sample_rate=500.0, block_duration=1.0, evaluation_blocks=5,
+                                 mountings=(MountingSpec(auto=False),), units='m/s2')
+    record = replay(tmp_path / 'in', topics, points, settings, out_bag=tmp_path / 'out')
+    with Reader(tmp_path / 'out') as reader:
+        def read(topic):
+            conns = [c for c in reader.connections if c.topic == topic]
+            return [typestore().deserialize_cdr(d, c.msgtype)
+                    for c, _, d in reader.messages(connections=conns)]
+        methods, diagnostics = read('/comfort/methods'), read('/diagnostics')
+    stamps = [m.header.stamp.sec * NS + m.header.stamp.nanosec for m in methods]
+    assert stamps == [s * NS for s in (1008, 1013, 1018, 1020)]
+    for k, message in enumerate(methods):
+        got = dict(zip(message.name, message.position))
+        expected = {}
+        for p in points:
+            period = record.periods[p][k]
+            iso = period['iso2631']
+            expected.update({f'{p}/n_vd': period['n_vd'],
+                             f'{p}/n_mv_en12299': period['n_mv_en12299'],
+                             f'{p}/valid_blocks': period['valid_blocks'],
+                             f'{p}/period_duration':
+                                 (period['period_end'] - period['period_start']) / NS})
+            expected.update({f'{p}/{key}_{axis}': iso[key][axis] for axis in 'xyz'
+                             for key in ('a_w_rms', 'vdv', 'mtvv', 'crest_factor')})
+            expected.update({f'{p}/sperling_wz_{axis}': period['sperling_wz'][axis]
+                             for axis in 'xyz'})
+        assert sorted(got) == sorted(expected)
+        np.testing.assert_equal([got[n] for n in sorted(got)],
+                                [float(expected[n]) for n in sorted(got)])
+    last = dict(zip(methods[-1].name, methods[-1].position))
+    assert [last['centre/valid_blocks'], last['centre/period_duration']] == [2.0, 2.0]
+    # a steady sine: crest factor sqrt(2), MTVV = a_w rms (a 1-s window holds 4 whole
+    # periods); 0.5 % covers the digital weighting at 500 Hz, as in test_comfort_methods
+    first = dict(zip(methods[0].name, methods[0].position))
+    assert first['rear/crest_factor_z'] == pytest.approx(math.sqrt(2), rel=0.005)
+    assert first['rear/mtvv_z'] == pytest.approx(first['rear/a_w_rms_z'], rel=0.005)
+    # the status written with the block that closed a period shows that period
+    at = {m.header.stamp.sec: {s.name: dict((v.key, v.value) for v in s.values)
+                               for s in m.status} for m in diagnostics}
+    centre = at[1013]['ride_comfort: centre']
+    assert centre['period_end_stamp'] == '1013.000' and centre['period_valid_blocks'] == '5'
+    assert float(centre['period_vdv_z']) == pytest.approx(
+        record.periods['centre'][1]['iso2631']['vdv']['z'], abs=5e-5)   # printed to 4 places
+    assert 'period_n_vd' not in at[1007]['ride_comfort: centre']      # before the first

@@ -105,15 +105,15 @@ class ComfortOutputs:
         self.periods = PeriodStream({p: histories[p] for p in self.points})
         self._latest: dict[str, ComfortUpdate] = {}
         self._period: dict[str, PeriodValues] = {}
+        self._unshown: list[PeriodValues] = []         # closed, not yet in a status
 
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
-        closed = []
         for u in updates:
             self.writer.write(point_comfort_topic(u.point), u.stamp_ns, point_message(u))
-            # the history holds the whole run: a period closes with the update of its end
-            closed += self.periods.add(u.point, u.stamp_ns)
-        self._write_periods(closed)
+            # the history may hold the whole run: a period closes with the update of its
+            # end block (whatever the batch), and the statuses from that block on show it
+            self._write_periods(self.periods.add(u.point, u.stamp_ns))
         self._write(self.collator.add(list(updates)))
         for stamp, latest in self.cc_collator.add(list(continuous)):
             self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
@@ -127,13 +127,17 @@ class ComfortOutputs:
     def _write_periods(self, messages: list[list[PeriodValues]]) -> None:
         for periods in messages:
             self.writer.write(METHODS_TOPIC, message_stamp(periods), methods_message(periods))
-            self._period.update((p.point, p) for p in periods)
+            self._unshown += periods
 
     def _write(self, blocks: list[tuple[int, list[ComfortUpdate]]]) -> None:
         for stamp, block in blocks:
             self.writer.write(COMFORT_TOPIC, stamp, comfort_message(stamp, block))
             # a message holds only its stamp's updates; the status is each point's latest
             self._latest.update((u.point, u) for u in block)
+            # and its latest period closed by this block (a batch may close later ones too)
+            shown = [p for p in self._unshown if p.end_ns <= stamp]
+            self._period.update((p.point, p) for p in shown)
+            self._unshown = [p for p in self._unshown if p.end_ns > stamp]
             self.writer.write(DIAGNOSTICS_TOPIC, stamp, diagnostics_message(
                 stamp, [point_status(p, self._latest.get(p), period=self._period_items(p))
                         for p in self.points]))
