@@ -163,7 +163,7 @@ def test_replay_out_bag_holds_one_methods_message_per_period_with_replays_values
     assert first['rear/crest_factor_z'] == pytest.approx(math.sqrt(2), rel=0.005)
     assert first['rear/mtvv_z'] == pytest.approx(first['rear/a_w_rms_z'], rel=0.005)
     # the status written with the block that closed a period shows that period
-    at = {m.header.stamp.sec: {s.name: dict((v.key, v.value) for v in s.values)
+    at = {m.header.stamp.sec: {s.name: {v.key: v.value for v in s.values}
                                for s in m.status} for m in diagnostics}
     centre = at[1013]['ride_comfort: centre']
     assert centre['period_end_stamp'] == '1013.000' and centre['period_valid_blocks'] == '5'
