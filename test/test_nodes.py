@@ -40,6 +40,8 @@ from rclpy.parameter import Parameter  # noqa: E402, I100
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402, I100
 from sensor_msgs.msg import Imu, JointState  # noqa: E402, I100
 
+from ride_comfort_ros.comfort.estimator import ComfortMonitor  # noqa: E402, I100
+from ride_comfort_ros.comfort.mounting import MountingSpec  # noqa: E402, I100
 from ride_comfort_ros.comfort.weighting import weighting_magnitude  # noqa: E402, I100
 from ride_comfort_ros.errors import ParameterError, RateError  # noqa: E402, I100
 from ride_comfort_ros.nodes.comfort_estimator import ComfortEstimator  # noqa: E402, I100
@@ -82,6 +84,9 @@ class Probe:
         self.cc = []
         self.node.create_subscription(JointState, f'{ns}/comfort/n_mv', self.comfort.append, 10)
         self.node.create_subscription(JointState, f'{ns}/comfort/cc', self.cc.append, 10)
+        self.methods = []
+        self.node.create_subscription(JointState, f'{ns}/comfort/methods', self.methods.append,
+                                      10)
         self.node.create_subscription(DiagnosticArray, '/diagnostics',
                                       self.diagnostics.append, 10)
         self.node.create_subscription(JointState, f'{ns}/track/irregularity', self.track.append,
@@ -243,8 +248,13 @@ def test_end_of_input_publishes_every_block_the_estimator_closed(context):
     # issue 19: 6 s of data in 1-s blocks. Blocks 1001..1005 close as data arrive; 1006
     # (its last sample 2 ms before its end) only when the input ends, as replay's finish
     # closes it. After end_input (the stop) every block of every point is out, each once,
-    # under its own stamp
-    estimator, probe = estimator_node(context, stale_timeout=30.0), Probe(context)
+    # under its own stamp.
+    # /comfort/methods: with 2-block periods from the first valid block (1003 s, after 3 s of
+    # settling), [1003, 1005) closes with the block ending 1005 while data come, [1005,
+    # 1007) at the stop, cut at 1006 s; each once, with the values of the same samples
+    # offline (bit for bit: the same code on the same samples, float64 on the wire)
+    estimator = estimator_node(context, stale_timeout=30.0, evaluation_blocks=2)
+    probe = Probe(context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(estimator)
     executor.add_node(probe.node)
@@ -259,10 +269,33 @@ def test_end_of_input_publishes_every_block_the_estimator_closed(context):
     assert spin_until(executor, lambda: len(published()) >= 15)
     spin_until(executor, lambda: False, timeout=0.5)
     assert sorted(published()) == [(s, p) for s in range(1001, 1006) for p in sorted(POINTS)]
+    assert [m.header.stamp.sec for m in probe.methods] == [1005]
     estimator.end_input()
-    assert spin_until(executor, lambda: len(published()) >= 18, timeout=10)
+    assert spin_until(executor, lambda: len(published()) >= 18 and len(probe.methods) >= 2,
+                      timeout=10)
     spin_until(executor, lambda: False, timeout=0.5)
     assert sorted(published()) == [(s, p) for s in range(1001, 1007) for p in sorted(POINTS)]
+    assert [m.header.stamp.sec for m in probe.methods] == [1005, 1006]
+    offline = ComfortMonitor(list(POINTS), 500.0, 'en12299', 1.0, 2,
+                             dict.fromkeys(POINTS, MountingSpec(auto=False)), units='m/s2')
+    t = 1000 * NS + np.arange(6 * 500) * 2_000_000
+    z = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - t[0]) / NS)       # what stream() sends
+    for p in POINTS:
+        offline.step(p, t, np.c_[np.zeros((len(t), 2)), z])
+    offline.finish()
+    for k, message in enumerate(probe.methods):
+        live = dict(zip(message.name, message.position))
+        for p in POINTS:
+            period = offline.estimators[p].periods(1003 * NS)[k]
+            assert [live[f'{p}/{key}'] for key in ('n_vd', 'vdv_z', 'sperling_wz_z',
+                                                   'crest_factor_z', 'valid_blocks')] == \
+                [period['n_vd'], period['iso2631']['vdv']['z'], period['sperling_wz']['z'],
+                 period['iso2631']['crest_factor']['z'], period['valid_blocks']]
+    assert [dict(zip(m.name, m.position))['rear/valid_blocks'] for m in probe.methods] == [2, 1]
+    # the statuses after the stop show each point's latest period
+    status = {s.name: {v.key: v.value for v in s.values} for s in probe.diagnostics[-1].status}
+    assert status['ride_comfort: front']['period_end_stamp'] == '1006.000'
+    assert status['ride_comfort: front']['period_valid_blocks'] == '1'
     executor.shutdown()
     estimator.destroy_node()
 
@@ -274,7 +307,6 @@ def test_a_default_depth_subscriber_gets_every_block_of_the_warm_up_burst(contex
     # 124). Now each one arrives:
     # as many /comfort/n_mv stamps, /comfort/centre/n_mv values and /comfort/cc seconds as
     # the estimator closes offline on the same samples
-    from ride_comfort_ros.comfort.estimator import ComfortMonitor
     from ride_comfort_ros.interface.messages import ImuEncoder
     from ride_comfort_ros.model.imu import ImuSamples
     estimator = estimator_node(context, mounting=['auto'], stale_timeout=30.0)
