@@ -34,18 +34,20 @@ def test_a_users_config_keeps_its_mounting_and_has_its_topics_recorded(tmp_path)
     assert not is_package_config(str(copy))
     topics = recorded_topics(str(user))
     assert {'/imu/data', '/comfort/cab/n_mv', '/comfort/n_mv', '/carbody/centre/imu',
-            '/diagnostics', '/clock'} <= set(topics)
+            '/comfort/methods', '/diagnostics', '/clock'} <= set(topics)
     assert len(topics) == len(set(topics))
     package = recorded_topics(str(default_config_path()))
-    assert len(package) == 14 and '/comfort/rear/n_mv' in package   # the former fixed list
+    # the former fixed list, and /comfort/methods (issue 22)
+    assert len(package) == 15 and {'/comfort/rear/n_mv', '/comfort/methods'} <= set(package)
 
 
 def test_in_a_namespace_the_recorder_records_the_namespaced_topics_and_the_global_ones():
     # issue 20, 1: under namespace:=veh1 every topic moves with the nodes except
     # /diagnostics and /clock; an absolute imu topic of a user stays where it is
     topics = recorded_topics(str(default_config_path()), '/veh1')
-    assert len(topics) == 14
+    assert len(topics) == 15
     assert {'/veh1/carbody/centre/imu', '/veh1/comfort/n_mv', '/veh1/comfort/rear/n_mv',
+            '/veh1/comfort/methods',
             '/veh1/track/irregularity', '/veh1/vehicle/speed', '/diagnostics',
             '/clock'} <= set(topics)
     assert not [t for t in topics if t.startswith('/comfort') or t.startswith('/carbody')]

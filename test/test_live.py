@@ -93,6 +93,9 @@ def test_run_contract(tmp_path):
     assert len(set(_stamps(bag, '/comfort/n_mv'))) == 12 and counts['/diagnostics'] >= 5, \
         counts
     assert counts['/comfort/predicted_n_mv'] == 1
+    # 60 s is less than one 5-min evaluation period: /comfort/methods has the one period,
+    # cut short, that the stop closed (issue 22)
+    assert counts['/comfort/methods'] == 1, counts
     replayed = subprocess.run(CLI + ['replay', str(bag), '--json'], capture_output=True,
                               text=True, timeout=300)
     values = json.loads(replayed.stdout)

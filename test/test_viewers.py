@@ -22,13 +22,14 @@ import xml.etree.ElementTree as ElementTree
 
 import pytest
 from ride_comfort_ros.comfort.estimator import ComfortUpdate, ContinuousComfort
+from ride_comfort_ros.comfort.periods import PeriodValues
 from ride_comfort_ros.config.parameters import default_config_path, ESTIMATOR_NODE, load_config
 from ride_comfort_ros.interface import messages, viewers
 from ride_comfort_ros.interface.diagnostics import of_vehicle, point_status
 from ride_comfort_ros.interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC,
                                                FLOAT64_TYPE, IMU_TYPE, JOINT_STATE_TYPE,
-                                               package_topics, point_comfort_topic,
-                                               PREDICTED_TOPIC)
+                                               METHODS_TOPIC, package_topics,
+                                               point_comfort_topic, PREDICTED_TOPIC)
 from ride_comfort_ros.model.vehicle import POINT_NAMES
 import yaml
 
@@ -48,7 +49,18 @@ def _joint_names() -> dict[str, list[str]]:
     own = {point_comfort_topic(p): list(messages.point_message(
         update.__class__(**{**update.__dict__, 'point': p})).name) for p in POINT_NAMES}
     return {COMFORT_TOPIC: list(comfort.name), CC_TOPIC: list(cc.name),
-            PREDICTED_TOPIC: list(predicted.name), **own}
+            PREDICTED_TOPIC: list(predicted.name), METHODS_TOPIC: _methods_names(POINT_NAMES),
+            **own}
+
+
+def _methods_names(points) -> list[str]:
+    """Return the names of a /comfort/methods message of ``points``, from its codec."""
+    values = {'n_vd': 1.0, 'n_mv_en12299': 1.0, 'valid_blocks': 60,
+              'iso2631': {k: dict.fromkeys('xyz', 0.1)
+                          for k in ('a_w_rms', 'vdv', 'mtvv', 'crest_factor')},
+              'sperling_wz': dict.fromkeys('xyz', 2.0)}
+    return list(messages.methods_message([PeriodValues(p, 0, 300 * 10 ** 9, values)
+                                          for p in points]).name)
 
 
 NAMES = _joint_names()
@@ -59,7 +71,7 @@ FIELDS = {FLOAT64_TYPE: {'data'}, IMU_TYPE: {f'{v}.{a}' for v in VECTORS for a i
 def test_foxglove_layout_paths_exist():
     layout = json.loads((ROOT / 'viewers' / 'foxglove_layout.json').read_text())
     entries = [p for panel in layout['configById'].values() for p in panel.get('paths', [])]
-    assert len(entries) == 12
+    assert len(entries) == 18
     for entry in entries:
         path = entry['value']
         topic, field = re.fullmatch(r'(/[\w/]+)\.(.+)', path).groups()
@@ -78,6 +90,10 @@ def test_foxglove_layout_paths_exist():
     cc = [p['value'] for p in layout['configById']['Plot!cc']['paths']]
     assert [NAMES[CC_TOPIC][int(re.search(r'\[(\d+)\]', v).group(1))] for v in cc] == \
         [f'{p}/cc_z' for p in POINT_NAMES]
+    # the methods plot: N_VD and Wz_z of each point, by index into /comfort/methods
+    methods = [p['value'] for p in layout['configById']['Plot!methods']['paths']]
+    assert [NAMES[METHODS_TOPIC][int(re.search(r'\[(\d+)\]', v).group(1))] for v in methods] == \
+        [f'{p}/{f}' for f in ('n_vd', 'sperling_wz_z') for p in POINT_NAMES]
     predicted = [p for p in layout['configById']['Plot!nmv']['paths'] if 'predicted' in p['value']]
     assert [NAMES[PREDICTED_TOPIC][int(re.search(r'\[(\d+)\]', p['value']).group(1))]
             for p in predicted] == [f'{p}/n_mv_gaussian' for p in POINT_NAMES]
@@ -90,7 +106,7 @@ def test_foxglove_layout_paths_exist():
 def test_plotjuggler_layout_curves_exist():
     root = ElementTree.parse(ROOT / 'viewers' / 'plotjuggler_layout.xml').getroot()
     curves = [c.get('name') for c in root.iter('curve')]
-    assert len(curves) == 12
+    assert len(curves) == 18
     for name in curves:
         topic = next(t for t in TOPICS if name.startswith(t + '/'))
         rest = name[len(topic) + 1:]
@@ -131,17 +147,26 @@ def test_a_layout_follows_a_users_points_and_namespace():
              for p in panel.get('paths', [])}
     cc = messages.cc_message(0, [ContinuousComfort(p, 0, (0.0, 0.0, 0.0)) for p in points])
     index = {p: list(cc.name).index(f'{p}/cc_z') for p in points}      # from the codec
+    names = _methods_names(points)
+    at = {(p, f): names.index(f'{p}/{f}') for p in points for f in ('n_vd', 'sperling_wz_z')}
     assert paths == {'N_MV cab': '/veh1/comfort/cab/n_mv.position[0]',
                      'N_MV seat': '/veh1/comfort/seat/n_mv.position[0]',
                      'Cc_z cab': f"/veh1/comfort/cc.position[{index['cab']}]",
                      'Cc_z seat': f"/veh1/comfort/cc.position[{index['seat']}]",
                      'f_z cab': '/imu/data.linear_acceleration.z',
-                     'f_z seat': '/veh1/seat/imu.linear_acceleration.z'}
+                     'f_z seat': '/veh1/seat/imu.linear_acceleration.z',
+                     **{f'{label} {p}': f'/veh1/comfort/methods.position[{at[p, f]}]'
+                        for p in points for f, label in (('n_vd', 'N_VD'),
+                                                         ('sperling_wz_z', 'Wz_z'))}}
     assert index == {'cab': 2, 'seat': 5}
     curves = [c.get('name') for c in ElementTree.fromstring(viewers.plotjuggler_layout(
         points, topics, (), '/veh1')).iter('curve')]
     assert curves == ['/veh1/comfort/cab/n_mv/n_mv_en12299/position',
                       '/veh1/comfort/seat/n_mv/n_mv_en12299/position',
+                      '/veh1/comfort/methods/cab/n_vd/position',
+                      '/veh1/comfort/methods/seat/n_vd/position',
+                      '/veh1/comfort/methods/cab/sperling_wz_z/position',
+                      '/veh1/comfort/methods/seat/sperling_wz_z/position',
                       '/veh1/comfort/cc/cab/cc_z/position', '/veh1/comfort/cc/seat/cc_z/position',
                       '/imu/data/linear_acceleration/z', '/veh1/seat/imu/linear_acceleration/z']
 

@@ -5,7 +5,7 @@
  <tabbed_widget name="Main Window" parent="main_window">
   <Tab tab_name="ride comfort" containers="1">
    <Container>
-    <DockSplitter orientation="-" sizes="0.333333;0.333333;0.333333" count="3">
+    <DockSplitter orientation="-" sizes="0.25;0.25;0.25;0.25" count="4">
         <DockArea name="N_MV EN 12299 and predicted (classes change at 1, 2, 4, 5)">
          <plot mode="TimeSeries" style="Lines" flip_x="false" flip_y="false">
           <range left="0" right="1" top="1" bottom="0"/>
@@ -16,6 +16,18 @@
            <curve name="/comfort/predicted_n_mv/centre/n_mv_gaussian/position" color="#1f77b4"/>
            <curve name="/comfort/predicted_n_mv/front/n_mv_gaussian/position" color="#ff7f0e"/>
            <curve name="/comfort/predicted_n_mv/rear/n_mv_gaussian/position" color="#2ca02c"/>
+         </plot>
+        </DockArea>
+        <DockArea name="per 5-min evaluation period: N_VD (EN 12299 complete method), Sperling Wz_z">
+         <plot mode="TimeSeries" style="Lines" flip_x="false" flip_y="false">
+          <range left="0" right="1" top="1" bottom="0"/>
+          <limitY/>
+           <curve name="/comfort/methods/centre/n_vd/position" color="#1f77b4"/>
+           <curve name="/comfort/methods/front/n_vd/position" color="#ff7f0e"/>
+           <curve name="/comfort/methods/rear/n_vd/position" color="#2ca02c"/>
+           <curve name="/comfort/methods/centre/sperling_wz_z/position" color="#1f77b4"/>
+           <curve name="/comfort/methods/front/sperling_wz_z/position" color="#ff7f0e"/>
+           <curve name="/comfort/methods/rear/sperling_wz_z/position" color="#2ca02c"/>
          </plot>
         </DockArea>
         <DockArea name="Cc_z [m/s2]">

@@ -21,7 +21,8 @@ they are); ``ride-comfort viewers`` writes them for any config, so a layout name
 user's points and topics (``/imu/data``, ``cab``) instead of the simulated car's. Every
 value is looked up by name where the viewer can (PlotJuggler parses JointState names), and
 by an index the message layout fixes where it cannot (Foxglove: ``POINT_FIELDS`` and the
-order of points and ``CC_FIELDS`` in ``/comfort/cc``).
+order of points and ``CC_FIELDS`` in ``/comfort/cc``, of ``METHOD_FIELDS`` in
+``/comfort/methods``: a message with every point, as each period's is unless one lags).
 """
 
 from __future__ import annotations
@@ -29,13 +30,16 @@ from __future__ import annotations
 import json
 from typing import Any, Sequence
 
-from .topics import (CC_FIELDS, CC_TOPIC, DIAGNOSTICS_TOPIC, node_topic, point_comfort_topic,
-                     POINT_FIELDS, PREDICTED_TOPIC, resolve)
+from .topics import (CC_FIELDS, CC_TOPIC, DIAGNOSTICS_TOPIC, METHOD_FIELDS, METHODS_TOPIC,
+                     node_topic, point_comfort_topic, POINT_FIELDS, PREDICTED_TOPIC, resolve)
 
 COLORS = ('#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2',
           '#7f7f7f', '#bcbd22', '#17becf')
 NMV_TITLE = ('N_MV (EN 12299, 5-min window): very good < 1 < good < 2 < acceptable < 4 < '
              'poor < 5 < very poor')
+METHODS_TITLE = 'per 5-min evaluation period: N_VD (EN 12299 complete method), Sperling Wz_z'
+# the /comfort/methods values the viewers plot: (field, label)
+PLOTTED_METHODS = (('n_vd', 'N_VD'), ('sperling_wz_z', 'Wz_z'))
 
 
 def _colors(points: Sequence[str]) -> dict[str, str]:
@@ -75,11 +79,16 @@ def foxglove_layout(points: Sequence[str], imu_topics: Sequence[str],
             for p in points if p in predicted_points]
     cc = [path(f'{_name(CC_TOPIC, namespace)}.position[{i * len(CC_FIELDS) + cc_z}]',
                f'Cc_z {p}', p) for i, p in enumerate(points)]
+    methods = [path(f'{_name(METHODS_TOPIC, namespace)}.position['
+                    f'{i * len(METHOD_FIELDS) + METHOD_FIELDS.index(field)}]', f'{label} {p}', p,
+                    **({'lineSize': 0.5} if field != 'n_vd' else {}))
+               for field, label in PLOTTED_METHODS for i, p in enumerate(points)]
     acc = [path(f'{resolve(t, namespace)}.linear_acceleration.z', f'f_z {p}', p)
            for p, t in zip(points, imu_topics)]
     return {
         'configById': {
             'Plot!nmv': plot(NMV_TITLE, nmv, minYValue=0, maxYValue=5),
+            'Plot!methods': plot(METHODS_TITLE, methods, minYValue=0),
             'Plot!cc': plot('Cc_z, 5-s weighted rms every second [m/s²]', cc, minYValue=0),
             'Plot!acc': plot('vertical specific force [m/s²]', acc),
             'DiagnosticSummary!diag': {'topicToRender': DIAGNOSTICS_TOPIC, 'pinnedIds': [],
@@ -88,9 +97,11 @@ def foxglove_layout(points: Sequence[str], imu_topics: Sequence[str],
         'globalVariables': {}, 'userNodes': {}, 'playbackConfig': {'speed': 1},
         'layout': {'direction': 'row', 'splitPercentage': 70,
                    'first': {'direction': 'column', 'first': 'Plot!nmv',
-                             'second': {'direction': 'column', 'first': 'Plot!cc',
-                                        'second': 'Plot!acc'},
-                             'splitPercentage': 45},
+                             'second': {'direction': 'column', 'first': 'Plot!methods',
+                                        'second': {'direction': 'column', 'first': 'Plot!cc',
+                                                   'second': 'Plot!acc'},
+                                        'splitPercentage': 30},
+                             'splitPercentage': 35},
                    'second': 'DiagnosticSummary!diag'}}
 
 
@@ -108,6 +119,8 @@ def plotjuggler_layout(points: Sequence[str], imu_topics: Sequence[str],
     nmv += [(f'{_name(PREDICTED_TOPIC, namespace)}/{p}/n_mv_gaussian/position', p)
             for p in points if p in predicted_points]
     cc = [(f'{_name(CC_TOPIC, namespace)}/{p}/cc_z/position', p) for p in points]
+    methods = [(f'{_name(METHODS_TOPIC, namespace)}/{p}/{field}/position', p)
+               for field, _ in PLOTTED_METHODS for p in points]
     acc = [(f'{resolve(t, namespace)}/linear_acceleration/z', p)
            for p, t in zip(points, imu_topics)]
 
@@ -127,9 +140,10 @@ def plotjuggler_layout(points: Sequence[str], imu_topics: Sequence[str],
             ' <tabbed_widget name="Main Window" parent="main_window">\n'
             '  <Tab tab_name="ride comfort" containers="1">\n'
             '   <Container>\n'
-            '    <DockSplitter orientation="-" sizes="0.333333;0.333333;0.333333" count="3">\n'
+            '    <DockSplitter orientation="-" sizes="0.25;0.25;0.25;0.25" count="4">\n'
             + area('N_MV EN 12299 and predicted (classes change at 1, 2, 4, 5)', nmv,
                    '<limitY min="0" max="5"/>')
+            + area(METHODS_TITLE, methods, '<limitY/>')
             + area('Cc_z [m/s2]', cc, '<limitY/>')
             + area('vertical specific force [m/s2]', acc, '<limitY/>')
             + '    </DockSplitter>\n'
