@@ -88,3 +88,30 @@ def test_the_level_is_health_not_the_comfort_class():
         assert status.level == OK and dict(status.values)['comfort_class_en12299'] == cls
         assert f'({cls})' in status.message
         assert point_status('centre', u, problem='gap at 1001.000 s').level == WARN
+
+
+def test_a_status_shows_the_latest_period_after_the_rolling_values():
+    # the key-values of /comfort/methods' layout, prefixed period_, between the rolling
+    # values and the rate/mounting extras: a count whole, the stamp to the ms, the rest to
+    # 4 places (what a monitor's rule compares)
+    from ride_comfort_ros.comfort.estimator import ComfortUpdate
+    from ride_comfort_ros.comfort.periods import PeriodValues
+    from ride_comfort_ros.interface.messages import named_period_values
+    from ride_comfort_ros.interface.topics import METHOD_FIELDS
+    values = {'n_vd': 1.23456, 'n_mv_en12299': 1.5, 'valid_blocks': 60,
+              'iso2631': {k: {'x': 0.01, 'y': 0.02, 'z': 0.123456}
+                          for k in ('a_w_rms', 'vdv', 'mtvv', 'crest_factor')},
+              'sperling_wz': {'x': 1.0, 'y': 1.5, 'z': 2.25}}
+    period = PeriodValues('centre', 1003 * NS, 1303 * NS, values)
+    u = ComfortUpdate('centre', 1305 * NS, 0.3, 1.2, 1.2, False, 60)
+    status = point_status('centre', u, extra=(('sample_rate', '500'),),
+                          period=named_period_values(period))
+    keys = [k for k, _ in status.values]
+    shown = dict(status.values)
+    assert keys[keys.index('block_end_stamp') + 1:] == \
+        [f if f == 'period_duration' else f'period_{f}' for f in METHOD_FIELDS] + \
+        ['period_end_stamp', 'sample_rate']
+    assert [shown[k] for k in ('period_n_vd', 'period_vdv_z', 'period_sperling_wz_y',
+                               'period_valid_blocks', 'period_duration',
+                               'period_end_stamp')] == \
+        ['1.2346', '0.1235', '1.5000', '60', '300.0000', '1303.000']

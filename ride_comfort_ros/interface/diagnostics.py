@@ -99,9 +99,14 @@ def point_status(point: str, update: ComfortUpdate | None, stale: bool = False,
               ('warming_up', str(update.warming_up).lower()),
               ('valid_blocks', str(update.valid_blocks)),
               ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}')) \
-        + tuple((f'period_{key}', _period_text(key, value)) for key, value in period) \
+        + tuple((_period_key(key), _period_text(key, value)) for key, value in period) \
         + tuple(extra)
     return PointStatus(level, name, message + suffix, hardware_id, values)
+
+
+def _period_key(field: str) -> str:
+    """Return a period field's status key: ``period_<field>`` (``period_duration`` as it is)."""
+    return field if field.startswith('period_') else f'period_{field}'
 
 
 def _period_text(key: str, value: float) -> str:
