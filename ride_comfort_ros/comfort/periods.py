@@ -67,25 +67,35 @@ class PeriodStream:
         self._seen = dict.fromkeys(self.points, 0)      # rows a point has closed so far
         self._done = dict.fromkeys(self.points, 0)      # rows in periods already given
         self._origin: int | None = None                 # fixed once a period closed
+        self._first: dict[str, int | None] = dict.fromkeys(self.points)   # first valid start
+        self._looked = dict.fromkeys(self.points, 0)    # rows searched for it
         self._pending: dict[int, dict[str, PeriodValues]] = {}     # start -> point -> values
 
     def origin(self) -> int | None:
         """Return where the periods start (ns): the earliest first valid block seen."""
         if self._origin is not None:
             return self._origin
-        starts = []
         for point, history in self.histories.items():
-            rows = history.rows[:self._seen[point]]
-            valid = np.flatnonzero(rows['valid'])
-            if len(valid):
-                starts.append(int(rows['end_ns'][valid[0]]) - self.block_ns)
+            if self._first[point] is None:      # only the rows not looked at yet
+                rows = history.rows[self._looked[point]:self._seen[point]]
+                valid = np.flatnonzero(rows['valid'])
+                if len(valid):
+                    self._first[point] = int(rows['end_ns'][valid[0]]) - self.block_ns
+                self._looked[point] = self._seen[point]
+        starts = [f for f in self._first.values() if f is not None]
         return min(starts) if starts else None
 
     def add(self, point: str, upto_ns: int | None = None) -> list[list[PeriodValues]]:
         """Take ``point``'s blocks that end by ``upto_ns``; return the messages now complete."""
         ends = self.histories[point].rows['end_ns']
-        # blocks close in stamp order on a timeline, so the ends are sorted
-        seen = len(ends) if upto_ns is None else int(np.searchsorted(ends, upto_ns, 'right'))
+        seen = len(ends)
+        if upto_ns is not None:
+            # blocks close in stamp order on a timeline, so the ends are sorted: step on
+            # from the last seen (a search of the rest of a replay's whole history at every
+            # update, a strided copy each, took 2.6 s for a day of three points)
+            seen = self._seen[point]
+            while seen < len(ends) and ends[seen] <= upto_ns:
+                seen += 1
         self._seen[point] = max(self._seen[point], seen)
         self._hold(self._closed(point, final=False))
         return self._released(final=False)
@@ -105,15 +115,19 @@ class PeriodStream:
         done = self._done[point]
         rows = self.histories[point].rows[done:self._seen[point]]
         # blocks begun before the origin (the filters' settling) belong to no period
-        skip = int(np.searchsorted(rows['end_ns'] - self.block_ns, origin))
+        skip = int(np.searchsorted(rows['end_ns'], origin + self.block_ns))
         rows = rows[skip:]
         if not len(rows):
             return []
-        index = (rows['end_ns'] - self.block_ns - origin) // self.period_ns
-        starts = np.flatnonzero(np.r_[True, index[1:] != index[:-1]])
-        newest = int(rows['end_ns'][-1])
+        ends = rows['end_ns']
+        newest = int(ends[-1])
+        first = (int(ends[0]) - self.block_ns - origin) // self.period_ns
+        if not final and newest < origin + (first + 1) * self.period_ns:
+            return []           # the usual case: the open period's end block still to come
+        index = (ends - self.block_ns - origin) // self.period_ns
+        starts = np.concatenate([[0], np.flatnonzero(np.diff(index)) + 1])
         out = []
-        for lo, hi in zip(starts, np.r_[starts[1:], len(rows)]):
+        for lo, hi in zip(starts, np.append(starts[1:], len(rows))):
             begin = origin + int(index[lo]) * self.period_ns
             if not final and newest < begin + self.period_ns:
                 break           # its block at the period's end has not closed yet
