@@ -95,11 +95,11 @@ def test_a_point_that_stops_does_not_hold_the_others_and_comes_once_at_the_end()
     for end in (13, 14):
         a.append(end * NS, np.full(3, 0.2), True, np.zeros(WIDTH), 500)
     out = stream.add('a')
-    assert [[(v.point, v.stamp_ns // NS, v.end_ns // NS) for v in m] for m in out] == \
+    assert [[(v.point, v.start_ns // NS, v.end_ns // NS) for v in m] for m in out] == \
         [[('a', 10, 12)], [('a', 12, 14)]]
     assert stream.origin() == 10 * NS
     out = stream.finish()
-    assert [[(v.point, v.stamp_ns // NS, v.end_ns // NS) for v in m] for m in out] == \
+    assert [[(v.point, v.start_ns // NS, v.end_ns // NS) for v in m] for m in out] == \
         [[('b', 10, 11)]]
     assert out[0][0].values['valid_blocks'] == 1
 

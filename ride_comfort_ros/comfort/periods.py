@@ -40,7 +40,7 @@ class PeriodValues:
     """One point's values over one closed evaluation period (a ``BlockHistory.periods`` item)."""
 
     point: str
-    stamp_ns: int         # the period's start (ns): the key its points are gathered under
+    start_ns: int         # the period's start (ns): on the grid from the origin
     end_ns: int           # end of its last closed block (ns): start + 5 min unless cut short
     values: dict          # period_start, period_end (ns) and every method (values_of_rows)
 
@@ -142,7 +142,7 @@ class PeriodStream:
 
     def _hold(self, periods: list[PeriodValues]) -> None:
         for p in periods:
-            self._pending.setdefault(p.stamp_ns, {})[p.point] = p
+            self._pending.setdefault(p.start_ns, {})[p.point] = p
 
     def _newest(self, point: str) -> int | None:
         """End (ns) of the newest block ``point`` has closed; None before its first."""

@@ -166,7 +166,7 @@ def period_values(period: PeriodValues) -> tuple[float, ...]:
                                    for axis in 'xyz')
               + tuple(v['sperling_wz'][axis] for axis in 'xyz')
               + (v['n_mv_en12299'], v['valid_blocks'],
-                 (period.end_ns - period.stamp_ns) / NS))
+                 (period.end_ns - period.start_ns) / NS))
     assert len(values) == len(METHOD_FIELDS), 'one value per field'
     return tuple(map(float, values))
 
