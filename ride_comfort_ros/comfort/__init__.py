@@ -20,8 +20,8 @@ What lives here: the frequency weightings (``weighting``), the comfort indices a
 intake (``screening``, ``jumps``, ``sampling``, ``stamps``, ``specific_force``,
 ``mounting``), the carbody-frame weighted stream (``carbody``, with ``spectra``), the 5-s
 blocks and Cc (``bins``, ``blocks``, ``continuous``) and the record of blocks
-(``history``); what it gives (``results``), and the series of its updates (``series``,
-``columns``).
+(``history``), a seat's rolling N_VA (``seat_comfort``); what it gives (``results``),
+and the series of its updates (``series``, ``columns``).
 
 It may import the shared base (``errors``, ``interrupts``, ``outputs``) and nothing else of
 the package: the standard knows no vehicle model, no bag and no ROS.

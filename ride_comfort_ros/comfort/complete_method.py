@@ -79,6 +79,16 @@ def n_va_of_blocks(floor_rows: np.ndarray, seat_rows: np.ndarray,
     ``a_xd95``) and ``valid_blocks``; NaN without a common valid block.
     """
     _, rms = seat_blocks(floor_rows, seat_rows, backrest_rows)
+    return n_va_of_rms(rms)
+
+
+def n_va_of_rms(rms: np.ndarray) -> dict:
+    """
+    N_VA over the rms rows (m, 4) of ``seat_blocks`` (floor z, pan y, pan z, backrest x).
+
+    The values of ``n_va_of_blocks``; the rolling window of ``seat_comfort`` uses it too.
+    """
+    rms = np.asarray(rms, dtype=float).reshape(-1, 4)
     if len(rms):
         p95 = np.percentile(rms, 95.0, axis=0)
     else:

@@ -29,9 +29,8 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from .topics import resolve
+from ..comfort.seat_comfort import ROLES
 from ..errors import ParameterError
-
-ROLES = ('floor', 'seat', 'backrest')     # the order of the config keys and of --seat
 
 
 @dataclass(frozen=True)
@@ -58,16 +57,22 @@ class SeatPoints:
 
 
 def seat_points(topics: Sequence[str], points: Sequence[str], seats: Sequence[Seat],
-                where: str = 'seats') -> SeatPoints:
-    """Add each seat's sensors to ``topics``/``points``: one point per topic (see above)."""
-    by_topic = {resolve(t): p for t, p in zip(topics, points)}
+                where: str = 'seats', namespace: str = '/') -> SeatPoints:
+    """
+    Add each seat's sensors to ``topics``/``points``: one point per topic (see above).
+
+    Topics are compared as resolved in ``namespace`` (a node's: ``cab`` and ``/veh1/cab``
+    are one there) and added as given, so that a node subscribes to a relative one in its
+    namespace; a bag's reader resolves them under ``/``.
+    """
+    by_topic = {resolve(t, namespace): p for t, p in zip(topics, points)}
     out_topics, out_points = list(topics), list(points)
     backrests: set[str] = set()
     roles: dict[str, dict[str, str]] = {}
     for seat in seats:
         roles[seat.name] = {}
         for role in ROLES:
-            topic = resolve(seat.topic(role))
+            topic = resolve(seat.topic(role), namespace)
             point = by_topic.get(topic)
             if point is not None and (role == 'backrest') != (point in backrests):
                 raise ParameterError(
@@ -80,7 +85,7 @@ def seat_points(topics: Sequence[str], points: Sequence[str], seats: Sequence[Se
                     raise ParameterError(f"{where}: seat '{seat.name}': point '{point}' "
                                          'exists already')
                 by_topic[topic] = point
-                out_topics.append(topic)
+                out_topics.append(seat.topic(role))
                 out_points.append(point)
                 if role == 'backrest':
                     backrests.add(point)
