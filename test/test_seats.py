@@ -285,3 +285,83 @@ def test_the_report_has_each_seats_n_va_and_p95(bags, tmp_path, capsys):
     assert klass == comfort_class(out['n_va']['A'])
     for cell, key in zip(cells[2:6], ('a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95')):
         assert float(cell) == pytest.approx(seat[key], rel=5e-4), key
+
+
+# -- the rolling N_VA, block by block (the live node's and the bags') --------------------------
+def test_the_seat_stream_rolls_over_the_last_blocks_valid_on_all_three_sensors():
+    # 20 blocks of 5 s, a window of 4: the seat pan's 7th block is excluded, the backrest
+    # never closes its 12th, the floor's 15th is excluded, so 17 blocks are valid on all
+    # three. Each update (one per block end, the 12th too once the backrest is past it)
+    # equals n_va_of_blocks over the same last 4 common blocks, float64 exactly: the same
+    # values through the same percentile
+    from ride_comfort_ros.comfort.seat_comfort import SeatStream
+    rng = np.random.default_rng(12299)
+    ends = np.arange(1, 21) * 5
+    rows = {}
+    for role, bad in (('floor', 75), ('seat', 35), ('backrest', None)):
+        h = BlockHistory(BLOCK_NS, 4)
+        for end in ends:
+            if role == 'backrest' and end == 60:
+                continue                                # never closed
+            ok = end != bad
+            h.append(end * NS, rng.uniform(0.05, 0.5, 3) if ok else np.full(3, np.nan), ok)
+        rows[role] = h
+    stream = SeatStream('A', rows['floor'], rows['seat'], rows['backrest'])
+    got = []
+    for end in ends:                    # as ComfortOutputs steps: the blocks up to each end
+        got += stream.add(int(end) * NS)
+    got += stream.finish()
+    assert [u.stamp_ns for u in got] == [int(e) * NS for e in ends]
+    common = [e for e in ends if e not in (35, 60, 75)]
+    for u in got:
+        last = [e * NS for e in common if e * NS <= u.stamp_ns][-4:]
+        if not last:
+            assert math.isnan(u.n_va) and u.valid_blocks == 0
+            continue
+        part = [r.rows[np.isin(r.rows['end_ns'], last)] for r in rows.values()]
+        expected = n_va_of_blocks(*part)
+        assert (u.n_va, u.a_zp95_floor, u.a_ya95, u.a_za95, u.a_xd95, u.valid_blocks) == \
+            tuple(expected[k] for k in ('n_va', 'a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95',
+                                        'valid_blocks')), u.stamp_ns
+        assert u.warming_up == (len(last) < 4)
+    assert got[-1].valid_blocks == 4 and not got[-1].warming_up
+    # block 60 waited for the backrest: it came with the block that moved it past 60
+    live = SeatStream('A', rows['floor'], rows['seat'], rows['backrest'])
+    assert [u.stamp_ns // NS for u in live.add(60 * NS)] == [5, 10, 15, 20, 25, 30, 35, 40,
+                                                             45, 50, 55]
+    assert [u.stamp_ns // NS for u in live.add(65 * NS)] == [60, 65]
+
+
+def test_replay_out_writes_each_seats_rolling_n_va_with_replays_values(bags, tmp_path, capsys):
+    # the bag replay --out writes has /comfort/seat/A/n_va once per block end (stamped as
+    # the floor's /comfort/floor/n_mv), the valid blocks counting up as the window fills,
+    # and after the last block replay --json's N_VA and four P95, float64 exactly (the
+    # window of 60 holds all 7 blocks: the same values); the block's status shows it
+    from ride_comfort_ros.bags.writer import typestore
+    from rosbags.rosbag2 import Reader
+    code, out = replay(capsys, bags[0], '--seat', 'A=/floor,/pan,/back', '--out',
+                       str(tmp_path / 'out'))
+    assert code == 0
+    with Reader(tmp_path / 'out' / 'comfort_bag') as reader:
+        def read(topic):
+            conns = [c for c in reader.connections if c.topic == topic]
+            return [typestore().deserialize_cdr(d, c.msgtype)
+                    for c, _, d in reader.messages(connections=conns)]
+        seat, floor, diagnostics = (read(t) for t in ('/comfort/seat/A/n_va',
+                                                      '/comfort/floor/n_mv', '/diagnostics'))
+
+    def stamp(m):
+        return m.header.stamp.sec * NS + m.header.stamp.nanosec
+    assert len(seat) == len(floor) == 8 and list(map(stamp, seat)) == list(map(stamp, floor))
+    assert list(seat[-1].name) == ['n_va', 'a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95',
+                                   'valid_blocks', 'warming_up']
+    assert [m.position[5] for m in seat] == [0, 1, 2, 3, 4, 5, 6, 7]
+    assert all(m.position[6] == 1.0 for m in seat)          # 7 of 60 blocks: warming up
+    expected = out['seats']['A']
+    np.testing.assert_equal(list(seat[-1].position[:5]),
+                            [out['n_va']['A']] + [expected[k] for k in (
+                                'a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95')])
+    status = {s.name: {v.key: v.value for v in s.values} for s in diagnostics[-1].status}
+    assert float(status['ride_comfort: seat A']['n_va']) == pytest.approx(
+        out['n_va']['A'], abs=5e-5)                          # printed to 4 places
+    assert status['ride_comfort: seat A']['valid_blocks'] == '7'

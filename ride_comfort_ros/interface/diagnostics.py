@@ -30,6 +30,7 @@ import math
 
 from ..comfort.estimator import ComfortUpdate
 from ..comfort.indices import comfort_class
+from ..comfort.seat_comfort import SeatUpdate
 
 OK, WARN, ERROR, STALE = 0, 1, 2, 3          # diagnostic_msgs/DiagnosticStatus levels
 HARDWARE_ID_PREFIX = 'ride_comfort/'
@@ -114,6 +115,38 @@ def _period_text(key: str, value: float) -> str:
     if key == 'valid_blocks':
         return str(int(value))
     return f'{value:.3f}' if key == 'end_stamp' else f'{value:.4f}'
+
+
+def seat_status(seat: str, update: SeatUpdate | None, waiting: str = '') -> PointStatus:
+    """
+    Status of ``seat`` after ``update`` (None: no block closed on its three sensors yet).
+
+    The rolling N_VA with its class, the four P95 and the blocks it is over. ``waiting``
+    names a sensor whose data stopped or never came (``floor /cab/imu: data stopped``):
+    STALE with that reason, as its point's own status is, for a value that cannot move on.
+    """
+    name, hardware_id = f'ride_comfort: seat {seat}', f'{HARDWARE_ID_PREFIX}seat/{seat}'
+    if update is None:
+        return PointStatus(STALE if waiting else OK, name, waiting or 'warming up: no block '
+                           'closed on all three sensors yet', hardware_id,
+                           (('comfort_class_en12299', WARMING_UP), ('warming_up', 'true'),
+                            ('valid_blocks', '0')))
+    if math.isnan(update.n_va):
+        cls, message = WARMING_UP, 'warming up: no block valid on all three sensors yet'
+    else:
+        cls = comfort_class(update.n_va)
+        message = f'N_VA {update.n_va:.2f} ({cls})'
+        if update.warming_up:
+            message += f', warming up ({update.valid_blocks} blocks)'
+    values = (('n_va', f'{update.n_va:.4f}'), ('comfort_class_en12299', cls),
+              ('a_zp95_floor', f'{update.a_zp95_floor:.5f}'),
+              ('a_ya95', f'{update.a_ya95:.5f}'), ('a_za95', f'{update.a_za95:.5f}'),
+              ('a_xd95', f'{update.a_xd95:.5f}'),
+              ('warming_up', str(update.warming_up).lower()),
+              ('valid_blocks', str(update.valid_blocks)),
+              ('block_end_stamp', f'{update.stamp_ns / 1e9:.3f}'))
+    return PointStatus(STALE if waiting else OK, name,
+                       message + (f'; {waiting}' if waiting else ''), hardware_id, values)
 
 
 CONDITION_NAME = 'ride_comfort: condition'

@@ -30,12 +30,13 @@ import numpy as np
 
 from .diagnostics import PointStatus
 from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE, ISO2631_FIELDS,
-                     JOINT_STATE_TYPE, METHOD_FIELDS, POINT_FIELDS, SPEED_FRAME, SPEED_STEP,
-                     SPEED_TYPE, STRING_TYPE)
+                     JOINT_STATE_TYPE, METHOD_FIELDS, POINT_FIELDS, SEAT_FIELDS, SPEED_FRAME,
+                     SPEED_STEP, SPEED_TYPE, STRING_TYPE)
 from ..bags.cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from ..bags.writer import typestore
 from ..comfort.estimator import ComfortUpdate, ContinuousComfort
 from ..comfort.periods import message_stamp, PeriodValues
+from ..comfort.seat_comfort import SeatUpdate
 from ..errors import StampError
 from ..model.imu import ImuSamples, NOT_PROVIDED, UNKNOWN
 
@@ -142,6 +143,22 @@ def point_message(update: ComfortUpdate) -> Any:
     values = comfort_values(update) + (float(update.valid_blocks),)
     return joint_state(header=header(update.stamp_ns), name=list(POINT_FIELDS),
                        position=np.array(values), velocity=np.zeros(0), effort=np.zeros(0))
+
+
+def seat_values(update: SeatUpdate) -> tuple[float, ...]:
+    """One seat's rolling N_VA, in the order of topics.SEAT_FIELDS."""
+    values = (update.n_va, update.a_zp95_floor, update.a_ya95, update.a_za95, update.a_xd95,
+              update.valid_blocks, 1.0 if update.warming_up else 0.0)
+    assert len(values) == len(SEAT_FIELDS), 'one value per field'
+    return tuple(map(float, values))
+
+
+def seat_message(update: SeatUpdate) -> Any:
+    """/comfort/seat/<name>/n_va: JointState stamped with the block end, names SEAT_FIELDS."""
+    joint_state = typestore().types[JOINT_STATE_TYPE]
+    return joint_state(header=header(update.stamp_ns), name=list(SEAT_FIELDS),
+                       position=np.array(seat_values(update)), velocity=np.zeros(0),
+                       effort=np.zeros(0))
 
 
 def comfort_values(update: ComfortUpdate) -> tuple[float, ...]:

@@ -47,6 +47,12 @@ the root (``resolve``).
   ``position``: N_VD, ISO 2631-1 a_w rms (m/s^2), VDV (m/s^1.75), MTVV (m/s^2) and crest
   factor per axis, Sperling's Wz per axis, N_MV over the period, its valid blocks and its
   duration (s, from the period start to the end of the point's last block in it).
+* ``/comfort/seat/<name>/n_va`` (sensor_msgs/msg/JointState), per seat (``seats``), stamped
+  with the end of each block closed on its three sensors: ``name`` = ``SEAT_FIELDS`` in that
+  fixed order (``n_va`` first, so ``position[0]``): EN 12299 N_VA over the last
+  ``evaluation_blocks`` blocks valid on floor, seat pan and backrest (NaN before the
+  first), its four P95 (m/s^2: floor z, seat pan y and z, backrest x with W_c), the count
+  of those blocks and ``warming_up`` (1 while fewer than ``evaluation_blocks``, else 0).
 * ``/comfort/predicted_n_mv`` (sensor_msgs/msg/JointState, transient local): the spectral
   model's eq. (47) value, names ``<point>/n_mv_gaussian``.
 * ``/diagnostics`` (diagnostic_msgs/msg/DiagnosticArray): one status per point, and
@@ -92,6 +98,9 @@ METHOD_FIELDS = (('n_vd',) + tuple(f'{key}_{axis}' for key in ISO2631_FIELDS for
                  + ('n_mv_en12299', 'valid_blocks', 'period_duration'))
 # /comfort/<point>/n_mv: one point's values, in this fixed order (the viewers index them)
 POINT_FIELDS = COMFORT_FIELDS + ('valid_blocks',)
+# /comfort/seat/<name>/n_va: one seat's rolling N_VA, in this fixed order (``SeatUpdate``)
+SEAT_FIELDS = ('n_va', 'a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95', 'valid_blocks',
+               'warming_up')
 
 
 # global by ROS convention: the diagnostic aggregator and the sim-time clock read these
@@ -125,6 +134,11 @@ def point_comfort_topic(point: str) -> str:
     return f'/comfort/{point}/n_mv'
 
 
+def seat_comfort_topic(seat: str) -> str:
+    """Stamped topic of one seat's rolling N_VA (``SEAT_FIELDS``)."""
+    return f'/comfort/seat/{seat}/n_va'
+
+
 # how a topic is offered, all reliable: SENSOR (the 500 Hz streams, keep last STREAM_DEPTH),
 # RELIABLE, LATCHED (transient local too: published once, handed to late subscribers)
 SENSOR, RELIABLE, LATCHED = 'sensor', 'reliable', 'latched'
@@ -137,8 +151,8 @@ SENSOR, RELIABLE, LATCHED = 'sensor', 'reliable', 'latched'
 STREAM_DEPTH = 60_000
 
 
-def package_topics(points) -> dict[str, tuple[str, str]]:
-    """Every topic the two nodes publish for ``points``: topic -> (type, QoS kind)."""
+def package_topics(points, seats=()) -> dict[str, tuple[str, str]]:
+    """Every topic the two nodes publish for ``points`` and ``seats`` (names): topic -> kind."""
     topics = {imu_topic(p): (IMU_TYPE, SENSOR) for p in points}
     topics.update({TRACK_TOPIC: (JOINT_STATE_TYPE, SENSOR),
                    COMFORT_TOPIC: (JOINT_STATE_TYPE, RELIABLE),
@@ -150,4 +164,5 @@ def package_topics(points) -> dict[str, tuple[str, str]]:
                    SPEED_TOPIC: (SPEED_TYPE, RELIABLE),
                    CONDITION_TOPIC: (STRING_TYPE, LATCHED)})
     topics.update({point_comfort_topic(p): (JOINT_STATE_TYPE, RELIABLE) for p in points})
+    topics.update({seat_comfort_topic(s): (JOINT_STATE_TYPE, RELIABLE) for s in seats})
     return topics

@@ -32,16 +32,19 @@ from ..comfort.estimator import (BlockCollator, CC_STEP, ComfortMonitor, Comfort
 from ..comfort.history import BlockHistory, seat_periods
 from ..comfort.mounting import MountingSpec
 from ..comfort.periods import message_stamp, PeriodStream, PeriodValues
+from ..comfort.seat_comfort import seat_streams, SeatUpdate
 from ..comfort.series import ContinuousSeries, UpdateSeries
 from ..comfort.spectra import WelchSpectrum
 from ..comfort.vibration_dose import crest_warning
 from ..interface import provenance
-from ..interface.diagnostics import point_status
+from ..interface.diagnostics import point_status, seat_status
 from ..interface.messages import (cc_message, comfort_message, diagnostics_message,
-                                  methods_message, named_period_values, point_message)
+                                  methods_message, named_period_values, point_message,
+                                  seat_message)
 from ..interface.seats import ROLES, Seat
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
-                                JOINT_STATE_TYPE, METHODS_TOPIC, point_comfort_topic)
+                                JOINT_STATE_TYPE, METHODS_TOPIC, point_comfort_topic,
+                                seat_comfort_topic)
 
 NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
@@ -91,12 +94,16 @@ class ComfortOutputs:
     Writes the estimator's outputs to a bag, as the node publishes them.
 
     /comfort/n_mv and /cc, per point, /comfort/methods (a ``PeriodStream`` over the points'
-    ``histories``, each period when the update of its end block is written) and
-    /diagnostics (per block, with each point's latest period).
+    ``histories``, each period when the update of its end block is written),
+    /comfort/seat/<name>/n_va per seat of ``seats`` (seat -> role -> point, whose three
+    points are in ``histories``: a ``SeatStream`` each, an update when its block is
+    written) and /diagnostics (per block, with each point's latest period and each seat's
+    latest N_VA).
     """
 
     def __init__(self, writer: BagWriter, points: Sequence[str], block_duration: float = 5.0,
-                 *, histories: dict[str, BlockHistory]):
+                 *, histories: dict[str, BlockHistory],
+                 seats: dict[str, dict[str, str]] | None = None):
         self.writer = writer
         self.points = list(points)
         writer.add_topic(COMFORT_TOPIC, JOINT_STATE_TYPE)
@@ -111,6 +118,14 @@ class ComfortOutputs:
         self._latest: dict[str, ComfortUpdate] = {}
         self._period: dict[str, PeriodValues] = {}
         self._unshown: list[PeriodValues] = []         # closed, not yet in a status
+        chosen = {p: histories[p] for p in self.points}
+        self.seats = seat_streams(seats or {}, chosen)
+        # point -> the seats it is a sensor of (a floor may carry several)
+        self._seats_of = {p: [n for n in self.seats if p in (seats or {})[n].values()]
+                          for p in self.points}
+        self._seat_latest: dict[str, SeatUpdate] = {}
+        for name in self.seats:
+            writer.add_topic(seat_comfort_topic(name), JOINT_STATE_TYPE)
 
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
@@ -119,12 +134,16 @@ class ComfortOutputs:
             # the history may hold the whole run: a period closes with the update of its
             # end block (whatever the batch), and the statuses from that block on show it
             self._write_periods(self.periods.add(u.point, u.stamp_ns))
+            for name in self._seats_of[u.point]:
+                self._write_seat(self.seats[name].add(u.stamp_ns))
         self._write(self.collator.add(list(updates)))
         for stamp, latest in self.cc_collator.add(list(continuous)):
             self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
 
     def flush(self) -> None:
         self._write_periods(self.periods.finish())
+        for stream in self.seats.values():
+            self._write_seat(stream.finish())
         self._write(self.collator.flush())
         for stamp, latest in self.cc_collator.flush():
             self.writer.write(CC_TOPIC, stamp, cc_message(stamp, latest))
@@ -133,6 +152,11 @@ class ComfortOutputs:
         for periods in messages:
             self.writer.write(METHODS_TOPIC, message_stamp(periods), methods_message(periods))
             self._unshown += periods
+
+    def _write_seat(self, updates: list[SeatUpdate]) -> None:
+        for u in updates:
+            self.writer.write(seat_comfort_topic(u.seat), u.stamp_ns, seat_message(u))
+            self._seat_latest[u.seat] = u
 
     def _write(self, blocks: list[tuple[int, list[ComfortUpdate]]]) -> None:
         for stamp, block in blocks:
@@ -145,7 +169,8 @@ class ComfortOutputs:
             self._unshown = [p for p in self._unshown if p.end_ns > stamp]
             self.writer.write(DIAGNOSTICS_TOPIC, stamp, diagnostics_message(
                 stamp, [point_status(p, self._latest.get(p), period=self._period_items(p))
-                        for p in self.points]))
+                        for p in self.points]
+                + [seat_status(n, self._seat_latest.get(n)) for n in self.seats]))
 
     def _period_items(self, point: str) -> tuple[tuple[str, float], ...]:
         period = self._period.get(point)
