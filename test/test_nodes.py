@@ -516,6 +516,139 @@ def test_a_misspelt_parameter_is_refused(context):
     estimator_node(context, speed_kmh=200.0, use_sim_time=False).destroy_node()
 
 
+SEAT_TOPICS = {'floor': '/carbody/centre/imu', 'seat': '/seat_a/pan',
+               'backrest': '/seat_a/back'}
+# a sine per axis, m/s^2 and Hz: what N_VA takes of each sensor (floor z, pan y and z,
+# backrest x), on gravity
+SEAT_SINES = {'floor': [('z', 0.3, 2.0)], 'seat': [('y', 0.2, 1.0), ('z', 0.4, 4.0)],
+              'backrest': [('x', 0.5, 6.0)]}
+SEATS_FILE = ('comfort_estimator:\n  ros__parameters:\n    seats:\n      A:\n'
+              '        floor: carbody/centre/imu\n        seat: /seat_a/pan\n'
+              '        backrest: seat_a/back\n')
+
+
+def seat_force(t, sines):
+    f = np.zeros((len(t), 3))
+    f[:, 2] = G
+    for axis, amplitude, frequency in sines:
+        f[:, 'xyz'.index(axis)] += amplitude * np.sin(2 * np.pi * frequency * (t - t[0]) / NS)
+    return f
+
+
+def test_a_params_file_with_a_seat_publishes_its_rolling_n_va_as_offline(context, tmp_path):
+    # issue 22: a params file with `seats:` made the node refuse to start ("unknown
+    # parameter 'seats.A.floor'"). Now ROS's flat seats.A.* are declared and the seat's
+    # topics are points as replay makes them: the floor carbody/centre/imu is the point
+    # centre, the pan and the (relative) backrest topic points of their own, the backrest
+    # W_c weighted. 8 s of three sines in 1-s blocks, 5-block window: after 3 s of settling
+    # blocks 1004..1008 are valid on all three, so one /comfort/seat/A/n_va per block end
+    # 1001..1008 (the last at the stop), its valid blocks counting 0 0 0 1 2 3 4 5
+    from ride_comfort_ros.comfort.complete_method import n_va, n_va_of_blocks
+    from ride_comfort_ros.interface.messages import ImuEncoder
+    from ride_comfort_ros.model.imu import ImuSamples
+    path = tmp_path / 'seats.yaml'
+    path.write_text(SEATS_FILE)
+    estimator = ComfortEstimator(
+        context=context, cli_args=['--ros-args', '--params-file', str(path)],
+        parameter_overrides=[Parameter(k, value=v) for k, v in {
+            'block_duration': 1.0, 'evaluation_blocks': 5, 'stale_timeout': 30.0,
+            'sample_rate': 500.0, 'mounting': ['0,0,0'], 'units': 'm/s2',
+            'identify_period': 0.0,
+            **{f'qos_overrides.{t}.subscription.reliability': 'reliable'
+               for t in SEAT_TOPICS.values()}}.items()])
+    roles = {'floor': 'centre', 'seat': 'A/seat', 'backrest': 'A/backrest'}
+    assert estimator.seat_roles == {'A': roles}
+    assert [estimator.monitor.estimators[p].backrest for p in roles.values()] == \
+        [False, False, True]
+    probe = Probe(context)
+    values = []
+    probe.node.create_subscription(JointState, '/comfort/seat/A/n_va', values.append, 10)
+    qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+    imu = {role: probe.node.create_publisher(Imu, topic, qos)
+           for role, topic in SEAT_TOPICS.items()}
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: all(p.get_subscription_count() >= 1
+                                            for p in imu.values()))
+    spin_until(executor, lambda: False, timeout=1.0)   # let DDS finish matching endpoints
+    t = 1000 * NS + np.arange(8 * 500) * 2_000_000
+    force = {role: seat_force(t, sines) for role, sines in SEAT_SINES.items()}
+    rows = {role: ImuEncoder(role).encode(t, ImuSamples(f, np.zeros_like(f)))
+            for role, f in force.items()}
+    for i in range(0, len(t), 250):             # 0.5 s of data, then the estimator drains
+        for role, publisher in imu.items():
+            for row in rows[role][i:i + 250]:
+                publisher.publish(row.tobytes())
+        spin_until(executor, lambda: False, timeout=0.03)
+    assert spin_until(executor, lambda: len(values) >= 7, timeout=15)
+    estimator.end_input()
+    assert spin_until(executor, lambda: len(values) >= 8, timeout=10)
+    spin_until(executor, lambda: False, timeout=0.3)
+    assert [m.header.stamp.sec for m in values] == list(range(1001, 1009))
+    assert [m.position[5] for m in values] == [0, 0, 0, 1, 2, 3, 4, 5]
+    assert [m.position[6] for m in values] == [1, 1, 1, 1, 1, 1, 1, 0]     # warming_up
+    # offline, the same samples through the same estimators: the same N_VA, float64 exactly
+    offline = ComfortMonitor(list(roles.values()), 500.0, 'en12299', 1.0, 5,
+                             dict.fromkeys(roles.values(), MountingSpec(auto=False)),
+                             units='m/s2', backrests=frozenset({'A/backrest'}))
+    for role, point in roles.items():
+        offline.step(point, t, force[role])
+    offline.finish()
+    expected = n_va_of_blocks(*(offline.estimators[p].history.rows for p in roles.values()))
+    assert expected['valid_blocks'] == 5
+    np.testing.assert_equal(list(values[-1].position[:5]), [expected[k] for k in (
+        'n_va', 'a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95')])
+    # and the closed form: a sine's weighted rms is a |W(f)| / sqrt(2); 1 % as the other
+    # node tests (digital filters at 500 Hz, 1-s blocks)
+
+    def rms(amplitude, frequency, curve):
+        return amplitude * weighting_magnitude(np.array([frequency]), 'en12299', curve)[0] \
+            / math.sqrt(2)
+    closed = n_va(rms(0.3, 2.0, 'z'), rms(0.2, 1.0, 'y'), rms(0.4, 4.0, 'z'),
+                  rms(0.5, 6.0, 'wc'))
+    assert values[-1].position[0] == pytest.approx(closed, rel=0.01)
+    # its status, after the stop: the latest N_VA to 4 places, over the 5 blocks
+    seen = len(probe.diagnostics)             # end_input published the statuses once more
+    assert spin_until(executor, lambda: len(probe.diagnostics) > seen, timeout=3)
+    status = {s.name: s for s in probe.diagnostics[-1].status}['ride_comfort: seat A']
+    keys = {v.key: v.value for v in status.values}
+    assert status.level == bytes([0]) and status.message.startswith(f'N_VA {closed:.2f} (')
+    assert float(keys['n_va']) == pytest.approx(values[-1].position[0], abs=5e-5)
+    assert keys['valid_blocks'] == '5' and keys['warming_up'] == 'false'
+    executor.shutdown()
+    estimator.destroy_node()
+
+
+def test_a_bad_seat_is_refused_and_only_seats_names_are_accepted(context):
+    # a backrest on a carbody point's topic (named absolute here, relative in the config):
+    # W_c on x would change that point's N_MV; a name beside seats.* is still a typo
+    seat = {'seats.A.floor': '/f', 'seats.A.seat': '/s'}
+    with pytest.raises(ParameterError, match="seat 'A': backrest topic /carbody/rear/imu is "
+                       "also point 'rear'"):
+        estimator_node(context, **seat, **{'seats.A.backrest': '/carbody/rear/imu'})
+    with pytest.raises(ParameterError, match="unknown parameter 'seat.A.backrest'"):
+        estimator_node(context, **seat, **{'seat.A.backrest': '/b'})
+    with pytest.raises(ParameterError, match="parameter 'seats.A.backrest': .*type"):
+        estimator_node(context, **seat, **{'seats.A.backrest': 7})
+
+
+def test_a_bad_seat_in_a_params_file_is_one_fatal_line_and_exit_2(tmp_path):
+    # the node as launch starts it: a seat without its backrest ends it at start-up
+    import subprocess
+    import sys
+    path = tmp_path / 'seats.yaml'
+    path.write_text(SEATS_FILE.replace('        backrest: seat_a/back\n', ''))
+    done = subprocess.run([sys.executable, '-m', 'ride_comfort_ros.nodes.comfort_estimator',
+                           '--ros-args', '--params-file', str(path)],
+                          capture_output=True, text=True, timeout=60)
+    out = done.stdout + done.stderr
+    fatal = [line for line in out.splitlines() if 'FATAL' in line]
+    assert done.returncode == 2, out
+    assert len(fatal) == 1 and "seat 'A': no backrest topic" in fatal[0], out
+    assert 'Traceback' not in out
+
+
 def test_simulator_rejects_bad_parameters(context):
     with pytest.raises(ParameterError, match="parameter 'carbody_mass': .*range"):
         sim_node(context, carbody_mass=-1.0)                # outside the descriptor's range

@@ -24,6 +24,7 @@ intake, not in it). ROS-free, so it is tested without DDS.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
@@ -70,15 +71,22 @@ class ConditionMonitor:
         return (f'collecting: {done / 60:.1f} of {self.period_ns / NS / 60:g} min of data for '
                 'the next identification')
 
-    def step(self, monitor: ComfortMonitor, newest_ns: int) -> Period | None:
-        """Take the period's spectra once ``newest_ns`` (the latest stamp) completes it."""
+    def step(self, monitor: ComfortMonitor, newest_ns: int,
+             points: Sequence[str] | None = None) -> Period | None:
+        """
+        Take the period's spectra once ``newest_ns`` (the latest stamp) completes it.
+
+        ``points``: the carbody points to identify from (None: all); a seat's own sensors
+        are no point of the vehicle model.
+        """
         if self._start is None:
             self._start = int(newest_ns)
             return None
         if newest_ns - self._start < self.period_ns:
             return None
         spectra = {p: s for p, est in monitor.estimators.items()
-                   if (s := est.take_spectrum()) is not None and s.segments}
+                   if (points is None or p in points)
+                   and (s := est.take_spectrum()) is not None and s.segments}
         period = Period(spectra, np.array(self._speeds), self._start, int(newest_ns))
         self._start, self._speeds = int(newest_ns), []
         return period

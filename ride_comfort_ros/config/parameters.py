@@ -531,6 +531,11 @@ def check_seats(flat: Mapping[str, Any], where: str) -> tuple[Seat, ...]:
     return tuple(seats)
 
 
+def seat_parameters(seats: Iterable[Seat]) -> dict[str, str]:
+    """Return the flat ``seats.NAME.ROLE`` -> topic parameters of ``seats`` (as ROS has them)."""
+    return {f'{SEATS}.{seat.name}.{role}': seat.topic(role) for seat in seats for role in ROLES}
+
+
 def parse_seat_options(items: Iterable[str], where: str = '--seat') -> tuple[Seat, ...]:
     """Return the seats of ``NAME=FLOOR,SEAT,BACKREST`` strings (one line if wrong)."""
     seats: list[Seat] = []

@@ -21,8 +21,15 @@ Subscribes to ``imu_topics`` (best effort, sensor-data QoS); publishes ``/comfor
 (sensor_msgs/JointState, see ``topics.py``), ``/comfort/cc`` (continuous comfort, 1 Hz of
 data), ``/comfort/<point>/n_mv`` (sensor_msgs/JointState: one point's values, stamped),
 ``/comfort/methods`` (N_VD, ISO 2631, Sperling per closed evaluation period, as
-``replay --out`` writes it) and ``/diagnostics`` (one DiagnosticStatus per point, 1 Hz,
-STALE when a topic goes silent).
+``replay --out`` writes it), ``/comfort/seat/<name>/n_va`` (per seat of ``seats``: its
+rolling EN 12299 N_VA, stamped with each block end) and ``/diagnostics`` (one
+DiagnosticStatus per point and per seat, 1 Hz, STALE when a topic goes silent).
+
+Seats (``seats.NAME.floor|seat|backrest``, the flat names ROS makes of the params file's
+``seats:`` mapping): each seat's three Imu topics are points as ``replay --seat`` makes them
+(``interface.seats.seat_points``): a topic already in ``imu_topics`` is that point, any
+other the point ``NAME/floor|seat|backrest``, subscribed to like the IMU topics (a relative
+name in the node's namespace); the backrest's x is W_c weighted.
 With ``sample_rate: auto`` the rate is measured from the first 10 s of stamps, with
 ``mounting: auto`` the mounting from the first 120 s; both are then frozen and logged.
 Data problems are logged once per incident with topic and stamp, and never stop the node;
@@ -67,23 +74,27 @@ from .drain_schedule import DrainSchedule, FIRST
 from .outbox import Outbox, PACE
 from .recorder import never_called, take_all
 from .runner import run
-from ..comfort.estimator import BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate
+from ..comfort.estimator import BlockCollator, CC_STEP, ComfortUpdate
 from ..comfort.periods import PeriodStream, PeriodValues
+from ..comfort.seat_comfort import seat_streams, SeatUpdate
 from ..comfort.stamps import StampChoice
 from ..condition.identification import NAMES, nominal_values, SEGMENT
 from ..condition.monitor import ConditionMonitor
-from ..config.parameters import (check_mountings, check_point_topics, ESTIMATOR_NODE,
-                                 ESTIMATOR_PARAMETERS, load_config, SHARED_PARAMETERS)
+from ..config.parameters import (check_mountings, check_point_topics, check_seats,
+                                 ESTIMATOR_NODE, ESTIMATOR_PARAMETERS, load_config,
+                                 seat_parameters, SHARED_PARAMETERS)
 from ..errors import RateError
 from ..interface import messages
-from ..interface.diagnostics import condition_status, of_vehicle, point_status
+from ..interface.diagnostics import condition_status, of_vehicle, point_status, seat_status
 from ..interface.messages import ImuDecoder
+from ..interface.seats import seat_points
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
                                 DIAGNOSTICS_TYPE, JOINT_STATE_TYPE, METHODS_TOPIC, node_topic,
-                                point_comfort_topic, SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH,
-                                STRING_TYPE)
+                                point_comfort_topic, seat_comfort_topic, SPEED_TOPIC,
+                                SPEED_TYPE, STREAM_DEPTH, STRING_TYPE)
 from ..model.track import roughness_for
 from ..outputs import strict_json
+from ..pipeline.records import EstimatorSettings
 
 NS = 1_000_000_000
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
@@ -105,23 +116,35 @@ class ComfortEstimator(Node):
     def __init__(self, **kwargs):
         super().__init__(ESTIMATOR_NODE, **kwargs)
         config = load_config()
+        where = f'node {self.get_fully_qualified_name()}'
+        # first: declared, the seats.* names are no unknown parameters to `declare`
+        flat_seats = ros_parameters.declare_seats(self, seat_parameters(config.seats))
         names = [s.name for s in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS]
         ros_parameters.declare(self, config.node(ESTIMATOR_NODE), names)
         given = ros_parameters.values(self, names)
-        where = f'node {self.get_fully_qualified_name()}'
         p = {spec.name: spec.check(given[spec.name], where)
              for spec in ESTIMATOR_PARAMETERS + SHARED_PARAMETERS}
         topics, points = p['imu_topics'], p['point_names']
         check_point_topics(topics, points, where)
         mountings = check_mountings(p['mounting'], points, where)
-        self.points = list(points)
+        # a seat's sensors are points too, as replay makes them (one mapping, offline and
+        # live); compared in this node's namespace, subscribed to as given
+        seats = seat_points(topics, points, check_seats(flat_seats, where), where,
+                            self.get_namespace())
+        self.carbody_points = list(points)      # the given ones: the vehicle model's
+        topics, self.points = seats.topics, list(seats.points)
+        self.seat_roles = seats.roles
         self.vehicle_id = p['vehicle_id']
         self.stale_timeout = p['stale_timeout']
         identifying = p['identify_period'] > 0
-        self.monitor = ComfortMonitor(self.points, p['sample_rate'], p['weighting'],
-                                      p['block_duration'], p['evaluation_blocks'],
-                                      dict(zip(self.points, mountings)),
-                                      SEGMENT if identifying else None, p['units'])
+        # one mounting reaches every point (a seat's own too), one per given point only
+        # those (a seat's own: auto), as in replay (EstimatorSettings.monitor)
+        settings = EstimatorSettings(p['sample_rate'], p['weighting'], p['block_duration'],
+                                     p['evaluation_blocks'],
+                                     tuple(mountings[:1] if len(p['mounting']) == 1
+                                           else mountings),
+                                     SEGMENT if identifying else None, p['units'])
+        self.monitor = settings.monitor(self.points, seats.backrests, points)
         self.condition: ConditionMonitor | None = None
         if identifying:
             baseline = load_config(p['identify_baseline'] or None)
@@ -137,6 +160,8 @@ class ComfortEstimator(Node):
         self.cc_collator = BlockCollator(self.points, CC_STEP)
         self.periods = PeriodStream(self.monitor.histories())
         self._period: dict[str, PeriodValues] = {}      # each point's latest closed period
+        self.seats = seat_streams(seats.roles, self.monitor.histories())
+        self._seat_latest: dict[str, SeatUpdate] = {}
         self._failure: dict[str, str] = dict.fromkeys(self.points, '')
         self._reported: dict[str, tuple] = dict.fromkeys(self.points, (None, None, 0))
         self._latest: dict[str, ComfortUpdate] = {}
@@ -172,6 +197,8 @@ class ComfortEstimator(Node):
         self._per_point = {pt: self._publisher(JointState, point_comfort_topic(pt), OUTPUT_DEPTH)
                            for pt in self.points}
         self._methods = self._publisher(JointState, METHODS_TOPIC, OUTPUT_DEPTH)
+        self._per_seat = {name: self._publisher(JointState, seat_comfort_topic(name),
+                                                OUTPUT_DEPTH) for name in self.seats}
         self._diagnostics = self._publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         if self.condition is not None:
             self._condition_publisher = self._publisher(String, CONDITION_TOPIC, LATCHED_QOS)
@@ -195,6 +222,9 @@ class ComfortEstimator(Node):
         rate = 'auto' if p['sample_rate'] is None else f"{p['sample_rate']:g} Hz"
         self.get_logger().info(f"N_MV of {', '.join(topics)}, sample rate {rate}, "
                                f"{p['weighting']} weighting, mounting {', '.join(p['mounting'])}")
+        for name, roles in self.seat_roles.items():
+            self.get_logger().info(f'seat {name}: N_VA of ' + ', '.join(
+                f'{role} {self._topics[point]}' for role, point in roles.items()))
 
     def _publisher(self, message_type, topic: str, qos):
         # Without rclpy's default event handlers (a log line when a subscriber asks for an
@@ -251,7 +281,7 @@ class ComfortEstimator(Node):
             log(f'condition: {status.message}')
         if self._newest is None or self._identifying is not None or self.condition is None:
             return
-        period = self.condition.step(self.monitor, self._newest)
+        period = self.condition.step(self.monitor, self._newest, self.carbody_points)
         if period is not None:
             self._identifying = self._worker.submit(self.condition.identify, period)
 
@@ -307,6 +337,12 @@ class ComfortEstimator(Node):
         for periods in closed + (self.periods.finish() if final else []):
             self._period.update((p.point, p) for p in periods)
             self._outbox.add(self._methods, messages.cdr(messages.methods_message(periods)))
+        if updates or final:
+            for name, stream in self.seats.items():
+                for seat in stream.add() + (stream.finish() if final else []):
+                    self._seat_latest[name] = seat
+                    self._outbox.add(self._per_seat[name],
+                                     messages.cdr(messages.seat_message(seat)))
         blocks = self.collator.add(updates) + (self.collator.flush() if final else [])
         for stamp_ns, block in blocks:
             self._outbox.add(self._comfort,
@@ -353,6 +389,12 @@ class ComfortEstimator(Node):
                         f'stamp {u.stamp_ns / NS:.3f} s)' if u is not None
                         else f'{point} no block')
         self.get_logger().info('input ended: N_MV ' + ', '.join(said))
+        for name in self.seats:
+            seat = self._seat_latest.get(name)
+            self.get_logger().info(
+                f'input ended: seat {name} N_VA {seat.n_va:.3f} ({seat.valid_blocks} blocks '
+                f'valid on its three sensors, stamp {seat.stamp_ns / NS:.3f} s)'
+                if seat is not None else f'input ended: seat {name}: no block')
 
     def _schedule_drain(self, reached_ns: int | None) -> None:
         rates = [e.rate for e in self.monitor.estimators.values() if e.rate]
@@ -391,9 +433,14 @@ class ComfortEstimator(Node):
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
         statuses = []
+        waiting = {}                # point -> why its data do not move its seats on
         for point in self.points:
             arrival = self._last_arrival[point]
             stale = arrival is None or now - arrival > self.stale_timeout
+            if stale:
+                waiting[point] = 'no data yet' if arrival is None else 'data stopped'
+            if self._failure[point] or self.monitor.estimators[point].refusal:
+                waiting[point] = 'not evaluated'
             if stale and arrival is not None and not self._silent[point]:
                 self.get_logger().warning(f'{self._topics[point]}: no message for '
                                           f'{self.stale_timeout:g} s')
@@ -405,6 +452,11 @@ class ComfortEstimator(Node):
                 warm_up=self.monitor.estimators[point].warm_up(),
                 period=messages.named_period_values(self._period[point])
                 if point in self._period else ()))
+        for name, roles in self.seat_roles.items():
+            if name in self.seats:
+                why = '; '.join(f'{role} {self._topics[point]}: {waiting[point]}'
+                                for role, point in roles.items() if point in waiting)
+                statuses.append(seat_status(name, self._seat_latest.get(name), why))
         if self.condition is not None:
             statuses.append(condition_status(self._condition,
                                              self.condition.waiting(self._newest)))

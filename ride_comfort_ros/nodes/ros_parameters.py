@@ -32,7 +32,7 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from ..config.parameters import ParameterSpec, SPECS
+from ..config.parameters import ParameterSpec, SEATS, SPECS
 from ..errors import ParameterError
 
 LARGEST = 1.0e15
@@ -136,6 +136,30 @@ def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
             reason = str(exc).splitlines()[0]
             raise ParameterError(f'node {node.get_fully_qualified_name()}: parameter '
                                  f"'{name}': {reason}") from None
+
+
+def declare_seats(node: Node, defaults: dict[str, str]) -> dict[str, Any]:
+    """
+    Declare the estimator's ``seats.NAME.ROLE`` parameters; return their values by name.
+
+    ROS flattens a params file's ``seats:`` mapping into these names, so which ones exist
+    is known only from what the node is given (its overrides) and the package ``defaults``
+    (``parameters.seat_parameters``). Declared before ``declare``, they are not refused as
+    unknown there; their values are checked by ``parameters.check_seats`` (one line).
+    """
+    given = [n for n in _given(node) if n.startswith(SEATS + '.')]
+    names = sorted(set(given) | set(defaults))
+    for name in names:
+        d = ParameterDescriptor(name=name, type=Parameter.Type.STRING.value, read_only=True,
+                                description="a seat's sensor_msgs/Imu topic (EN 12299 N_VA): "
+                                            'floor, seat (pan) or backrest')
+        try:
+            node.declare_parameter(name, defaults.get(name, Parameter.Type.STRING), d)
+        except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
+            reason = str(exc).splitlines()[0]
+            raise ParameterError(f'node {node.get_fully_qualified_name()}: parameter '
+                                 f"'{name}': {reason}") from None
+    return values(node, names)
 
 
 def values(node: Node, names: Iterable[str]) -> dict[str, Any]:
