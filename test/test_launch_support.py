@@ -76,3 +76,17 @@ def test_the_vehicle_id_goes_into_the_recorders_custom_data(tmp_path):
     assert vehicle_custom_data(str(default_config_path())) == []
     # the launch argument vehicle_id:= wins over the config's
     assert vehicle_custom_data(str(user), '/veh1', 'ICE-2') == ['vehicle_id=ICE-2']
+
+
+def test_a_configs_seats_are_recorded_their_sensors_and_their_n_va(tmp_path):
+    # issue 22: the seat's pan and backrest Imu topics (relative: in the namespace), their
+    # points' /comfort/<point>/n_mv and the seat's /comfort/seat/A/n_va; its floor is the
+    # centre point, already recorded; no /carbody/A/seat/imu (nobody publishes it)
+    user = tmp_path / 'user.yaml'
+    user.write_text('/**/comfort_estimator:\n  ros__parameters:\n    seats:\n      A:\n'
+                    '        floor: carbody/centre/imu\n        seat: seat_a/pan\n'
+                    '        backrest: /cab/back\n')
+    topics = recorded_topics(str(user), '/veh1')
+    seat = {'/veh1/seat_a/pan', '/cab/back', '/veh1/comfort/A/seat/n_mv',
+            '/veh1/comfort/A/backrest/n_mv', '/veh1/comfort/seat/A/n_va'}
+    assert set(topics) - set(recorded_topics(str(default_config_path()), '/veh1')) == seat

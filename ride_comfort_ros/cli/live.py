@@ -171,10 +171,15 @@ def run(args: argparse.Namespace) -> int:
 
 def record(args: argparse.Namespace) -> int:
     """Record the package's topics (or --topics) from a running ROS 2 graph."""
+    from ..config.launch_support import estimator_topics
     from ..interface.topics import package_topics
     live = _live('record')
     config = load_config(args.config)
-    known = package_topics(config.node(ESTIMATOR_NODE)['point_names'])
+    estimator = config.node(ESTIMATOR_NODE)
+    # the package's topics, and the estimator's with this config (its seats' too)
+    known = {**package_topics(estimator['point_names']),
+             **estimator_topics(estimator['imu_topics'], estimator['point_names'],
+                                config.seats, where=f'config file {config.path}')}
     if args.topics is not None:
         wanted = SPECS['imu_topics'].check(args.topics, '--topics')
         unknown = [t for t in wanted if t not in known]

@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
-from .parameters import (default_config_path, ESTIMATOR_NODE, node_view, PACKAGE_NAME,
-                         read_document, read_sections)
+from .parameters import (check_seats, default_config_path, ESTIMATOR_NODE, node_view,
+                         PACKAGE_NAME, read_document, read_sections, SEATS)
+from ..interface.seats import Seat
 
 
 def package_file(*path: str) -> str:
@@ -43,11 +44,24 @@ def config_parameter(config: str, node: str, name: str, namespace: str = '/') ->
     each through the resolver the command line uses (``parameters.node_view``: sections
     matched as rclpy matches them, wildcards included).
     """
-    values: dict[str, Any] = {}
-    for path in (default_config_path(), Path(config)):
-        where = f'config file {path}'
-        values.update(node_view(read_sections(read_document(path), where), node, namespace))
-    return values.get(name)
+    return node_values(config, node, namespace).get(name)
+
+
+def node_values(config: str, node: str, namespace: str = '/') -> dict[str, Any]:
+    """
+    Every parameter ``namespace``/``node`` sees: ``config`` over the package's (above).
+
+    The package's values are the node's declared defaults (``load_config``: its file as a
+    node in the root namespace sees it) in any namespace; ``config`` is matched in the
+    node's. (Read in the namespace, the package's ``comfort_estimator:`` section, which
+    rclpy applies at the root only, was lost: in ``/veh1`` its ``imu_topics`` were None.)
+    """
+    package = default_config_path()
+    values = node_view(read_sections(read_document(package), f'config file {package}'), node)
+    path = Path(config)
+    values.update(node_view(read_sections(read_document(path), f'config file {path}'), node,
+                            namespace))
+    return values
 
 
 # Condition monitoring in the simulation (ride_comfort.launch.py, `ride-comfort run`): the
@@ -67,16 +81,40 @@ def recorded_topics(config: str, namespace: str = '/') -> list[str]:
     Every topic the launch's nodes in ``namespace`` publish with ``config``: what it records.
 
     The simulator's streams (its fixed points), the estimator's outputs for the config's
-    ``point_names`` and the config's ``imu_topics`` (a user's ``/imu/data``, ``cab``), each
-    as the nodes name it there: in the namespace, but /diagnostics and /clock global.
+    ``point_names`` and ``seats`` (a seat's own points and its N_VA), the config's
+    ``imu_topics`` (a user's ``/imu/data``, ``cab``) and its seats' sensor topics, each as
+    the nodes name it there: in the namespace, but /diagnostics and /clock global.
     """
     from ..interface.topics import node_topic, package_topics, resolve
     from ..model.vehicle import POINT_NAMES
-    points = config_parameter(config, ESTIMATOR_NODE, 'point_names', namespace) or []
-    imu = config_parameter(config, ESTIMATOR_NODE, 'imu_topics', namespace) or []
-    ours = set(package_topics(POINT_NAMES)) | set(package_topics(points))
-    return sorted({resolve(node_topic(t), namespace) for t in ours}
-                  | {resolve(t, namespace) for t in imu})
+    values = node_values(config, ESTIMATOR_NODE, namespace)
+    where = f'config file {config}'
+    seats = check_seats({k: v for k, v in values.items() if k.startswith(SEATS + '.')}, where)
+    ours = estimator_topics(values.get('imu_topics') or [], values.get('point_names') or [],
+                            seats, namespace, where)
+    return sorted(set(ours) | {resolve(node_topic(t), namespace)
+                               for t in package_topics(POINT_NAMES)})
+
+
+def estimator_topics(imu_topics: Sequence[str], point_names: Sequence[str],
+                     seats: Sequence[Seat], namespace: str = '/', where: str = 'seats'
+                     ) -> dict[str, tuple[str, str]]:
+    """
+    Return the estimator's Imu inputs and outputs in ``namespace``: name -> (type, QoS kind).
+
+    Its points are mapped as the node maps them (``interface.seats.seat_points``): each
+    seat's sensor topics are inputs, its own points have their ``/comfort/<point>/n_mv``
+    (no ``/carbody/<point>/imu``: their topics are the seat's) and each seat its N_VA.
+    """
+    from ..interface.seats import seat_points
+    from ..interface.topics import imu_topic, IMU_TYPE, node_topic, package_topics, resolve, \
+        SENSOR
+    mapped = seat_points(imu_topics, point_names, seats, where, namespace)
+    own = {imu_topic(p) for p in mapped.points if p not in point_names}
+    out = {resolve(node_topic(t), namespace): kind for t, kind in
+           package_topics(mapped.points, [s.name for s in seats]).items() if t not in own}
+    out.update({resolve(t, namespace): (IMU_TYPE, SENSOR) for t in mapped.topics})
+    return out
 
 
 def played_topics(topics: list[str], namespace: str = '/') -> tuple[list[str], list[str]]:
