@@ -90,3 +90,13 @@ def test_a_configs_seats_are_recorded_their_sensors_and_their_n_va(tmp_path):
     seat = {'/veh1/seat_a/pan', '/cab/back', '/veh1/comfort/A/seat/n_mv',
             '/veh1/comfort/A/backrest/n_mv', '/veh1/comfort/seat/A/n_va'}
     assert set(topics) - set(recorded_topics(str(default_config_path()), '/veh1')) == seat
+
+
+def test_in_a_namespace_the_package_values_are_the_nodes_defaults():
+    # the node declares the package file's values (its root view) in any namespace; read in
+    # /veh1 the package's comfort_estimator: section matched nothing, so replay.launch.py
+    # namespace:=veh1 with the package config found no imu_topics to play
+    from ride_comfort_ros.config.launch_support import config_parameter
+    from ride_comfort_ros.config.parameters import ESTIMATOR_NODE, load_config
+    assert config_parameter(str(default_config_path()), ESTIMATOR_NODE, 'imu_topics',
+                            '/veh1') == load_config().node(ESTIMATOR_NODE)['imu_topics']

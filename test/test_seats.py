@@ -330,6 +330,16 @@ def test_the_seat_stream_rolls_over_the_last_blocks_valid_on_all_three_sensors()
     assert [u.stamp_ns // NS for u in live.add(60 * NS)] == [5, 10, 15, 20, 25, 30, 35, 40,
                                                              45, 50, 55]
     assert [u.stamp_ns // NS for u in live.add(65 * NS)] == [60, 65]
+    # a sensor that stops (the floor after 50 s) holds its seat back; the end of the input
+    # releases the rest, each with the window before the stop (no block is common after it)
+    short = BlockHistory(BLOCK_NS, 4)
+    for row in rows['floor'].rows[:10]:
+        short.append(int(row['end_ns']), row['rms'], bool(row['valid']))
+    stopped = SeatStream('A', short, rows['seat'], rows['backrest'])
+    assert [u.stamp_ns // NS for u in stopped.add(100 * NS)] == list(range(5, 55, 5))
+    rest = stopped.finish()
+    assert [u.stamp_ns // NS for u in rest] == list(range(55, 105, 5))
+    assert {(u.n_va, u.valid_blocks) for u in rest} == {(got[9].n_va, got[9].valid_blocks)}
 
 
 def test_replay_out_writes_each_seats_rolling_n_va_with_replays_values(bags, tmp_path, capsys):
@@ -345,6 +355,7 @@ def test_replay_out_writes_each_seats_rolling_n_va_with_replays_values(bags, tmp
     with Reader(tmp_path / 'out' / 'comfort_bag') as reader:
         def read(topic):
             conns = [c for c in reader.connections if c.topic == topic]
+            assert conns, f'no {topic} in the bag'   # (no connections would read them all)
             return [typestore().deserialize_cdr(d, c.msgtype)
                     for c, _, d in reader.messages(connections=conns)]
         seat, floor, diagnostics = (read(t) for t in ('/comfort/seat/A/n_va',
