@@ -17,7 +17,8 @@
 import numpy as np
 from ride_comfort_ros.comfort.estimator import ComfortMonitor, NS
 from ride_comfort_ros.comfort.mounting import parse_mounting
-from ride_comfort_ros.interface.diagnostics import OK, point_status, STALE, WARN
+from ride_comfort_ros.comfort.seat_comfort import SeatUpdate
+from ride_comfort_ros.interface.diagnostics import OK, point_status, seat_status, STALE, WARN
 
 G = 9.80665
 
@@ -115,3 +116,22 @@ def test_a_status_shows_the_latest_period_after_the_rolling_values():
                                'period_valid_blocks', 'period_duration',
                                'period_end_stamp')] == \
         ['1.2346', '0.1235', '1.5000', '60', '300.0000', '1303.000']
+
+
+def test_a_seats_status_has_its_n_va_and_goes_stale_with_a_sensor():
+    # 2.314 is EN 12299's 2 <= N < 4 class; a sensor whose data stopped holds the seat's
+    # value, so the status is STALE and names it, the latest value still shown
+    update = SeatUpdate('A', 1035 * NS, 2.314, 0.1, 0.05, 0.2, 0.3, 7, True)
+    status = seat_status('A', update)
+    values = dict(status.values)
+    assert (status.level, status.name, status.hardware_id) == \
+        (OK, 'ride_comfort: seat A', 'ride_comfort/seat/A')
+    assert status.message == 'N_VA 2.31 (acceptable), warming up (7 blocks)'
+    assert (values['n_va'], values['a_xd95'], values['valid_blocks'],
+            values['block_end_stamp']) == ('2.3140', '0.30000', '7', '1035.000')
+    stale = seat_status('A', update, 'backrest /b: data stopped')
+    assert stale.level == STALE and stale.message.endswith('; backrest /b: data stopped')
+    assert dict(stale.values)['n_va'] == '2.3140'
+    first = seat_status('A', None, 'seat /s: no data yet')
+    assert (first.level, first.message) == (STALE, 'seat /s: no data yet')
+    assert seat_status('A', None).level == OK
