@@ -96,6 +96,15 @@ def test_a_topic_is_one_point_whoever_names_it():
     assert out.backrests == {'A/backrest', 'B/backrest', 'C/backrest'}
 
 
+def test_in_a_namespace_a_seat_topic_is_compared_there_and_kept_as_given():
+    # the node in /veh1: its relative 'cab' is /veh1/cab, so a seat naming /veh1/cab sits on
+    # that point; the seat's other topics stay relative (the node subscribes in /veh1)
+    out = seat_points(['cab'], ['cab'], [Seat('A', '/veh1/cab', 'a/pan', '/a/back')],
+                      namespace='/veh1')
+    assert out.roles['A'] == {'floor': 'cab', 'seat': 'A/seat', 'backrest': 'A/backrest'}
+    assert out.topics == ['cab', 'a/pan', '/a/back']
+
+
 # -- the pipeline, from a bag --------------------------------------------------------------
 def force(stamps, *components, loud_from=None):
     """Gravity on z plus sines [(axis, amplitude m/s^2, Hz)]; x3 from ``loud_from`` s."""
