@@ -94,8 +94,9 @@ class SeatStream:
             stop = len(rows)
             if upto_ns is not None:
                 # blocks close in stamp order on a timeline: step on from the last seen
+                ends = rows['end_ns']
                 stop = seen
-                while stop < len(rows) and rows['end_ns'][stop] <= upto_ns:
+                while stop < len(ends) and ends[stop] <= upto_ns:
                     stop += 1
             new = rows[seen:stop]
             valid = new[new['valid']]
