@@ -33,7 +33,8 @@ from ride_comfort_ros.comfort.mounting import MountingSpec
 from ride_comfort_ros.comfort.sperling import ride_index, scale_description, sine_ride_index
 from ride_comfort_ros.comfort.vibration_dose import CREST_LIMIT, RunningMeanSquare
 from ride_comfort_ros.comfort.weighting import (band_limiting, digital_deviation,
-                                                ISO8041_TOLERANCE, sections_response,
+                                                ISO8041_TOLERANCE, METHOD_EVALUATIONS,
+                                                REFINE_EVALUATIONS, sections_response,
                                                 weighting_magnitude)
 from ride_comfort_ros.pipeline.records import ComfortRecord, conclude, EstimatorSettings
 
@@ -110,16 +111,21 @@ def test_sperling_b_reproduces_sperlings_sine_formula(lateral):
 
 
 @pytest.mark.parametrize('fs', [61.0, 100.0, 200.0, 500.0, 2000.0])
-@pytest.mark.parametrize('curve', ['wc', 'sperling_x', 'sperling_z'])
-def test_method_weightings_stay_in_iso8041_wherever_n_mv_runs(fs, curve):
+@pytest.mark.parametrize('name,curve,evaluations', [
+    ('en12299', 'wc', REFINE_EVALUATIONS), ('iso2631', 'wc', REFINE_EVALUATIONS),
+    ('iso2631', 'x', METHOD_EVALUATIONS), ('iso2631', 'z', METHOD_EVALUATIONS),
+    ('en12299', 'sperling_x', METHOD_EVALUATIONS), ('en12299', 'sperling_z', METHOD_EVALUATIONS)])
+def test_method_weightings_stay_in_iso8041_wherever_n_mv_runs(fs, name, curve, evaluations):
     # rate_assessment checks N_MV's curves only (it accepts every rate above 60 Hz): the
-    # methods' own digital curves must hold ISO 8041's tolerance at those rates as well
-    # (measured at 61 Hz: W_c -2.1/+4.4 %, Sperling -2.6/+5.6 %)
-    for name in ('en12299', 'iso2631'):
-        lo, hi = digital_deviation(name, fs, curve)
-        assert ISO8041_TOLERANCE[0] < lo and hi < ISO8041_TOLERANCE[1]
-        if fs >= 100.0:     # and within 1 % from 100 Hz on
-            assert 0.99 < lo and hi < 1.01
+    # methods' own digital curves, as the methods design them (W_c as a backrest point's
+    # own weighting; the second ISO set and Sperling's B with the shorter refinement),
+    # must hold ISO 8041's tolerance at those rates as well (measured at 61 Hz: W_c
+    # -2.1/+4.4 %, Sperling -2.6/+5.6 %, ISO W_d 3.5 %), and 1 % from 100 Hz on
+    # (measured: ISO W_d 0.69 % at 100 Hz, 0.46 % at 200 Hz)
+    lo, hi = digital_deviation(name, fs, curve, evaluations)
+    assert ISO8041_TOLERANCE[0] < lo and hi < ISO8041_TOLERANCE[1]
+    if fs >= 100.0:
+        assert 0.99 < lo and hi < 1.01
 
 
 # -- the estimator, analytic cases ------------------------------------------------------

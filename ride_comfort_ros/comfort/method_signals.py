@@ -32,7 +32,7 @@ import numpy as np
 
 from .sperling import ride_index
 from .vibration_dose import crest_factor, RUNNING_WINDOW, RunningMeanSquare, vdv
-from .weighting import AXES, CarbodyWeighting, WeightingFilter
+from .weighting import AXES, CarbodyWeighting, METHOD_EVALUATIONS, WeightingFilter
 
 COLUMNS = ('iso_square_sum', 'iso_fourth_integral', 'sperling_square_sum', 'iso_peak',
            'iso_running_max')          # each three wide: x, y, z
@@ -44,8 +44,8 @@ class SperlingWeighting:
     """Sperling's B on the three axes: B_y on x and y (one ``sosfilt`` call), B_z on z."""
 
     def __init__(self, sample_rate: float):
-        self.xy = WeightingFilter('en12299', sample_rate, 'sperling_x')
-        self.z = WeightingFilter('en12299', sample_rate, 'sperling_z')
+        self.xy = WeightingFilter('en12299', sample_rate, 'sperling_x', METHOD_EVALUATIONS)
+        self.z = WeightingFilter('en12299', sample_rate, 'sperling_z', METHOD_EVALUATIONS)
 
     def reset(self) -> None:
         self.xy.reset()
@@ -64,7 +64,8 @@ class MethodSignals:
 
     def __init__(self, weighting: str, sample_rate: float):
         # with the ISO set in use, N_MV's weighted signal is already a_w
-        self.iso = None if weighting == 'iso2631' else CarbodyWeighting('iso2631', sample_rate)
+        self.iso = None if weighting == 'iso2631' else CarbodyWeighting(
+            'iso2631', sample_rate, evaluations=METHOD_EVALUATIONS)
         self.sperling = SperlingWeighting(sample_rate)
         self.running = RunningMeanSquare(round(RUNNING_WINDOW * sample_rate))
         self.period = 1.0 / float(sample_rate)

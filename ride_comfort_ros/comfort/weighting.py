@@ -236,7 +236,16 @@ def _matched_z(b: np.ndarray, a: np.ndarray, sample_rate: float) -> np.ndarray:
     return np.concatenate([num, np.zeros(3 - len(num)), den, np.zeros(3 - len(den))])
 
 
-def digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
+# least-squares evaluations of the whole-design refinement (``_refined``). N_MV's curves
+# take up to 400 (W_d stops there unconverged, 0.1 s); the methods' (ISO 2631's second set,
+# Sperling's B) 50: their in-band error grows by at most 0.02 % (measured at 61-500 Hz:
+# W_d 0.440 -> 0.455 % at 200 Hz) and a process designs them in a quarter of the time
+REFINE_EVALUATIONS = 400
+METHOD_EVALUATIONS = 50
+
+
+def digital_sos(name: str, sample_rate: float, axis: str = 'z',
+                evaluations: int = REFINE_EVALUATIONS) -> np.ndarray:
     """
     Design the axis's weighting as digital second-order sections (scipy ``sos``, (n, 6)).
 
@@ -258,13 +267,14 @@ def digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
         options = np.vstack([_bilinear(b, a, sample_rate, candidates), matched[None, :]])
         error = np.abs(_biquad_magnitude(options, band, sample_rate) / analogue - 1.0)
         rows.append(options[int(np.argmin(error.max(axis=1)))])
-    return _refined(np.array(rows), name, sample_rate, axis)
+    return _refined(np.array(rows), name, sample_rate, axis, evaluations)
 
 
 UPPER_CHECK = 80.0          # Hz: above the comfort band, W_b still matters up to here
 
 
-def _refined(sos: np.ndarray, name: str, sample_rate: float, axis: str) -> np.ndarray:
+def _refined(sos: np.ndarray, name: str, sample_rate: float, axis: str,
+             evaluations: int) -> np.ndarray:
     """
     Refine the section-wise design as a whole.
 
@@ -307,7 +317,7 @@ def _refined(sos: np.ndarray, name: str, sample_rate: float, axis: str) -> np.nd
         return np.vstack([gradient(numerators, inside), weight * gradient(numerators, above)])
 
     start = sos[1:, :3].ravel()
-    fit = least_squares(residuals, start, jac=jacobian, x_scale='jac', max_nfev=400)
+    fit = least_squares(residuals, start, jac=jacobian, x_scale='jac', max_nfev=evaluations)
     before = np.max(np.abs(log_magnitude(start, inside) - target_in))
     after = np.max(np.abs(log_magnitude(fit.x, inside) - target_in))
     if not (np.all(np.isfinite(fit.x)) and after < before):
@@ -326,22 +336,24 @@ def _biquad_magnitude(rows: np.ndarray, frequency: np.ndarray, sample_rate: floa
     return np.abs(num / den)
 
 
-_SOS_CACHE: dict[tuple[str, float, str], np.ndarray] = {}
+_SOS_CACHE: dict[tuple[str, float, str, int], np.ndarray] = {}
 
 
-def cached_digital_sos(name: str, sample_rate: float, axis: str = 'z') -> np.ndarray:
-    """``digital_sos`` computed once per (set, rate, axis): the prewarp search takes ~0.2 s."""
+def cached_digital_sos(name: str, sample_rate: float, axis: str = 'z',
+                       evaluations: int = REFINE_EVALUATIONS) -> np.ndarray:
+    """``digital_sos`` once per (set, rate, axis, evaluations): a design takes ~0.1 s."""
     # x, y share W_d; Sperling's x and y share B_y, and B does not depend on the set
-    key = (name, float(sample_rate), 'x' if axis == 'y' else axis)
+    key = (name, float(sample_rate), 'x' if axis == 'y' else axis, evaluations)
     if axis.startswith('sperling_'):
         key = ('sperling', float(sample_rate), 'sperling_z' if axis == 'sperling_z'
-               else 'sperling_x')
+               else 'sperling_x', evaluations)
     if key not in _SOS_CACHE:
-        _SOS_CACHE[key] = digital_sos(name, sample_rate, axis)
+        _SOS_CACHE[key] = digital_sos(name, sample_rate, axis, evaluations)
     return _SOS_CACHE[key].copy()
 
 
-def digital_deviation(name: str, sample_rate: float, axis: str = 'z') -> tuple[float, float]:
+def digital_deviation(name: str, sample_rate: float, axis: str = 'z',
+                      evaluations: int = REFINE_EVALUATIONS) -> tuple[float, float]:
     """
     (lowest, highest) ratio |digital| / |analogue| over the comfort band (0.5-30 Hz).
 
@@ -350,7 +362,7 @@ def digital_deviation(name: str, sample_rate: float, axis: str = 'z') -> tuple[f
     """
     from scipy import signal
     band = np.linspace(*COMFORT_BAND, 600)
-    _, h = signal.sosfreqz(cached_digital_sos(name, sample_rate, axis), worN=band,
+    _, h = signal.sosfreqz(cached_digital_sos(name, sample_rate, axis, evaluations), worN=band,
                            fs=sample_rate)
     ratio = np.abs(h) / weighting_magnitude(band, name, axis)
     return float(ratio.min()), float(ratio.max())
@@ -392,9 +404,10 @@ class WeightingFilter:
     transient: W_ab has no DC gain. ``reset`` does the same after a gap.
     """
 
-    def __init__(self, name: str, sample_rate: float, axis: str = 'z'):
+    def __init__(self, name: str, sample_rate: float, axis: str = 'z',
+                 evaluations: int = REFINE_EVALUATIONS):
         from scipy import signal
-        self.sos = cached_digital_sos(name, sample_rate, axis)
+        self.sos = cached_digital_sos(name, sample_rate, axis, evaluations)
         self._steady = signal.sosfilt_zi(self.sos)      # state for a unit constant input
         self._state: np.ndarray | None = None
 
@@ -423,10 +436,11 @@ class CarbodyWeighting:
     ``backrest`` sensor has W_c on x (EN 12299's a_XD for N_VA), so x and y run apart.
     """
 
-    def __init__(self, name: str, sample_rate: float, backrest: bool = False):
-        self.x = WeightingFilter(name, sample_rate, 'wc') if backrest else None
-        self.xy = WeightingFilter(name, sample_rate, 'x')
-        self.z = WeightingFilter(name, sample_rate, 'z')
+    def __init__(self, name: str, sample_rate: float, backrest: bool = False,
+                 evaluations: int = REFINE_EVALUATIONS):
+        self.x = WeightingFilter(name, sample_rate, 'wc', evaluations) if backrest else None
+        self.xy = WeightingFilter(name, sample_rate, 'x', evaluations)
+        self.z = WeightingFilter(name, sample_rate, 'z', evaluations)
 
     def reset(self) -> None:
         if self.x is not None:
