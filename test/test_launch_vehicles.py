@@ -149,17 +149,17 @@ class TestTwoVehicles(unittest.TestCase):
             kind = 'simulator' if 'track_vehicle_sim' in cmd else 'estimator'
             nodes[kind, 'veh1' if '__ns:=/veh1' in cmd else 'veh2'] = action
         self.assertEqual(len(nodes), 4, sorted(nodes))
-        for key in (('estimator', 'veh1'), ('estimator', 'veh2'), ('simulator', 'veh2')):
+        for key in (('estimator', 'veh1'), ('estimator', 'veh2')):
             action = nodes[key]
             os.kill(proc_info[action].pid, signal.SIGTERM)
             proc_info.assertWaitForShutdown(process=action, timeout=30)
             proc_output.assertWaitFor('SIGTERM: stopping', process=action, timeout=5)
-            if key[0] == 'estimator':     # what was computed is published and logged
-                proc_output.assertWaitFor('input ended: N_MV centre', process=action,
-                                          timeout=5)
-        last = nodes['simulator', 'veh1']
-        proc_info.assertWaitForShutdown(process=last, timeout=30)
-        proc_output.assertWaitFor('SIGINT: stopping', process=last, timeout=5)
+            # what was computed is published and logged
+            proc_output.assertWaitFor('input ended: N_MV centre', process=action, timeout=5)
+        # veh2's simulator exiting ends the launch, and with it this test: what it and veh1's
+        # simulator printed is checked after the shutdown (waiting here raced the launch's
+        # end: "Processes under test stopped before tests completed", 2 runs in 5)
+        os.kill(proc_info[nodes['simulator', 'veh2']].pid, signal.SIGTERM)
 
 
 @launch_testing.post_shutdown_test()
@@ -167,6 +167,16 @@ class TestAfterShutdown(unittest.TestCase):
 
     def test_exit_codes(self, proc_info):
         launch_testing.asserts.assertExitCodes(proc_info)
+
+    def test_the_simulators_stopped_on_sigterm_and_the_launchs_sigint(self, proc_info,
+                                                                     proc_output):
+        for action in proc_info.processes():
+            cmd = ' '.join(proc_info[action].cmd)
+            if 'track_vehicle_sim' in cmd:
+                expected = 'SIGTERM: stopping' if '__ns:=/veh2' in cmd else 'SIGINT: stopping'
+                text = ''.join(o.text.decode(errors='replace') for o in proc_output
+                               if o.action is action)      # the log is on stderr
+                self.assertIn(expected, text, cmd)
 
     def test_no_traceback(self, proc_output):
         for output in proc_output:
