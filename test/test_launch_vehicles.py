@@ -168,8 +168,8 @@ class TestAfterShutdown(unittest.TestCase):
     def test_exit_codes(self, proc_info):
         launch_testing.asserts.assertExitCodes(proc_info)
 
-    def test_the_simulators_stopped_on_sigterm_and_the_launchs_sigint(self, proc_info,
-                                                                     proc_output):
+    def test_the_simulators_stopped_on_sigterm_and_the_launchs_sigint(
+            self, proc_info, proc_output):
         for action in proc_info.processes():
             cmd = ' '.join(proc_info[action].cmd)
             if 'track_vehicle_sim' in cmd:
