@@ -29,11 +29,7 @@ import math
 
 import numpy as np
 
-
-def percentile(block_rms: np.ndarray, q: float) -> np.ndarray:
-    """Per-axis ``q``-th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
-    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, 3)
-    return np.percentile(block_rms, q, axis=0) if len(block_rms) else np.full(3, math.nan)
+from .indices import percentile
 
 
 def n_vd(p50: np.ndarray, p95: np.ndarray) -> float:
@@ -89,10 +85,6 @@ def n_va_of_rms(rms: np.ndarray) -> dict:
     The values of ``n_va_of_blocks``; the rolling window of ``seat_comfort`` uses it too.
     """
     rms = np.asarray(rms, dtype=float).reshape(-1, 4)
-    if len(rms):
-        p95 = np.percentile(rms, 95.0, axis=0)
-    else:
-        p95 = np.full(4, math.nan)
-    z_floor, y_seat, z_seat, x_back = (float(v) for v in p95)
+    z_floor, y_seat, z_seat, x_back = (float(v) for v in percentile(rms, 95.0, width=4))
     return {'n_va': n_va(z_floor, y_seat, z_seat, x_back), 'a_zp95_floor': z_floor,
             'a_ya95': y_seat, 'a_za95': z_seat, 'a_xd95': x_back, 'valid_blocks': len(rms)}

@@ -44,10 +44,15 @@ def gaussian_n_mv(a_rms_weighted):
     return 6.0 * GAUSSIAN_95 * a_rms_weighted
 
 
+def percentile(block_rms: np.ndarray, q: float, width: int = 3) -> np.ndarray:
+    """Per-column ``q``-th percentile of block rms rows (m, width) -> (width,); NaN if none."""
+    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, width)
+    return np.percentile(block_rms, q, axis=0) if len(block_rms) else np.full(width, math.nan)
+
+
 def a_p95(block_rms: np.ndarray) -> np.ndarray:
     """Per-axis 95th percentile of block rms values (m, 3) -> (3,); NaN without blocks."""
-    block_rms = np.asarray(block_rms, dtype=float).reshape(-1, 3)
-    return np.percentile(block_rms, 95.0, axis=0) if len(block_rms) else np.full(3, math.nan)
+    return percentile(block_rms, 95.0)
 
 
 def n_mv_en12299(p95: np.ndarray) -> float:
