@@ -77,3 +77,13 @@ comfort_estimator:
     # What times a sample: auto (header.stamp, unless the first 200 stamps are all equal or
     # mostly do not advance: then the bag's log time, live the receive time), header or log.
     stamps: auto
+    # Which blocks count (EN 12299 evaluates a running vehicle): auto (the speed rule where
+    # the recording has a speed or GNSS topic, else standstills found from the vibration,
+    # with a warning), speed (a speed source is required) or all (every block, stops too).
+    running: auto
+    min_speed_kmh: 10.0                   # km/h: a block counts above it over its whole 5 s
+    # The speed source: auto (a TwistStamped or TwistWithCovarianceStamped topic, else
+    # nav_msgs/Odometry, chosen by type), none, or a topic; positions: a NavSatFix topic.
+    speed_topic: auto
+    gnss_topic: auto
+    speed_class_kmh: 20.0                 # km/h: width of the speed classes of N_MV

@@ -190,9 +190,11 @@ def test_replay_out_dir(simulated, tmp_path, capsys):
     assert main(['replay', str(simulated), '--out', str(tmp_path)]) == 0
     lines = (tmp_path / 'comfort_series.csv').read_text().splitlines()
     assert lines[0].startswith('stamp_s,point,') and len(lines) == 1 + 3 * 14
-    assert lines[0].endswith(',cc_x,cc_y,cc_z')
+    # each block's Cc, why it did not count (a standstill), and where and how fast it was
+    assert lines[0].endswith(',cc_x,cc_y,cc_z,excluded,lat,lon,distance_m,speed_kmh')
     cc = (tmp_path / 'comfort_cc.csv').read_text().splitlines()
-    assert cc[0] == 'stamp_s,point,cc_x,cc_y,cc_z' and len(cc) == 1 + 3 * 70
+    assert cc[0] == 'stamp_s,point,cc_x,cc_y,cc_z,lat,lon,distance_m,speed_kmh' and \
+        len(cc) == 1 + 3 * 70
     assert (tmp_path / 'comfort_series.png').stat().st_size > 20_000
     with Reader(tmp_path / 'comfort_bag') as reader:
         assert {c.topic for c in reader.connections} >= {'/comfort/n_mv', '/diagnostics'}

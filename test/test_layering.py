@@ -28,7 +28,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / 'ride_comfort_ros'
 BASE = ('errors', 'interrupts', 'outputs')
 # lowest first: each room may import the rooms before it in this list, and itself
-ORDER = ('base', 'comfort', 'model', 'condition', 'interface', 'config', 'pipeline',
+ORDER = ('base', 'comfort', 'ride', 'model', 'condition', 'interface', 'config', 'pipeline',
          'reports', 'fleet', 'nodes', 'cli')
 BAGS = 'bags'           # file formats and codecs: above the base only, beside the science
 ROOMS = ORDER[1:] + (BAGS,)

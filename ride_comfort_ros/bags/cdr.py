@@ -34,7 +34,8 @@ import numpy as np
 LITTLE_ENDIAN_CDR = b'\x00\x01\x00\x00'
 _SENTINEL = {'f8': np.frombuffer(b'\x11' * 8, '<f8')[0],
              'i4': np.frombuffer(b'\x11' * 4, '<i4')[0],
-             'u4': np.frombuffer(b'\x11' * 4, '<u4')[0]}
+             'u4': np.frombuffer(b'\x11' * 4, '<u4')[0],
+             'i1': np.frombuffer(b'\x11', '<i1')[0]}
 
 
 def replace_path(message: Any, path: str, value: Any) -> Any:

@@ -146,3 +146,25 @@ def write_recomputable(stage: StagedOutput, write: Write) -> list[Path]:
         raise
     out = stage.commit()
     return [out / path.relative_to(stage.partial) for path in written]
+
+
+def print_running(running: dict) -> None:
+    """Say which blocks counted: the rule, its source, what it excluded, N_MV per speed class."""
+    if not running:
+        return
+    from ..ride.running import describe
+    source = ', '.join(f"{kind} {s['topic']} ({s['type'].rsplit('/', 1)[-1]})"
+                       for kind, s in running.get('sources', {}).items())
+    rule = {'speed': f"speed above {running['min_speed_kmh']:g} km/h",
+            'vibration': 'standstills from the vibration (no speed source)',
+            'all': 'every block (--running all)'}[running['rule']]
+    print(f"  running: {rule}{'; ' + source if source else ''}: "
+          f"{running['running_seconds']:g} s running, {running['excluded_seconds']:g} s "
+          'excluded')
+    for line in describe(running):
+        print(f'    {line}')
+    for c in running.get('speed_classes', []):
+        values = '   '.join(f'{p} {v:.3f}' if v is not None else f'{p} -'
+                            for p, v in c['n_mv_en12299'].items())
+        print(f"    {c['from_kmh']:g}-{c['to_kmh']:g} km/h  N_MV {values}  "
+              f"({max(c['valid_blocks'].values())} blocks)")

@@ -46,7 +46,8 @@ def settings(config: Config, args: argparse.Namespace, points: Sequence[str] = (
     Return the estimator's settings: its config section, then the command line's.
 
     ``args``: the estimator inputs (``--weighting``, ``--sample-rate``, ``--mounting``,
-    ``--units``, ``--stamps``, ``--seat``: the seats given replace the config's).
+    ``--units``, ``--stamps``, ``--seat``: the seats given replace the config's;
+    ``--running``, ``--min-speed`` km/h, ``--speed-topic``, ``--gnss-topic``).
     ``spectrum_segment`` (s): keep the measured spectra with Welch segments this long.
     """
     weighting, sample_rate, mounting, units, stamps, seat = (
@@ -70,9 +71,16 @@ def settings(config: Config, args: argparse.Namespace, points: Sequence[str] = (
     units = node['units'] if units is None else SPECS['units'].check(units, '--units')
     stamps = node['stamps'] if stamps is None else SPECS['stamps'].check(stamps, '--stamps')
     seats = config.seats if seat is None else parse_seat_options(seat)
+    ride = {name: node[name] if getattr(args, option, None) is None else
+            SPECS[name].check(getattr(args, option), '--' + option.replace('_', '-'))
+            for name, option in (('running', 'running'), ('min_speed_kmh', 'min_speed'),
+                                 ('speed_topic', 'speed_topic'), ('gnss_topic', 'gnss_topic'))}
     return EstimatorSettings(rate, weighting, node['block_duration'],
                              node['evaluation_blocks'], tuple(specs), spectrum_segment,
-                             units, stamps, seats=seats)
+                             units, stamps, seats=seats, running=ride['running'],
+                             min_speed=ride['min_speed_kmh'] / 3.6,
+                             speed_topic=ride['speed_topic'], gnss_topic=ride['gnss_topic'],
+                             speed_class=node['speed_class_kmh'])
 
 
 def weighting_only(config: Config, weighting: str | None):

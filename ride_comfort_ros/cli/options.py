@@ -73,6 +73,19 @@ def estimator_inputs(p: Parser) -> None:
     p.add_argument('--stamps', metavar='auto|header|log', help='what times a sample: '
                    "auto (header stamps where they advance, else the bag's log time), "
                    'header or log (default from config: auto)')
+    p.add_argument('--running', metavar='auto|speed|all', help='which blocks count: auto '
+                   '(the speed rule where the bag has a speed or GNSS topic, else '
+                   'standstills from the vibration, with a warning), speed (a speed source '
+                   'required) or all (every block, stops too) (default from config: auto)')
+    p.add_argument('--min-speed', metavar='KMH', help='running threshold in km/h: a block '
+                   'counts when the speed is above it over the whole block (default from '
+                   'config: 10)')
+    p.add_argument('--speed-topic', metavar='auto|none|TOPIC', help='the speed source: auto '
+                   '(a TwistStamped / TwistWithCovarianceStamped topic, else Odometry, by '
+                   'type), none, or a topic (default from config: auto)')
+    p.add_argument('--gnss-topic', metavar='auto|none|TOPIC', help='the NavSatFix topic of '
+                   'the positions (and the speed where there is no other): auto, none or a '
+                   'topic (default from config: auto)')
     p.add_argument('--seat', action='append', metavar='NAME=FLOOR,SEAT,BACKREST',
                    help="a seat's three Imu topics (floor, seat pan, backrest) for its "
                    "EN 12299 N_VA; repeatable; replaces the config's seats (default: the "

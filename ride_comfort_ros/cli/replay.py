@@ -23,8 +23,8 @@ import sys
 from typing import Any
 
 from . import estimator_inputs, options
-from .common import (outcome, print_methods, print_seats, print_summary, print_warnings,
-                     to_json)
+from .common import (outcome, print_methods, print_running, print_seats, print_summary,
+                     print_warnings, to_json)
 from .. import interrupts
 from ..interface import provenance
 from ..outputs import StagedOutput
@@ -95,7 +95,8 @@ def _contract(record: Any, weighting: str) -> dict[str, Any]:
             'formats': record.formats,
             'provenance': provenance.parse(record.provenance) or None,
             'truncated': record.truncated, 'warnings': record.warnings,
-            'reasons': {p: record.reasons.get(p) for p in record.points}, **seats}
+            'reasons': {p: record.reasons.get(p) for p in record.points},
+            'running': record.running, **seats}
 
 
 def _print_record(bag: str, record: Any) -> None:
@@ -105,6 +106,7 @@ def _print_record(bag: str, record: Any) -> None:
     print_summary(f'{bag}: {counts}', summary, record.points, record.reasons)
     print_methods(summary, record.points)
     print_seats(record.seats)
+    print_running(record.running)
     made = provenance.describe(record.provenance)
     if made:
         print(f'  made by {made}')

@@ -71,6 +71,7 @@ from .screening import Screening
 from .sensor_frame import SensorFrame
 from .specific_force import ForceUnits
 from .spectra import WelchSpectrum
+from .standstill import Judge
 from .weighting import rate_assessment
 
 # the estimator's names, where its users import them from (one definition each, above)
@@ -92,7 +93,9 @@ class PointEstimator:
     median |f|), 'm/s2' or 'g'. ``backrest``: the point is a seat's backrest sensor, its
     x weighted with W_c (N_VA's a_XD) instead of W_d. ``methods`` False leaves out the
     ISO 2631 and Sperling weightings (their values are NaN): the baseline of
-    ``bench/bench_methods.py``.
+    ``bench/bench_methods.py``. ``judge`` (``standstill``): says whether the vehicle ran
+    over each block; a block waits for its verdict (``release``), and only a running one
+    counts. None: every block counts when it closes.
     """
 
     def __init__(self, point: str, sample_rate: float | None = None,
@@ -100,7 +103,7 @@ class PointEstimator:
                  evaluation_blocks: int = 60, mounting: MountingSpec | None = None,
                  mounting_window: float = MOUNTING_WINDOW, rate_window: float = RATE_WINDOW,
                  spectrum_segment: float | None = None, units: str = 'auto',
-                 backrest: bool = False, methods: bool = True):
+                 backrest: bool = False, methods: bool = True, judge: Judge | None = None):
         self.point = point
         self.methods = bool(methods)         # False: N_MV and Cc only (the others NaN)
         self.backrest = bool(backrest)       # a seat's backrest sensor: W_c on x
@@ -108,7 +111,8 @@ class PointEstimator:
         self.fixed_rate = float(sample_rate) if sample_rate is not None else None
         self.block_duration = float(block_duration)
         self.evaluation_blocks = int(evaluation_blocks)
-        self._eval = Evaluation(point, block_duration, evaluation_blocks, spectrum_segment)
+        self._eval = Evaluation(point, block_duration, evaluation_blocks, spectrum_segment,
+                                judge)
         self.block_ns = self._eval.blocks.bins.width
         self.history = self._eval.blocks.history
         self.spectra = self._eval.stream.spectra
@@ -325,6 +329,12 @@ class PointEstimator:
         self._eval.finish(self._continuity.last_stamp, self.rate, out)
         return out
 
+    def release(self, final: bool = False) -> StepResult:
+        """Return the updates of the blocks the judge has decided since (all when ``final``)."""
+        out = StepResult([], [], [])
+        self._eval.blocks.release(out.updates, final)
+        return out
+
     def take_spectrum(self) -> WelchSpectrum | None:
         """Return the spectrum measured since the last take, at the rate in use."""
         spectrum = self._eval.stream.spectrum
@@ -359,6 +369,7 @@ class ComfortMonitor:
     units: str = 'auto'                           # of the samples: auto, m/s2 or g
     methods: bool = True                          # False: no ISO 2631 / Sperling values
     backrests: frozenset[str] = frozenset()       # seats' backrest points: W_c on x
+    judge: Judge | None = None                    # whether the vehicle ran (None: always)
     estimators: dict[str, PointEstimator] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -368,21 +379,37 @@ class ComfortMonitor:
                                              spectrum_segment=self.spectrum_segment,
                                              units=self.units,
                                              backrest=p in self.backrests,
-                                             methods=self.methods)
+                                             methods=self.methods, judge=self.judge)
                            for p in self.points}
 
     def step(self, point: str, stamps_ns: np.ndarray, force: np.ndarray) -> StepResult:
+        if self.judge is not None and len(stamps_ns):
+            self.judge.seen(int(np.max(stamps_ns)))
         return self.estimators[point].step(stamps_ns, force)
 
     def histories(self) -> dict:
         """Point -> its ``BlockHistory`` (every closed block: what ``PeriodStream`` reads)."""
         return {p: est.history for p, est in self.estimators.items()}
 
+    def release(self) -> StepResult:
+        """Return the updates of blocks the judge has decided since (after new speed data)."""
+        out = StepResult([], [], [])
+        for estimator in self.estimators.values():
+            out.extend(estimator.release())
+        return out
+
     def finish(self) -> StepResult:
-        """End of data on every point (see ``PointEstimator.finish``)."""
+        """
+        End of data on every point (see ``PointEstimator.finish``), then every verdict.
+
+        The judge decides the blocks still waiting once every point has closed its last
+        (the vibration rule compares the points' whole records).
+        """
         out = StepResult([], [], [])
         for estimator in self.estimators.values():
             out.extend(estimator.finish())
+        for estimator in self.estimators.values():
+            out.extend(estimator.release(final=True))
         return out
 
 

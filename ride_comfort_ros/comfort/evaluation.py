@@ -29,14 +29,15 @@ from .blocks import BlockComfort
 from .carbody import CarbodyStream
 from .continuous import ContinuousWindow
 from .results import StepResult
+from .standstill import Judge
 
 
 class Evaluation:
     """One point's carbody stream, blocks and Cc: ``run`` samples, ``end_segment``, ``finish``."""
 
     def __init__(self, point: str, block_duration: float, evaluation_blocks: int,
-                 spectrum_segment: float | None):
-        self.blocks = BlockComfort(point, block_duration, evaluation_blocks)
+                 spectrum_segment: float | None, judge: Judge | None = None):
+        self.blocks = BlockComfort(point, block_duration, evaluation_blocks, judge)
         self.cc = ContinuousWindow(point)
         # with ``spectrum_segment`` (s): the Welch PSD of the carbody-frame specific force on
         # the resampler's grid, per rate used (the report's measured spectra)

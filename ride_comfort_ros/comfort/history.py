@@ -16,8 +16,10 @@
 Every closed block of one point, kept for the whole-record values and the evaluation periods.
 
 An exact 95th percentile needs every value it is taken over, so each block's end, per-axis
-rms (NaN when excluded), validity, sample count and the 15 numbers of the other methods
-(``method_signals``) are kept: 161 bytes per block, 2.8 MB per point and day.
+rms (NaN when excluded), validity, sample count, the 15 numbers of the other methods
+(``method_signals``) and why a block whose data were good does not count (``excluded``:
+the vehicle stood, ``standstill``) are kept: 162 bytes per block, 2.8 MB per point and day.
+A block is ``valid`` when its data are good and the vehicle ran over it.
 """
 
 from __future__ import annotations
@@ -59,17 +61,25 @@ class BlockHistory:
         self.block_ns = int(block_ns)
         self.evaluation_blocks = int(evaluation_blocks)
         self._table = GrowingTable([('end_ns', 'i8'), ('rms', 'f8', (3,)), ('valid', '?'),
-                                    ('methods', 'f8', (WIDTH,)), ('count', 'i8')])
+                                    ('methods', 'f8', (WIDTH,)), ('count', 'i8'),
+                                    ('excluded', 'i1')])
 
     @property
     def rows(self) -> np.ndarray:
-        """Every block so far: ``end_ns``, ``rms`` (3,), ``valid``, ``methods``, ``count``."""
+        """
+        Every block so far: ``end_ns``, ``rms`` (3,), ``valid``, ``methods``, ``count`` and
+        ``excluded``.
+
+        ``excluded`` is 0, or the reason (``standstill.EXCLUSIONS``) a block with good data
+        does not count; such a block is not ``valid`` and its ``rms`` is NaN.
+        """
         return self._table.rows
 
     def append(self, end_ns: int, rms: np.ndarray, valid: bool,
-               methods: np.ndarray | None = None, count: int = 0) -> None:
+               methods: np.ndarray | None = None, count: int = 0, excluded: int = 0) -> None:
         self._table.append([(end_ns, rms, valid,
-                             np.full(WIDTH, math.nan) if methods is None else methods, count)])
+                             np.full(WIDTH, math.nan) if methods is None else methods, count,
+                             excluded)])
 
     def summary(self) -> dict:
         """Whole-record values over every valid block."""

@@ -39,6 +39,7 @@ from ..errors import ParameterError
 from ..interface.seats import ROLES, Seat
 from ..model.track import MAX_SPEED_KMH, SPEED_LIMIT_REASON, TRACK_QUALITIES
 from ..model.vehicle_parameters import VehicleParameters
+from ..ride.running import MODES as RUNNING_MODES
 
 PACKAGE_NAME = 'ride_comfort_ros'
 CONFIG_FILE_NAME = 'ride_comfort.yaml'
@@ -255,6 +256,18 @@ ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('stamps', '', 'what times a sample: auto (the header stamp where the stamps advance, '
       "else the bag's log time; live, the receive time), header or log", kind='str',
       choices=STAMPS),
+    S('running', '', 'which blocks count: auto (the speed rule where there is a speed or '
+      'GNSS source, else standstills from the vibration, with a warning), speed (a speed '
+      'source required) or all (every block)', kind='str', choices=RUNNING_MODES),
+    S('min_speed_kmh', 'km/h', 'running threshold: a block counts when the speed is above '
+      'it over the whole block', rule='non_negative', bounds=(0.0, 100.0),
+      why='a running threshold above 100 km/h would exclude whole lines'),
+    S('speed_topic', '', 'the speed source: auto (a twist topic, else odometry, by type), '
+      'none, or a topic name', kind='str'),
+    S('gnss_topic', '', 'the sensor_msgs/NavSatFix topic of the positions: auto (by type), '
+      'none, or a topic name', kind='str'),
+    S('speed_class_kmh', 'km/h', 'width of the speed classes N_MV is given per',
+      bounds=(1.0, 100.0), why='classes of 1 to 100 km/h'),
     SAMPLE_RATE,
 )
 

@@ -30,8 +30,9 @@ import numpy as np
 
 from .diagnostics import PointStatus
 from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE, ISO2631_FIELDS,
-                     JOINT_STATE_TYPE, METHOD_FIELDS, POINT_FIELDS, SEAT_FIELDS, SPEED_FRAME,
-                     SPEED_STEP, SPEED_TYPE, STRING_TYPE)
+                     JOINT_STATE_TYPE, METHOD_FIELDS, NAVSAT_TYPE, ODOMETRY_TYPE, POINT_FIELDS,
+                     SEAT_FIELDS, SPEED_FRAME, SPEED_STEP, SPEED_TYPE, STRING_TYPE,
+                     TWIST_COVARIANCE_TYPE)
 from ..bags.cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from ..bags.writer import typestore
 from ..comfort.estimator import ComfortUpdate, ContinuousComfort
@@ -396,5 +397,89 @@ class ImuDecoder:
             except Exception as exc:   # noqa: BLE001 - any undecodable message is reported
                 problems.append(f'{self.topic}: message of {length} bytes is not a valid '
                                 f'sensor_msgs/msg/Imu ({type(exc).__name__}); skipped')
+                self._codecs[length] = None
+        return self._codecs[length]
+
+
+# the speed and position topics a recording may carry: the numeric fields read of each
+_VELOCITY = ('twist.linear.x', 'twist.linear.y', 'twist.linear.z')
+_NESTED_VELOCITY = tuple(f'twist.{f}' for f in _VELOCITY)
+MOTION_FIELDS = {SPEED_TYPE: _VELOCITY, TWIST_COVARIANCE_TYPE: _NESTED_VELOCITY,
+                 ODOMETRY_TYPE: _NESTED_VELOCITY,
+                 NAVSAT_TYPE: ('status.status', 'latitude', 'longitude')}
+_CODES = {'status.status': 'i1'}
+
+
+class MotionDecoder:
+    """
+    Header stamps and the numeric fields of speed or GNSS messages of one topic, in batches.
+
+    As ``ImuDecoder``: one ``FixedLayoutCodec`` per message length, its layout taken from
+    the first message of that length as rosbags decodes it (the frame ids fix the length);
+    big-endian CDR and ROS 1 go through rosbags one message at a time. ``decode`` returns
+    (stamps ns, {field: values}, mask of the decodable messages, problems); a twist's or
+    odometry's ``speed`` is the magnitude of its linear velocity (m/s), whatever its frame.
+    """
+
+    def __init__(self, topic: str, typename: str):
+        self.topic, self.typename = topic, typename
+        self.fields = MOTION_FIELDS[typename]
+        self._codecs: dict[int, FixedLayoutCodec | None] = {}
+
+    def decode(self, raw: list[bytes], encoding: str = 'cdr'
+               ) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, list[str]]:
+        n = len(raw)
+        stamps = np.full(n, -1, dtype=np.int64)
+        columns = {f: np.full(n, np.nan) for f in self.fields}
+        problems: list[str] = []
+        if encoding == 'ros1':
+            for i, data in enumerate(raw):
+                self._one(data, 'ros1', i, stamps, columns)
+        else:
+            for length, idx, rows in _same_length_rows(raw):
+                codec = self._codec(length, raw[idx[0]])
+                batch = np.all(rows[:, :4] == np.frombuffer(LITTLE_ENDIAN_CDR, np.uint8),
+                               axis=1) if codec is not None else np.zeros(len(idx), bool)
+                if batch.any():
+                    got = codec.decode(rows[batch], [*STAMP_FIELDS, *self.fields])
+                    stamps[idx[batch]] = joined_stamps(got)
+                    for f in self.fields:
+                        columns[f][idx[batch]] = got[f]
+                for i in idx[~batch]:
+                    self._one(raw[i], 'cdr', int(i), stamps, columns)
+        good = stamps >= 0
+        if not good.all():
+            problems.append(f'{self.topic}: {int((~good).sum())} message(s) undecodable as '
+                            f'{self.typename} or stamped before 1970; skipped')
+        if self.typename != NAVSAT_TYPE:
+            columns = {'speed': np.sqrt(sum(columns[f] ** 2 for f in self.fields))}
+        return stamps, columns, good, problems
+
+    def _one(self, data: bytes, encoding: str, i: int, stamps: np.ndarray,
+             columns: dict[str, np.ndarray]) -> None:
+        try:
+            if encoding == 'ros1':
+                message = typestore('ROS1_NOETIC').deserialize_ros1(bytes(data), self.typename)
+            else:
+                message = typestore().deserialize_cdr(bytes(data), self.typename)
+        except Exception:   # noqa: BLE001 - counted and reported by the caller
+            return
+        stamps[i] = message.header.stamp.sec * NS + message.header.stamp.nanosec
+        for f in self.fields:
+            value: Any = message
+            for part in f.split('.'):
+                value = getattr(value, part)
+            columns[f][i] = float(value)
+
+    def _codec(self, length: int, example: bytes) -> FixedLayoutCodec | None:
+        if length not in self._codecs:
+            try:
+                message = typestore().deserialize_cdr(bytes(example), self.typename)
+                spec = {f: (_CODES.get(f, 'f8'), 1) for f in self.fields}
+                codec = FixedLayoutCodec(typestore(), self.typename, message,
+                                         {**dict.fromkeys(STAMP_FIELDS[:1], ('i4', 1)),
+                                          STAMP_FIELDS[1]: ('u4', 1), **spec})
+                self._codecs[length] = codec if codec.size == length else None
+            except Exception:   # noqa: BLE001 - then one message at a time, reported there
                 self._codecs[length] = None
         return self._codecs[length]

@@ -79,6 +79,12 @@ FLOAT64_TYPE = 'std_msgs/msg/Float64'
 DIAGNOSTICS_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 SPEED_TYPE = 'geometry_msgs/msg/TwistStamped'
+TWIST_COVARIANCE_TYPE = 'geometry_msgs/msg/TwistWithCovarianceStamped'
+ODOMETRY_TYPE = 'nav_msgs/msg/Odometry'
+NAVSAT_TYPE = 'sensor_msgs/msg/NavSatFix'
+# what the vehicle's speed is read from, in order of preference (issue 28): a twist, then
+# odometry; positions (and a speed where there is no other) from NavSatFix
+SPEED_TYPES = (SPEED_TYPE, TWIST_COVARIANCE_TYPE, ODOMETRY_TYPE)
 STRING_TYPE = 'std_msgs/msg/String'
 
 TRACK_TOPIC = '/track/irregularity'

@@ -35,6 +35,7 @@ from ..comfort.periods import message_stamp, PeriodStream, PeriodValues
 from ..comfort.seat_comfort import seat_streams, SeatUpdate
 from ..comfort.series import ContinuousSeries, UpdateSeries
 from ..comfort.spectra import WelchSpectrum
+from ..comfort.standstill import Judge
 from ..comfort.vibration_dose import crest_warning
 from ..interface import provenance
 from ..interface.diagnostics import point_status, seat_status
@@ -45,6 +46,10 @@ from ..interface.seats import ROLES, Seat
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
                                 JOINT_STATE_TYPE, METHODS_TOPIC, point_cc_topic,
                                 point_comfort_topic, point_methods_topic, seat_comfort_topic)
+from ..ride.located import RideTrack
+from ..ride.running import (describe, rule_of, running_summary, SPEED_CLASS_KMH,
+                            VIBRATION_RULE)
+from ..ride.speed import MIN_SPEED_KMH
 
 NS = 1_000_000_000
 START_NS = 1_000 * NS        # simulated runs start at t = 1000 s (a valid ROS time, not 0)
@@ -82,6 +87,13 @@ class ComfortRecord:
     seat_points: dict[str, dict[str, str]] = field(default_factory=dict)
     # seat name -> its topics, N_VA, the four P95, valid_blocks and periods (``conclude``)
     seats: dict[str, dict] = field(default_factory=dict)
+    # the ride: where and how fast (None: no speed or GNSS source read), the sources read
+    # (kind -> topic, type), and the ``running`` object (``ride.running.running_summary``)
+    track: RideTrack | None = None
+    sources: dict[str, dict[str, str]] = field(default_factory=dict)
+    running: dict = field(default_factory=dict)
+    first_stamp: int | None = None           # ns: the first IMU stamp evaluated
+    histories: dict[str, BlockHistory] = field(default_factory=dict)   # point -> its blocks
 
     def add(self, result: StepResult) -> None:
         self.updates.extend(result.updates)
@@ -201,9 +213,15 @@ class EstimatorSettings:
     stamps: str = 'auto'                           # which time stamps them: auto, header, log
     methods: bool = True                           # False: N_MV and Cc only (bench baseline)
     seats: tuple[Seat, ...] = ()                   # N_VA's seats (replay adds their points)
+    running: str = 'auto'                          # which blocks count: auto, speed, all
+    min_speed: float = MIN_SPEED_KMH / 3.6         # m/s: the running threshold
+    speed_topic: str = 'auto'                      # the speed source: auto, none or a topic
+    gnss_topic: str = 'auto'                       # the NavSatFix topic: auto, none or one
+    speed_class: float = SPEED_CLASS_KMH           # km/h: width of the speed classes
 
     def monitor(self, points: Sequence[str], backrests: frozenset[str] = frozenset(),
-                given: Sequence[str] | None = None) -> ComfortMonitor:
+                given: Sequence[str] | None = None, judge: Judge | None = None
+                ) -> ComfortMonitor:
         """
         Return the estimators of ``points``; a seat's ``backrests`` weight x with W_c.
 
@@ -219,7 +237,7 @@ class EstimatorSettings:
                               self.block_duration, self.evaluation_blocks,
                               {p: specs[p] for p in points if p in specs},
                               self.spectrum_segment, self.units, self.methods,
-                              frozenset(backrests))
+                              frozenset(backrests), judge)
 
 
 def closing(writer: BagWriter) -> list[str]:
@@ -234,6 +252,7 @@ def conclude(record: ComfortRecord, monitor: ComfortMonitor,
              estimator: EstimatorSettings) -> None:
     """Whole-record summary per point, and a warning for every null and short record."""
     record.summary = _summary(monitor)
+    record.histories = monitor.histories()
     record.spectra = measured_spectra(monitor)
     # every point's periods from the record's first valid block: one grid for all points
     firsts = [f for est in monitor.estimators.values()
@@ -253,6 +272,42 @@ def conclude(record: ComfortRecord, monitor: ComfortMonitor,
             if valid == 0:
                 record.reasons[p] = _no_block_reason(est, estimator)
     record.warnings += notes + [str(i) for i in record.incidents]
+
+
+def conclude_running(record: ComfortRecord, monitor: ComfortMonitor, judge: Judge | None,
+                     estimator: EstimatorSettings) -> None:
+    """
+    Fill ``record.running`` (the JSON's ``running`` object) and warn of what it says.
+
+    The vibration rule's exclusions are a warning that names the rule (a guess from the
+    signal, to be checked); the speed rule's are said in the ``running`` lines. The GNSS
+    fixes dropped are a warning.
+    """
+    first = next(iter(monitor.estimators.values()), None)
+    block_ns = first.block_ns if first is not None else int(estimator.block_duration * NS)
+    rule = rule_of(judge)
+    record.running = {**running_summary(monitor.histories(), block_ns, rule, record.track,
+                                        record.first_stamp, estimator.min_speed,
+                                        estimator.speed_class),
+                      'mode': estimator.running,
+                      'sources': {k: {'topic': s['topic'], 'type': s['type']}
+                                  for k, s in record.sources.items()}}
+    track = record.track
+    if track is not None and 'gnss' in record.sources:
+        dropped = {k: v for k, v in track.screen.dropped.items() if v}
+        record.running['gnss'] = {'accepted': track.screen.accepted, 'dropped': dropped}
+        if dropped:
+            record.warnings.append(
+                f"gnss {record.sources['gnss']['topic']}: {sum(dropped.values())} fix(es) "
+                f"dropped ({', '.join(f'{k} {v}' for k, v in dropped.items())}); "
+                f'{track.screen.accepted} kept')
+    if rule == 'vibration' and record.running['excluded']:
+        record.warnings += [f'running: no speed source, so standstills were taken from the '
+                            f'vibration ({VIBRATION_RULE}): {line}'
+                            for line in describe(record.running)]
+    if estimator.running == 'auto' and record.sources and rule == 'vibration':
+        record.warnings.append('running: the speed source had no usable sample, so '
+                               'standstills were taken from the vibration')
 
 
 def _seats(record: ComfortRecord, monitor: ComfortMonitor, estimator: EstimatorSettings,

@@ -27,7 +27,8 @@ from typing import Sequence
 import numpy as np
 
 from .records import (add_summary, closing, ComfortOutputs, ComfortRecord, conclude,
-                      EstimatorSettings, NS, OUTPUT_BATCH)
+                      conclude_running, EstimatorSettings, NS, OUTPUT_BATCH)
+from .ride_sources import choose, RideReader
 from .. import interrupts
 from ..bags.reader import BagMessages, custom_data as custom_data_of, iter_batches, open_bag
 from ..bags.writer import BagWriter
@@ -36,6 +37,7 @@ from ..errors import BagError
 from ..interface.messages import ImuDecoder
 from ..interface.seats import seat_points
 from ..interface.topics import IMU_TYPE, resolve
+from ..ride.running import end_of_input, make_judge
 
 
 def replay(path: Path, topics: Sequence[str], points: Sequence[str],
@@ -65,10 +67,13 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     record.provenance = custom_data_of(bag)
     problems: list[str] = []
     chosen = _choose_topics(bag, topics, points, problems)
-    extra = [t for t in keep if t in bag.topics and t not in chosen]
+    ride, judge = ride_judge(estimator, bag.topics, f'bag {bag.path}')
+    record.sources = ride.sources
+    extra = [t for t in [*ride.topics, *keep] if t in bag.topics and t not in chosen]
+    extra = list(dict.fromkeys(extra))
     record.points = list(chosen.values())
     record.topics = {point: topic for topic, point in chosen.items()}
-    monitor = estimator.monitor(list(chosen.values()), seats.backrests, given)
+    monitor = estimator.monitor(list(chosen.values()), seats.backrests, given, judge)
     decoders = {t: ImuDecoder(t) for t in chosen}
     clocks = {t: StampChoice(estimator.stamps, t) for t in chosen}
     pending: dict[str, list] = {t: [] for t in chosen}
@@ -100,8 +105,13 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
             for topic, payloads, times, encoding in interrupts.held_items(
                     iter_batches(bag, list(chosen) + extra)):
                 interrupts.check()
-                if topic not in chosen:          # read along, kept as they are
-                    record.kept.setdefault(topic, []).extend(payloads)
+                if topic not in chosen:
+                    if topic in ride.topics:    # the speed and positions, as they come
+                        ride.add(topic, payloads, encoding)
+                        with interrupts.held():
+                            record.add(monitor.release())
+                    if topic in keep:           # read along, kept as they are
+                        record.kept.setdefault(topic, []).extend(payloads)
                     continue
                 queue = pending[topic]
                 queue.append((encoding, payloads, times))
@@ -112,6 +122,8 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
             record.interrupted = interrupts.signum(exc)
         # from here a signal is held: what was read is evaluated and written first
         with interrupts.held():
+            ride.finish()
+            end_of_input(judge)
             for topic in chosen:
                 drain(topic, final=True)
             record.add(monitor.finish())
@@ -141,12 +153,32 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     for topic, n in counts.items():
         if n == 0:
             problems.append(f'{topic}: no messages')
-    record.warnings = bag.warnings + problems + [c.note for c in clocks.values() if c.note]
+    record.warnings = bag.warnings + problems + ride.problems + \
+        [c.note for c in clocks.values() if c.note]
+    record.first_stamp = min(s[0] for s in spans) if spans else None
+    record.track = ride.track
     conclude(record, monitor, estimator)
+    conclude_running(record, monitor, judge, estimator)
     record.counts = counts
     record.truncated = bag.truncated
     record.formats = bag.formats
     return record
+
+
+def ride_judge(estimator: EstimatorSettings, topics: dict[str, str], where: str):
+    """
+    The ride's sources among ``topics`` (topic -> type) read, and the running judge.
+
+    ``--running speed`` without a speed source is refused (``BagError``, one line).
+    """
+    sources = choose(topics, estimator.speed_topic, estimator.gnss_topic, where)
+    if estimator.running == 'speed' and not sources:
+        raise BagError(f'{where}: --running speed needs a speed source, and it has none (no '
+                       'TwistStamped, TwistWithCovarianceStamped, Odometry or NavSatFix '
+                       'topic; --running auto takes standstills from the vibration)')
+    ride = RideReader(sources)
+    judge, _ = make_judge(estimator.running, ride.track, bool(sources), estimator.min_speed)
+    return ride, judge
 
 
 def _runs(queue: list[tuple[str, list, list]]):

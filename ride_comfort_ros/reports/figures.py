@@ -24,6 +24,7 @@ from typing import Sequence
 import numpy as np
 
 from ..comfort.indices import COMFORT_CLASSES
+from ..comfort.standstill import EXCLUSIONS
 from ..config.parameters import Config
 from ..errors import ParameterError
 from ..model import paper, study
@@ -295,23 +296,55 @@ def write_rolling(record, out: Path) -> list[Path]:
         writer.writerow(['stamp_s', 'point', 'block_rms_weighted', 'n_mv_en12299',
                          'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95_x', 'a_p95_y',
                          'a_p95_z', 'warming_up', 'valid_blocks', 'class_en12299',
-                         'cc_x', 'cc_y', 'cc_z'])
+                         'cc_x', 'cc_y', 'cc_z', 'excluded', *PLACE_COLUMNS])
         cc_at = {p: iter(continuous.at(p, updates.column('stamp_ns', p)))
                  for p in updates.names}
-        for u in updates:
+        why = {p: iter(exclusions(record, p, updates.column('stamp_ns', p)))
+               for p in updates.names}
+        place = _places(record, updates.column('stamp_ns'))
+        for i, u in enumerate(updates):
             cc = next(cc_at[u.point])
             writer.writerow([f'{u.stamp_ns / 1e9:.3f}', u.point, f'{u.block_rms:.6f}',
                              f'{u.n_mv_en12299:.4f}', f'{u.n_mv_vertical_en12299:.4f}',
                              f'{u.n_mv_gaussian:.4f}', *(f'{a:.6f}' for a in u.a_p95),
                              int(u.warming_up), u.valid_blocks, u.class_en12299,
-                             *(f'{c:.6f}' for c in cc)])
+                             *(f'{c:.6f}' for c in cc), next(why[u.point]), *place[i]])
     path_cc = out / 'comfort_cc.csv'
     with path_cc.open('w', newline='') as handle:
         writer = csv.writer(handle)
-        writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z'])
-        for c in continuous:
-            writer.writerow([f'{c.stamp_ns / 1e9:.3f}', c.point, *(f'{v:.6f}' for v in c.cc)])
+        writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z', *PLACE_COLUMNS])
+        place = _places(record, continuous.column('stamp_ns'))
+        for i, c in enumerate(continuous):
+            writer.writerow([f'{c.stamp_ns / 1e9:.3f}', c.point, *(f'{v:.6f}' for v in c.cc),
+                             *place[i]])
     return [path_csv, path_cc, save(rolling_figure(record), out / 'comfort_series.png')]
+
+
+PLACE_COLUMNS = ('lat', 'lon', 'distance_m', 'speed_kmh')
+
+
+def _places(record, stamps_ns) -> list[tuple[str, str, str, str]]:
+    """lat, lon (deg, 7 decimals: 1 cm), distance (m) and speed (km/h) as CSV text; '' unknown."""
+    track = getattr(record, 'track', None)
+    n = len(stamps_ns)
+    if track is None:
+        return [('', '', '', '')] * n
+    at = track.at(stamps_ns)
+    columns = [[f'{v:.{d}f}' if v == v else '' for v in at[k]]
+               for k, d in (('lat', 7), ('lon', 7), ('distance_m', 1), ('speed_kmh', 2))]
+    return list(zip(*columns))
+
+
+def exclusions(record, point: str, stamps_ns) -> list[str]:
+    """Why each block of ``point`` at ``stamps_ns`` did not count for a standstill ('': it did)."""
+    history = (getattr(record, 'histories', None) or {}).get(point)
+    if history is None:
+        return [''] * len(stamps_ns)
+    rows = history.rows
+    index = np.searchsorted(rows['end_ns'], stamps_ns)
+    index = np.clip(index, 0, max(len(rows) - 1, 0))
+    return [EXCLUSIONS.get(int(rows['excluded'][i]), '') if len(rows) and
+            rows['end_ns'][i] == s else '' for i, s in zip(index, stamps_ns)]
 
 
 def rolling_figure(record):
