@@ -23,11 +23,10 @@ the IMU reads gravity plus band-limited noise (0.5-15 Hz, per-axis rms ``level``
 (1 Hz) follows a straight line north-east with ``fix_noise`` m of white noise.
 """
 
+from imu_bags import G, imu_payload, NS, START_NS, STORE
 import numpy as np
 from rosbags.rosbag2 import Writer
 from scipy import signal
-
-from imu_bags import G, imu_payload, NS, START_NS, STORE
 
 SENSOR_NOISE = 0.004          # m/s^2 rms per axis: a MEMS IMU's noise (~0.4 mg)
 ORIGIN = (48.0, 11.0)         # deg: where the line starts
@@ -122,9 +121,8 @@ def write_ride(path, schedule, fs=200.0, level=0.3, seed=0, speed=True, gnss=Fal
     if speed:
         t = np.arange(0.05, seconds, 0.1)
         v = schedule_speed(schedule, t)
-        rows += [(START_NS + int(round(x * NS)), 1, twist_payload(START_NS + int(round(x * NS)),
-                                                                   float(s)))
-                 for x, s in zip(t, v)]
+        at = [START_NS + int(round(x * NS)) for x in t]
+        rows += [(a, 1, twist_payload(a, float(s))) for a, s in zip(at, v)]
     if gnss:
         if fixes is None:
             t = np.arange(0.5, seconds, 1.0)

@@ -743,3 +743,69 @@ def test_estimator_identifies_a_weak_secondary_damper_and_warns(context):
     executor.shutdown()
     for node in (sim, estimator, probe.node):
         node.destroy_node()
+
+
+def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
+    # issue 28: live, the estimator reads /vehicle/speed (found on the graph) and a block
+    # counts only above 10 km/h. 1-s blocks; the speed is 20 m/s, 0 over [1008, 1011) s:
+    # the blocks ending 1008 (its end sample reads 0) to 1011 are excluded; each block's
+    # /comfort/<point>/located says so, with the same N_MV as offline bit for bit
+    from geometry_msgs.msg import TwistStamped
+    from ride_comfort_ros.ride.located import RideTrack
+    from ride_comfort_ros.ride.running import LiveJudge
+    from ride_comfort_ros.ride.speed import SpeedJudge
+    estimator = estimator_node(context, stale_timeout=30.0)
+    probe = Probe(context)
+    speed = probe.node.create_publisher(TwistStamped, '/vehicle/speed',
+                                        QoSProfile(depth=500,
+                                                   reliability=ReliabilityPolicy.RELIABLE))
+    located = []
+    probe.node.create_subscription(JointState, '/comfort/centre/located', located.append, 100)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: len(estimator._ride) == 1 and all(
+        probe.node.count_subscribers(f'/carbody/{p}/imu') >= 1 for p in POINTS))
+    spin_until(executor, lambda: False, timeout=1.0)
+    stamps = 1000 * NS + np.arange(170) * NS // 10
+    speeds = np.where((stamps >= 1008 * NS) & (stamps < 1011 * NS), 0.0, 20.0)
+    for stamp, v in zip(stamps.tolist(), speeds.tolist()):
+        msg = TwistStamped()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = stamp // NS, stamp % NS
+        msg.twist.linear.x = v
+        speed.publish(msg)
+    assert spin_until(executor, lambda: len(estimator.track.speed) == 170, timeout=10)
+    stream(executor, probe, 17.0)
+    estimator.end_input()
+    assert spin_until(executor, lambda: len(located) >= 17, timeout=15)
+    spin_until(executor, lambda: False, timeout=0.5)
+    live = {m.header.stamp.sec: dict(zip(m.name, m.position)) for m in located}
+    assert [s for s, v in sorted(live.items()) if v['running'] == 0.0] == \
+        [1008, 1009, 1010, 1011]
+    # the speed at each running block's end: 20 m/s (the blocks ending 1008 and 1011 end on
+    # a step of it), the fixture has no GNSS, so no position
+    assert {s: v['speed_kmh'] for s, v in live.items() if v['running'] == 1.0} == \
+        {s: pytest.approx(72.0) for s in range(1001, 1018) if not 1008 <= s <= 1011}
+    assert all(math.isnan(v['lat']) and math.isnan(v['lon']) for v in live.values())
+    # offline: the same samples and speeds through the same estimator and judge
+    track = RideTrack(speed_from_gnss=False)
+    track.add_speed(stamps, speeds)
+    offline = ComfortMonitor(list(POINTS), 500.0, 'en12299', 1.0, 5,
+                             dict.fromkeys(POINTS, MountingSpec(auto=False)), units='m/s2',
+                             judge=LiveJudge(SpeedJudge(track.speed, 10 / 3.6), 'auto'))
+    t = 1000 * NS + np.arange(17 * 500) * 2_000_000
+    z = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - t[0]) / NS)
+    updates = []
+    for p in POINTS:
+        updates += offline.step(p, t, np.c_[np.zeros((len(t), 2)), z]).updates
+    updates += offline.finish().updates
+    expected = {u.stamp_ns // NS: u.n_mv_en12299 for u in updates if u.point == 'centre'}
+    assert set(expected) == set(live)
+    for s, v in live.items():
+        assert v['n_mv_en12299'] == expected[s] or (math.isnan(v['n_mv_en12299'])
+                                                   and math.isnan(expected[s])), s
+    status = {s.name: {v.key: v.value for v in s.values} for s in probe.diagnostics[-1].status}
+    assert status['ride_comfort: centre']['running'].startswith('speed above 10 km/h')
+    assert status['ride_comfort: centre']['excluded_blocks'] == '4'
+    executor.shutdown()
+    estimator.destroy_node()

@@ -24,7 +24,6 @@ import json
 import numpy as np
 import pytest
 from ride_bags import distance_of, line_position, START_NS, write_ride
-
 from ride_comfort_ros.cli.main import main
 from ride_comfort_ros.comfort.standstill import NO_SPEED, RUNNING, STANDSTILL
 from ride_comfort_ros.ride.gnss import FixScreen, FixSpeed
@@ -77,8 +76,8 @@ def test_a_stop_is_excluded_from_every_method_and_named(stopping, capsys):
     assert everything['n_vd']['p'] < out['n_vd']['p']
 
 
-def test_the_running_blocks_give_what_the_running_parts_alone_give(stopping, tmp_path,
-                                                                    capsys):
+def test_the_running_blocks_give_what_the_running_parts_alone_give(
+        stopping, tmp_path, capsys):
     # the issue's contract: every method over the running blocks equals the method on a
     # recording of the running parts alone within 0.5 % (the filters' memory of the stop
     # differs from that of the first run in the block after it: the only difference)
@@ -144,8 +143,9 @@ def test_gnss_gives_the_speed_and_the_place(tmp_path, capsys):
         100.0 <= stop[0]['end_s'] <= 105.0
     rows = [r.split(',') for r in (out_dir / 'comfort_series.csv').read_text().splitlines()]
     header, rows = rows[0], rows[1:]
-    col = {name: header.index(name) for name in ('stamp_s', 'lat', 'lon', 'distance_m',
-                                                  'speed_kmh', 'excluded')}
+    col = {name: header.index(name)
+           for name in ('stamp_s', 'lat', 'lon', 'distance_m', 'speed_kmh', 'excluded')}
+
     def column(name):
         return np.array([float(r[col[name]]) if r[col[name]] else np.nan for r in rows])
 

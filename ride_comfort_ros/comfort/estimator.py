@@ -391,11 +391,11 @@ class ComfortMonitor:
         """Point -> its ``BlockHistory`` (every closed block: what ``PeriodStream`` reads)."""
         return {p: est.history for p, est in self.estimators.items()}
 
-    def release(self) -> StepResult:
+    def release(self, final: bool = False) -> StepResult:
         """Return the updates of blocks the judge has decided since (after new speed data)."""
         out = StepResult([], [], [])
         for estimator in self.estimators.values():
-            out.extend(estimator.release())
+            out.extend(estimator.release(final))
         return out
 
     def finish(self) -> StepResult:
@@ -408,8 +408,7 @@ class ComfortMonitor:
         out = StepResult([], [], [])
         for estimator in self.estimators.values():
             out.extend(estimator.finish())
-        for estimator in self.estimators.values():
-            out.extend(estimator.release(final=True))
+        out.extend(self.release(final=True))
         return out
 
 

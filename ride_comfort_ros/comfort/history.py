@@ -117,6 +117,18 @@ class BlockHistory:
         return out
 
 
+def excluded_at(rows: np.ndarray, stamps_ns) -> np.ndarray:
+    """The ``excluded`` code of the blocks ending at ``stamps_ns`` among ``rows`` (0: none)."""
+    stamps = np.asarray(stamps_ns, np.int64)
+    out = np.zeros(len(stamps), np.int8)
+    ends = rows['end_ns']
+    if len(ends) and len(stamps):
+        k = np.clip(np.searchsorted(ends, stamps), 0, len(ends) - 1)
+        found = ends[k] == stamps
+        out[found] = rows['excluded'][k[found]]
+    return out
+
+
 def period_index(end_ns: np.ndarray, origin_ns: int, block_ns: int,
                  evaluation_blocks: int) -> np.ndarray:
     """Return the evaluation period (0, 1, ...) of each block end from ``origin_ns`` on."""

@@ -332,17 +332,19 @@ def run_fleet(bags: Sequence[str], settings: FleetSettings, store: ResultsStore,
     # largest first: the pool ends together instead of waiting on one long bag at the end
     todo.sort(key=lambda item: -_size(item[0]))
     buffer: list[dict[str, Any]] = list(unreadable)
+    located: list[dict[str, list]] = []     # the buffered bags' located seconds
     summary.evaluated += len(unreadable)
     summary.failed += [r['error'] for r in unreadable]
     last_flush = time.monotonic()
 
     def flush() -> None:
-        nonlocal buffer, last_flush
+        nonlocal buffer, located, last_flush
         part = store.write(buffer)
         if part is not None:
             summary.parts.append(str(part))
             summary.rows += len(buffer)
-        buffer, last_flush = [], time.monotonic()
+        store.write_located(located)        # after the rows: a rerun skips by the rows' keys
+        buffer, located, last_flush = [], [], time.monotonic()
 
     runner = None
     try:
@@ -350,6 +352,7 @@ def run_fleet(bags: Sequence[str], settings: FleetSettings, store: ResultsStore,
             runner = open_engine(engine, workers or os.cpu_count() or 1, address)
             for rows in runner.run(todo, settings):
                 buffer += rows
+                located.append(getattr(rows, 'located', {}))
                 summary.evaluated += 1
                 errors = [r['error'] for r in rows if r['error']]
                 summary.failed += errors

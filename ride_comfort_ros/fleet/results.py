@@ -64,6 +64,23 @@ def schema():
     return pa.schema([(name, types[kind]) for name, kind in COLUMNS])
 
 
+# the located seconds' columns (issue 28's comfort map): (name, pyarrow type), in order
+LOCATED = 'located'             # their directory inside RESULTS
+LOCATED_COLUMNS = (('content_key', 'string'), ('bag', 'string'), ('vehicle', 'string'),
+                   ('run', 'string'), ('point', 'string'), ('stamp_ns', 'int64'),
+                   ('lat', 'float64'), ('lon', 'float64'), ('distance_m', 'float64'),
+                   ('speed_kmh', 'float64'), ('running', 'bool'), ('cc_x', 'float64'),
+                   ('cc_y', 'float64'), ('cc_z', 'float64'), ('n_mv', 'float64'))
+
+
+def located_schema():
+    """The Arrow schema of RESULTS/located/ (``LOCATED_COLUMNS``)."""
+    pa = pyarrow()
+    types = {'string': pa.string(), 'int64': pa.int64(), 'float64': pa.float64(),
+             'bool': pa.bool_()}
+    return pa.schema([(name, types[kind]) for name, kind in LOCATED_COLUMNS])
+
+
 def _is_part(name: str) -> bool:
     return name.startswith(PART_PREFIX) and name.endswith(PART_SUFFIX)
 
@@ -93,7 +110,7 @@ class ResultsStore:
 
     @staticmethod
     def _ours(name: str) -> bool:
-        return _is_part(name) or _is_temporary(name)
+        return _is_part(name) or _is_temporary(name) or name == LOCATED
 
     def parts(self) -> list[Path]:
         """Return the whole part files, in name order."""
@@ -118,13 +135,27 @@ class ResultsStore:
         """Write ``rows`` as one new part; return it (None for no rows)."""
         if not rows:
             return None
-        pa, pq = _arrow()
-        table = pa.Table.from_pylist(list(rows), schema=schema())
+        pa, _ = _arrow()
+        return self._write_table(self.path, pa.Table.from_pylist(list(rows), schema=schema()))
+
+    def write_located(self, columns: Sequence[dict[str, list]]) -> Path | None:
+        """Write bags' located seconds (``fleet.rows.located_seconds``) as a part of located/."""
+        columns = [c for c in columns if c and c['stamp_ns']]
+        if not columns:
+            return None
+        pa, _ = _arrow()
+        joined = {name: [v for c in columns for v in c[name]] for name in columns[0]}
+        return self._write_table(self.path / LOCATED,
+                                 pa.Table.from_pydict(joined, schema=located_schema()))
+
+    def _write_table(self, directory: Path, table) -> Path:
+        _, pq = _arrow()
         self.path.mkdir(exist_ok=True)
+        directory.mkdir(exist_ok=True)
         self._written += 1
         name = f'{PART_PREFIX}{time.time_ns():020d}-{os.getpid()}-{self._written:05d}'
-        part = self.path / (name + PART_SUFFIX)
-        temporary = self.path / (name + PART_SUFFIX + TEMPORARY)
+        part = directory / (name + PART_SUFFIX)
+        temporary = directory / (name + PART_SUFFIX + TEMPORARY)
         with interrupts.uninterrupted():     # a signal waits until the part is whole
             pq.write_table(table, temporary, compression='zstd')
             with temporary.open('rb') as handle:
@@ -136,7 +167,8 @@ class ResultsStore:
         """Remove the unfinished parts a killed run left (their bags are evaluated again)."""
         if not self.path.is_dir():
             return []
-        left = [p for p in self.path.iterdir() if _is_temporary(p.name)]
+        left = [p for d in (self.path, self.path / LOCATED) if d.is_dir()
+                for p in d.iterdir() if _is_temporary(p.name)]
         for p in left:
             p.unlink()
         return [p.name for p in left]

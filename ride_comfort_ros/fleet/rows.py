@@ -41,6 +41,8 @@ import os
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
+import numpy as np
+
 from ..bags.reader import bag_files, SUFFIXES
 from ..comfort.estimator import DataIncident
 from ..comfort.weighting import AXES
@@ -93,6 +95,15 @@ COLUMNS = (
     ('seat', 'string'),                 # the seat whose seat pan the point is
     ('n_va', 'float64'),                # EN 12299 N_VA, seated (comfort index, no unit)
     ('seat_valid_blocks', 'int64'),     # blocks valid on all three of the seat's sensors
+    # where and how fast (issue 28), null where the bag has no GNSS (positions) or no speed:
+    # at the row's first block start and last block end, deg WGS84 and m travelled since
+    # the bag's first speed sample; the mean speed over the row's span (km/h), and the
+    # seconds in it that did not count because the vehicle stood (the running rule)
+    ('start_lat', 'float64'), ('start_lon', 'float64'),
+    ('end_lat', 'float64'), ('end_lon', 'float64'),
+    ('start_distance_m', 'float64'), ('end_distance_m', 'float64'),
+    ('mean_speed_kmh', 'float64'),
+    ('excluded_seconds', 'float64'),
 )
 COLUMN_NAMES = tuple(name for name, _ in COLUMNS)
 VALUE_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95', 'valid_blocks',
@@ -266,6 +277,7 @@ def bag_rows(bag: str, settings: FleetSettings, key: str | None = None) -> list[
                 notes += _seat_values(row, seat_of[point],
                                       seat_periods.get(row['period_start']), settings)
             row.update(warnings=notes, warning_count=len(notes))
+            _place(row, record, point, settings)
             rows.append(row)
         row = _base(bag, key, settings)
         start, end = _block_span(record, point, settings)
@@ -277,8 +289,90 @@ def bag_rows(bag: str, settings: FleetSettings, key: str | None = None) -> list[
         _values(row, {k: summary[k][point] for k in VALUE_KEYS})
         if seat is not None:        # its notes are among replay's warnings already
             _seat_values(row, seat_of[point], seat, settings)
+        _place(row, record, point, settings)
         rows.append(row)
-    return rows
+    out = BagRows(rows)
+    out.located = located_seconds(record, bag, key, vehicle, run)
+    return out
+
+
+class BagRows(list):
+    """A bag's rows, with its located seconds (``located``: columns, for ``located/``)."""
+
+    located: dict[str, list] = {}
+
+
+def _place(row: dict[str, Any], record, point: str, settings: FleetSettings) -> None:
+    """Put the position, distance, mean speed and standstill seconds of the row's span."""
+    start, end = row['period_start'], row['period_end']
+    if start is None or end is None:
+        return
+    history = record.histories.get(point)
+    if history is not None:
+        rows = history.rows
+        inside = (rows['end_ns'] > start) & (rows['end_ns'] <= end) & (rows['excluded'] > 0)
+        row['excluded_seconds'] = float(inside.sum()) * settings.estimator.block_duration
+    track = record.track
+    if track is None:
+        return
+    # a span begins with the record's first block, up to a block before the first fix
+    at = track.place_near([start, end], int(round(settings.estimator.block_duration * NS)))
+    row.update(start_lat=_number(at['lat'][0]), start_lon=_number(at['lon'][0]),
+               end_lat=_number(at['lat'][1]), end_lon=_number(at['lon'][1]),
+               start_distance_m=_number(at['distance_m'][0]),
+               end_distance_m=_number(at['distance_m'][1]),
+               mean_speed_kmh=_number(track.mean_speed_kmh([start], [end])[0]))
+
+
+def located_seconds(record, bag: str, key: str, vehicle, run) -> dict[str, list]:
+    """
+    The bag's Cc seconds with where they were (``located/``'s columns; none: no GNSS).
+
+    One per point and Cc second: its stamp, lat, lon, distance, speed, whether the
+    vehicle ran over it (the running rule's verdict of its block), Cc and the point's
+    rolling N_MV then.
+    """
+    track = record.track
+    if track is None or not len(track.fixes):
+        return {}
+    cc = record.continuous
+    stamps = cc.column('stamp_ns')
+    at = track.at(stamps)
+    points = [cc.names[i] for i in cc.column('point')]
+    values = cc.column('cc')
+    block_ns = int(record.histories[points[0]].block_ns) if points else 1
+    running = np.zeros(len(stamps), bool)
+    n_mv = np.full(len(stamps), np.nan)
+    for point in set(points):
+        mine = np.array([p == point for p in points])
+        history = record.histories[point].rows
+        ends = history['end_ns']
+        # the block holding each second (its end is the next multiple of the block)
+        block_end = -(-stamps[mine] // block_ns) * block_ns
+        k = np.searchsorted(ends, block_end)
+        found = (k < len(ends)) & (ends[np.clip(k, 0, len(ends) - 1)] == block_end) \
+            if len(ends) else np.zeros(mine.sum(), bool)
+        kk = np.clip(k, 0, max(len(ends) - 1, 0))
+        running[mine] = found & (history['excluded'][kk] == 0) if len(ends) else False
+        updates = record.updates
+        u_stamps = updates.column('stamp_ns', point)
+        u_n_mv = updates.column('n_mv_en12299', point)
+        order = np.argsort(u_stamps, kind='stable')
+        j = np.searchsorted(u_stamps[order], stamps[mine], 'right') - 1
+        got = np.full(mine.sum(), np.nan)
+        ok = j >= 0
+        got[ok] = u_n_mv[order][j[ok]]
+        n_mv[mine] = got
+    return {'content_key': [key] * len(stamps), 'bag': [bag] * len(stamps),
+            'vehicle': [vehicle] * len(stamps), 'run': [run] * len(stamps), 'point': points,
+            'stamp_ns': stamps.tolist(), 'lat': _nulls(at['lat']), 'lon': _nulls(at['lon']),
+            'distance_m': _nulls(at['distance_m']), 'speed_kmh': _nulls(at['speed_kmh']),
+            'running': running.tolist(), 'cc_x': _nulls(values[:, 0]),
+            'cc_y': _nulls(values[:, 1]), 'cc_z': _nulls(values[:, 2]), 'n_mv': _nulls(n_mv)}
+
+
+def _nulls(values) -> list:
+    return [float(v) if v == v else None for v in np.asarray(values, float).tolist()]
 
 
 def _seat_values(row: dict[str, Any], name: str, values: dict[str, Any] | None,

@@ -30,9 +30,9 @@ import numpy as np
 
 from .diagnostics import PointStatus
 from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE, ISO2631_FIELDS,
-                     JOINT_STATE_TYPE, METHOD_FIELDS, NAVSAT_TYPE, ODOMETRY_TYPE, POINT_FIELDS,
-                     SEAT_FIELDS, SPEED_FRAME, SPEED_STEP, SPEED_TYPE, STRING_TYPE,
-                     TWIST_COVARIANCE_TYPE)
+                     JOINT_STATE_TYPE, LOCATED_FIELDS, METHOD_FIELDS, NAVSAT_TYPE,
+                     ODOMETRY_TYPE, POINT_FIELDS, SEAT_FIELDS, SPEED_FRAME, SPEED_STEP,
+                     SPEED_TYPE, STRING_TYPE, TWIST_COVARIANCE_TYPE)
 from ..bags.cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from ..bags.writer import typestore
 from ..comfort.estimator import ComfortUpdate, ContinuousComfort
@@ -147,6 +147,13 @@ def point_message(update: ComfortUpdate) -> Any:
     """/comfort/<point>/n_mv: JointState stamped with the block end, names POINT_FIELDS."""
     values = comfort_values(update) + (float(update.valid_blocks),)
     return named_values(update.stamp_ns, POINT_FIELDS, values)
+
+
+def located_message(update: ComfortUpdate, place: dict[str, float], counted: bool) -> Any:
+    """/comfort/<point>/located: an update's N_MV with its block's place (LOCATED_FIELDS)."""
+    return named_values(update.stamp_ns, LOCATED_FIELDS,
+                        (update.n_mv_en12299, place['lat'], place['lon'], place['distance_m'],
+                         place['speed_kmh'], 1.0 if counted else 0.0))
 
 
 def seat_values(update: SeatUpdate) -> tuple[float, ...]:

@@ -53,6 +53,11 @@ the root (``resolve``).
   ``METHOD_FIELDS`` and ``CC_FIELDS`` in that fixed order. A reader that takes
   values by index (Foxglove's plots) reads these: in the shared messages a point that
   lags or has stopped is missing, and every index after it would name another point.
+* ``/comfort/<point>/located`` (sensor_msgs/msg/JointState), stamped with the block end,
+  beside ``/comfort/<point>/n_mv`` where the estimator reads a speed or GNSS source: ``name``
+  = ``LOCATED_FIELDS`` in that fixed order: the rolling N_MV, the block end's latitude and
+  longitude (deg WGS84; NaN without a fix), distance travelled (m) and speed (km/h), and
+  ``running`` (1 when the block counted, 0 when the vehicle stood: docs/running.md).
 * ``/comfort/seat/<name>/n_va`` (sensor_msgs/msg/JointState), per seat (``seats``), stamped
   with the end of each block closed on its three sensors: ``name`` = ``SEAT_FIELDS`` in that
   fixed order (``n_va`` first, so ``position[0]``): EN 12299 N_VA over the last
@@ -98,6 +103,8 @@ SPEED_TOPIC = '/vehicle/speed'
 CONDITION_TOPIC = '/vehicle/condition'
 SPEED_FRAME = 'carbody'
 SPEED_STEP = 0.1             # s of data between /vehicle/speed messages
+GNSS_TOPIC = '/vehicle/gnss/fix'
+GNSS_FRAME = 'gnss'
 AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
 COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
                   'n_mv_vertical_en12299')
@@ -111,6 +118,9 @@ METHOD_FIELDS = (('n_vd',) + tuple(f'{key}_{axis}' for key in ISO2631_FIELDS for
 # /comfort/<point>/n_mv: one point's values, in this fixed order (the viewers index them)
 POINT_FIELDS = COMFORT_FIELDS + ('valid_blocks',)
 # /comfort/seat/<name>/n_va: one seat's rolling N_VA, in this fixed order (``SeatUpdate``)
+# a block's place beside its comfort (/comfort/<point>/located): N_MV, where (deg WGS84,
+# m travelled), how fast (km/h), and 1 when the block counted, 0 when it did not (a stop)
+LOCATED_FIELDS = ('n_mv_en12299', 'lat', 'lon', 'distance_m', 'speed_kmh', 'running')
 SEAT_FIELDS = ('n_va', 'a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95', 'valid_blocks',
                'warming_up')
 
@@ -156,6 +166,11 @@ def point_cc_topic(point: str) -> str:
     return f'/comfort/{point}/cc'
 
 
+def point_located_topic(point: str) -> str:
+    """Stamped topic of one point's N_MV with the block's place (``LOCATED_FIELDS``)."""
+    return f'/comfort/{point}/located'
+
+
 def seat_comfort_topic(seat: str) -> str:
     """Stamped topic of one seat's rolling N_VA (``SEAT_FIELDS``)."""
     return f'/comfort/seat/{seat}/n_va'
@@ -185,7 +200,8 @@ def package_topics(points, seats=()) -> dict[str, tuple[str, str]]:
                    CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE),
                    SPEED_TOPIC: (SPEED_TYPE, RELIABLE),
                    CONDITION_TOPIC: (STRING_TYPE, LATCHED)})
-    for topic in (point_comfort_topic, point_methods_topic, point_cc_topic):
+    for topic in (point_comfort_topic, point_methods_topic, point_cc_topic,
+                  point_located_topic):
         topics.update({topic(p): (JOINT_STATE_TYPE, RELIABLE) for p in points})
     topics.update({seat_comfort_topic(s): (JOINT_STATE_TYPE, RELIABLE) for s in seats})
     return topics

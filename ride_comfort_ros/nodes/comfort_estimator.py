@@ -55,18 +55,20 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 import copy
+import math
 import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TwistStamped
+from geometry_msgs.msg import TwistStamped, TwistWithCovarianceStamped
+from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import Imu, JointState, NavSatFix
 from std_msgs.msg import String
 
 from . import ros_parameters
@@ -75,6 +77,7 @@ from .outbox import Outbox, PACE
 from .recorder import never_called, take_all
 from .runner import run
 from ..comfort.estimator import BlockCollator, CC_STEP, ComfortUpdate
+from ..comfort.history import excluded_at
 from ..comfort.periods import PeriodStream, PeriodValues
 from ..comfort.seat_comfort import seat_streams, SeatUpdate
 from ..comfort.stamps import StampChoice
@@ -87,18 +90,25 @@ from ..config.parameters import (check_mountings, check_point_topics, check_seat
 from ..errors import RateError
 from ..interface import messages
 from ..interface.diagnostics import condition_status, of_vehicle, point_status, seat_status
-from ..interface.messages import ImuDecoder
+from ..interface.messages import ImuDecoder, MotionDecoder
 from ..interface.seats import seat_points
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNOSTICS_TOPIC,
-                                DIAGNOSTICS_TYPE, JOINT_STATE_TYPE, METHODS_TOPIC, node_topic,
-                                point_cc_topic, point_comfort_topic, point_methods_topic,
-                                seat_comfort_topic, SPEED_TOPIC, SPEED_TYPE, STREAM_DEPTH,
-                                STRING_TYPE)
+                                DIAGNOSTICS_TYPE, GNSS_TOPIC, JOINT_STATE_TYPE, METHODS_TOPIC,
+                                NAVSAT_TYPE, node_topic, ODOMETRY_TYPE, point_cc_topic,
+                                point_comfort_topic, point_located_topic, point_methods_topic,
+                                seat_comfort_topic, SPEED_TOPIC, SPEED_TYPE, SPEED_TYPES,
+                                STREAM_DEPTH, STRING_TYPE, TWIST_COVARIANCE_TYPE)
 from ..model.track import roughness_for
 from ..outputs import strict_json
 from ..pipeline.records import EstimatorSettings
+from ..ride.located import RideTrack
+from ..ride.running import FIRST_SPEED_WAIT, LiveJudge
+from ..ride.speed import SpeedJudge
 
 NS = 1_000_000_000
+# the speed and position messages the running rule reads (interface.messages.MotionDecoder)
+RIDE_TYPES = {SPEED_TYPE: TwistStamped, TWIST_COVARIANCE_TYPE: TwistWithCovarianceStamped,
+              ODOMETRY_TYPE: Odometry, NAVSAT_TYPE: NavSatFix}
 DIAGNOSTICS_PERIOD = 1.0    # s, wall time between /diagnostics messages
 # best effort like qos_profile_sensor_data, but deep enough for bursts of samples
 # (a drain comes at least every 0.5 s)
@@ -107,6 +117,10 @@ SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=qos_profile_sensor_data.
 # best effort, so a speed from any driver matches (a reliable publisher matches it too)
 SPEED_QOS = QoSProfile(depth=100, reliability=qos_profile_sensor_data.reliability,
                        durability=qos_profile_sensor_data.durability)
+# the running rule's speed and GNSS topics, drained like the IMU: deep enough for a played
+# bag's burst between two drains (160 speed messages a second at rate factor 16)
+RIDE_QOS = QoSProfile(depth=5000, reliability=qos_profile_sensor_data.reliability,
+                      durability=qos_profile_sensor_data.durability)
 OUTPUT_DEPTH = 200          # comfort messages a publisher keeps for its readers
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -146,7 +160,22 @@ class ComfortEstimator(Node):
                                      tuple(mountings[:1] if len(p['mounting']) == 1
                                            else mountings),
                                      SEGMENT if identifying else None, p['units'])
-        self.monitor = settings.monitor(self.points, seats.backrests, points)
+        # the running rule (docs/running.md): the speed rule once a speed or GNSS topic
+        # speaks; the topics are subscribed to once the graph shows them with their type
+        self.track, self.judge = None, None
+        self._wanted: dict[str, str] = {}       # kind -> the resolved topic looked for
+        if p['running'] != 'all':
+            for kind, name, default in (('speed', p['speed_topic'], SPEED_TOPIC),
+                                        ('gnss', p['gnss_topic'], GNSS_TOPIC)):
+                if name != 'none':
+                    self._wanted[kind] = self.resolve_topic_name(
+                        node_topic(default) if name == 'auto' else name)
+            self.track = RideTrack(speed_from_gnss='speed' not in self._wanted)
+            self.judge = LiveJudge(SpeedJudge(self.track.speed, p['min_speed_kmh'] / 3.6),
+                                   p['running'])
+        self._ride: dict[str, tuple] = {}       # topic -> (subscription, decoder, kind)
+        self._looked = -math.inf                # when the graph was last searched (s)
+        self.monitor = settings.monitor(self.points, seats.backrests, points, self.judge)
         self.condition: ConditionMonitor | None = None
         if identifying:
             baseline = load_config(p['identify_baseline'] or None)
@@ -198,6 +227,8 @@ class ComfortEstimator(Node):
         self._cc = self._publisher(JointState, CC_TOPIC, OUTPUT_DEPTH)
         self._per_point = {pt: self._publisher(JointState, point_comfort_topic(pt), OUTPUT_DEPTH)
                            for pt in self.points}
+        self._located = {pt: self._publisher(JointState, point_located_topic(pt), OUTPUT_DEPTH)
+                         for pt in self.points} if self.track is not None else {}
         self._methods = self._publisher(JointState, METHODS_TOPIC, OUTPUT_DEPTH)
         # each point's part of /comfort/methods and /comfort/cc, for readers by index
         self._point_methods = {pt: self._publisher(JointState, point_methods_topic(pt),
@@ -250,6 +281,7 @@ class ComfortEstimator(Node):
         """Subscriptions an executor serves: all but the drained IMU and speed (rclpy API)."""
         drained = set(map(id, getattr(self, '_intake', {}).values()))
         drained.add(id(getattr(self, '_speed', None)))
+        drained.update(id(sub) for sub, _, _ in getattr(self, '_ride', {}).values())
         return (s for s in super().subscriptions if id(s) not in drained)
 
     def _take(self, point: str) -> tuple[np.ndarray, np.ndarray] | None:
@@ -275,6 +307,44 @@ class ComfortEstimator(Node):
         payloads = [data for data, _ in take_all(self._speed)]
         if payloads and self.condition is not None:
             self.condition.add_speeds(messages.decode_speeds(payloads)[1])
+
+    def _find_ride_topics(self) -> None:
+        """Subscribe to the wanted speed and GNSS topics the graph now shows (once a second)."""
+        now = time.monotonic()
+        missing = {t: k for k, t in self._wanted.items() if t not in self._ride}
+        if not missing or now - self._looked < 1.0:
+            return
+        self._looked = now
+        kinds = {'speed': SPEED_TYPES, 'gnss': (NAVSAT_TYPE,)}
+        for topic, types in self.get_topic_names_and_types():
+            kind = missing.get(topic)
+            typename = next((t for t in types if kind and t in kinds[kind]), None)
+            if typename is None:
+                continue
+            sub = self.create_subscription(
+                RIDE_TYPES[typename], topic, never_called, copy.copy(RIDE_QOS), raw=True,
+                event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+            self._ride[topic] = (sub, MotionDecoder(topic, typename), kind)
+            assert self.judge is not None, 'sources are looked for by the running rule'
+            self.judge.sources = len(self._ride)
+            self.get_logger().info(f'running: {kind} from {topic} ({typename})')
+
+    def _take_ride(self) -> None:
+        """Feed the speed and fixes that arrived to the track (the running rule's input)."""
+        assert self.track is not None, 'only with a running rule'
+        self._find_ride_topics()
+        for topic, (sub, decoder, kind) in self._ride.items():
+            payloads = [data for data, _ in take_all(sub)]
+            if not payloads:
+                continue
+            stamps, columns, good, problems = decoder.decode(payloads)
+            for problem in problems:
+                self.get_logger().warning(problem)
+            if kind == 'speed':
+                self.track.add_speed(stamps[good], columns['speed'][good])
+            else:
+                self.track.add_fixes(stamps[good], columns['latitude'][good],
+                                     columns['longitude'][good], columns['status.status'][good])
 
     def _identify(self) -> None:
         """Start a due identification in the worker; publish a finished one."""
@@ -303,6 +373,8 @@ class ComfortEstimator(Node):
         if self.condition is not None:
             self._take_speeds()
             self._identify()
+        if self.track is not None:
+            self._take_ride()
         reached = []                # per point that delivered: its newest stamp
         for point in self.points:
             taken = self._take(point)
@@ -315,6 +387,8 @@ class ComfortEstimator(Node):
             if result is not None:
                 updates += result.updates
                 continuous += result.continuous
+        if self.judge is not None:          # blocks the new speed has decided
+            updates += self.monitor.release().updates
         self._publish(updates, continuous)
         self._schedule_drain(min(reached) if reached else None)
 
@@ -337,9 +411,16 @@ class ComfortEstimator(Node):
     def _publish(self, updates: list[ComfortUpdate], continuous: list,
                  final: bool = False) -> None:
         closed = []
-        for u in updates:
+        places = self.track.at([u.stamp_ns for u in updates]) \
+            if self.track is not None and updates else None
+        for i, u in enumerate(updates):
             self._latest[u.point] = u
             self._outbox.add(self._per_point[u.point], messages.cdr(messages.point_message(u)))
+            if places is not None:
+                counted = not excluded_at(self.monitor.estimators[u.point].history.rows,
+                                          [u.stamp_ns])[0]
+                self._outbox.add(self._located[u.point], messages.cdr(messages.located_message(
+                    u, {k: float(v[i]) for k, v in places.items()}, counted)))
         for point in dict.fromkeys(u.point for u in updates):
             closed += self.periods.add(point)       # its history: every block it closed
         for periods in closed + (self.periods.finish() if final else []):
@@ -391,6 +472,11 @@ class ComfortEstimator(Node):
             if result is not None:
                 updates += sorted(result.updates, key=lambda u: u.stamp_ns)
                 continuous += result.continuous
+        if self.track is not None:
+            self.track.finish()
+        if self.judge is not None:          # what still waits for the speed is judged now
+            updates += sorted(self.monitor.release(final=True).updates,
+                              key=lambda u: u.stamp_ns)
         self._publish(updates, continuous, final=True)
         self._pacing.cancel()
         while self._outbox.send():          # the rest at the same pace, no executor now
@@ -438,11 +524,29 @@ class ComfortEstimator(Node):
     def _extra(self, point: str) -> tuple[tuple[str, str], ...]:
         est = self.monitor.estimators[point]
         out = [('sample_rate', f'{est.rate:g}' if est.rate is not None else 'measuring')]
+        if self.judge is not None:
+            rows = est.history.rows
+            out.append(('running', self._running_text()))
+            out.append(('excluded_blocks', str(int((rows['excluded'] > 0).sum()))))
         if est.mounting is not None:
             m = est.mounting
             out.append(('mounting', f'roll {m.roll_deg:.2f} pitch {m.pitch_deg:.2f} yaw '
                                     f'{m.yaw_deg:.2f} deg ({m.source})'))
         return tuple(out)
+
+    def _running_text(self) -> str:
+        """What the running rule rests on now (the diagnostics' ``running`` value)."""
+        assert self.judge is not None and self.track is not None, 'only with a running rule'
+        sources = ', '.join(f'{kind} {topic}' for topic, (_, _, kind) in self._ride.items())
+        if len(self.track.speed):
+            return f'speed above {self.judge.speed.min_speed * 3.6:g} km/h ({sources})'
+        if self.judge.mode == 'speed':
+            return 'no speed yet: blocks do not count (running: speed)'
+        if not sources:
+            return (f'no speed or GNSS topic: every block counts, stops too '
+                    f'({self.judge.counted_without_speed} so far)')
+        return (f'no speed yet ({sources}): a block waits {FIRST_SPEED_WAIT:g} s for it, '
+                f'then counts ({self.judge.counted_without_speed} so far)')
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()

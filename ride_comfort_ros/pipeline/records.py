@@ -29,7 +29,7 @@ from ..comfort.complete_method import n_va_of_blocks
 from ..comfort.estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
                                  ContinuousComfort, DataIncident, MOUNTING_WINDOW, RATE_WINDOW,
                                  SETTLE_TIME, StepResult)
-from ..comfort.history import BlockHistory, seat_periods
+from ..comfort.history import BlockHistory, excluded_at, seat_periods
 from ..comfort.mounting import MountingSpec
 from ..comfort.periods import message_stamp, PeriodStream, PeriodValues
 from ..comfort.seat_comfort import seat_streams, SeatUpdate
@@ -40,12 +40,14 @@ from ..comfort.vibration_dose import crest_warning
 from ..interface import provenance
 from ..interface.diagnostics import point_status, seat_status
 from ..interface.messages import (cc_message, comfort_message, diagnostics_message,
-                                  methods_message, named_period_values, point_cc_message,
-                                  point_message, point_methods_message, seat_message)
+                                  located_message, methods_message, named_period_values,
+                                  point_cc_message, point_message, point_methods_message,
+                                  seat_message)
 from ..interface.seats import ROLES, Seat
 from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, DIAGNOSTICS_TOPIC, DIAGNOSTICS_TYPE,
                                 JOINT_STATE_TYPE, METHODS_TOPIC, point_cc_topic,
-                                point_comfort_topic, point_methods_topic, seat_comfort_topic)
+                                point_comfort_topic, point_located_topic, point_methods_topic,
+                                seat_comfort_topic)
 from ..ride.located import RideTrack
 from ..ride.running import (describe, rule_of, running_summary, SPEED_CLASS_KMH,
                             VIBRATION_RULE)
@@ -116,9 +118,16 @@ class ComfortOutputs:
 
     def __init__(self, writer: BagWriter, points: Sequence[str], block_duration: float = 5.0,
                  *, histories: dict[str, BlockHistory],
-                 seats: dict[str, dict[str, str]] | None = None):
+                 seats: dict[str, dict[str, str]] | None = None,
+                 track: RideTrack | None = None):
         self.writer = writer
         self.points = list(points)
+        # with a speed or GNSS source: each update's place, /comfort/<point>/located
+        self.track = track
+        self.histories = histories
+        if track is not None:
+            for p in self.points:
+                writer.add_topic(point_located_topic(p), JOINT_STATE_TYPE)
         writer.add_topic(COMFORT_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(CC_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(METHODS_TOPIC, JOINT_STATE_TYPE)
@@ -143,8 +152,14 @@ class ComfortOutputs:
 
     def add(self, updates: Sequence[ComfortUpdate],
             continuous: Sequence[ContinuousComfort] = ()) -> None:
-        for u in updates:
+        places = self.track.at([u.stamp_ns for u in updates]) if self.track is not None \
+            and updates else None
+        for i, u in enumerate(updates):
             self.writer.write(point_comfort_topic(u.point), u.stamp_ns, point_message(u))
+            if places is not None:
+                counted = not excluded_at(self.histories[u.point].rows, [u.stamp_ns])[0]
+                self.writer.write(point_located_topic(u.point), u.stamp_ns, located_message(
+                    u, {k: float(v[i]) for k, v in places.items()}, counted))
             # the history may hold the whole run: a period closes with the update of its
             # end block (whatever the batch), and the statuses from that block on show it
             self._write_periods(self.periods.add(u.point, u.stamp_ns))

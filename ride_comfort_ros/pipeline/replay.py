@@ -80,8 +80,8 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
     with interrupts.held():     # raised by the reading's first check, with the outputs open
         writer = BagWriter(out_bag, custom_data=custom_data) if out_bag is not None else None
         outputs = ComfortOutputs(writer, list(chosen.values()), estimator.block_duration,
-                                 histories=monitor.histories(), seats=seats.roles) \
-            if writer else None
+                                 histories=monitor.histories(), seats=seats.roles,
+                                 track=ride.track) if writer else None
     counts = dict.fromkeys(chosen, 0)
     spans: list[tuple[int, int]] = []       # first and last stamp of each decoded batch
 

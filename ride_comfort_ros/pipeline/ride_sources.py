@@ -26,10 +26,8 @@ from __future__ import annotations
 
 from ..errors import BagError
 from ..interface.messages import MotionDecoder
-from ..interface.topics import NAVSAT_TYPE, resolve, SPEED_TOPIC, SPEED_TYPES
+from ..interface.topics import GNSS_TOPIC, NAVSAT_TYPE, resolve, SPEED_TOPIC, SPEED_TYPES
 from ..ride.located import RideTrack
-
-GNSS_DEFAULT = '/vehicle/gnss/fix'      # the simulator's NavSatFix topic
 
 
 def choose(topics: dict[str, str], speed_topic: str = 'auto', gnss_topic: str = 'auto',
@@ -42,7 +40,7 @@ def choose(topics: dict[str, str], speed_topic: str = 'auto', gnss_topic: str = 
     """
     chosen = {}
     for kind, wanted, types, default in (('speed', speed_topic, SPEED_TYPES, SPEED_TOPIC),
-                                         ('gnss', gnss_topic, (NAVSAT_TYPE,), GNSS_DEFAULT)):
+                                         ('gnss', gnss_topic, (NAVSAT_TYPE,), GNSS_TOPIC)):
         if wanted == 'none':
             continue
         if wanted != 'auto':

@@ -23,6 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..comfort.history import excluded_at
 from ..comfort.indices import COMFORT_CLASSES
 from ..comfort.standstill import EXCLUSIONS
 from ..config.parameters import Config
@@ -340,11 +341,7 @@ def exclusions(record, point: str, stamps_ns) -> list[str]:
     history = (getattr(record, 'histories', None) or {}).get(point)
     if history is None:
         return [''] * len(stamps_ns)
-    rows = history.rows
-    index = np.searchsorted(rows['end_ns'], stamps_ns)
-    index = np.clip(index, 0, max(len(rows) - 1, 0))
-    return [EXCLUSIONS.get(int(rows['excluded'][i]), '') if len(rows) and
-            rows['end_ns'][i] == s else '' for i, s in zip(index, stamps_ns)]
+    return [EXCLUSIONS.get(int(c), '') for c in excluded_at(history.rows, stamps_ns)]
 
 
 def rolling_figure(record):

@@ -21,7 +21,7 @@ Where the vehicle was and how fast it went, at any stamp: the ride's track.
 
 * ``lat``, ``lon`` (deg): the accepted fixes, linear in time between two no more than
   ``MAX_FIX_GAP`` apart (a train on rails between them); NaN elsewhere;
-* ``distance_m``: travelled since the first speed sample, the speed integrated
+* ``distance_m``: travelled since the first speed sample (0 before it), the speed integrated
   (trapezoids between samples, the end speeds held ``EDGE_HOLD`` s past the first and last:
   a 10-Hz speed's last sample falls up to 0.1 s before the data's last block ends); NaN
   further out. GNSS speed carries its
@@ -87,6 +87,16 @@ class RideTrack:
         return {'lat': lat, 'lon': lon, 'distance_m': distance_at(t, v, stamps),
                 'speed_kmh': 3.6 * _linear(t, v, stamps, int(EDGE_HOLD * NS))}
 
+    def place_near(self, stamps_ns, within_ns: int) -> dict[str, np.ndarray]:
+        """``at``, with a stamp up to ``within_ns`` outside the fixes moved to the nearest."""
+        stamps = np.asarray(stamps_ns, np.int64)
+        t = self.fixes['stamp_ns']
+        if len(t):
+            near = ((stamps < t[0]) & (stamps >= t[0] - within_ns)) | \
+                ((stamps > t[-1]) & (stamps <= t[-1] + within_ns))
+            stamps = np.where(near, np.clip(stamps, t[0], t[-1]), stamps)
+        return self.at(stamps)
+
     def mean_speed_kmh(self, starts_ns, ends_ns) -> np.ndarray:
         """The mean speed (km/h) over each [start, end): distance over time; NaN unknown."""
         t, v = self.speed.stamps, self.speed.speeds
@@ -135,5 +145,5 @@ def distance_at(t: np.ndarray, v: np.ndarray, at: np.ndarray) -> np.ndarray:
     k = np.clip(np.searchsorted(s, x, 'right') - 1, 0, len(s) - 2)
     dt = x - s[k]
     slope = (v[k + 1] - v[k]) / (s[k + 1] - s[k])
-    out[inside] = cumulative[k] + v[k] * dt + slope * dt * dt / 2
+    out[inside] = np.maximum(cumulative[k] + v[k] * dt + slope * dt * dt / 2, 0.0)
     return out

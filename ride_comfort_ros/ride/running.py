@@ -36,7 +36,7 @@ from .located import RideTrack
 from .speed import SpeedJudge
 from ..comfort.history import comfort_of_blocks
 from ..comfort.standstill import (EXCLUSIONS, intervals, QUIET_FACTOR, QUIET_SECONDS,
-                                  RUNNING_FACTOR, VibrationRule)
+                                  RUNNING, RUNNING_FACTOR, VibrationRule)
 
 NS = 1_000_000_000
 MODES = ('auto', 'speed', 'all')
@@ -72,6 +72,46 @@ class AutoJudge:
         return self.vibration.verdict(start_ns, end_ns, final)
 
 
+FIRST_SPEED_WAIT = 60.0         # s of data live for a first speed sample (a GNSS cold start)
+
+
+class LiveJudge:
+    """
+    The live node's judge: the speed rule, once its source has given a sample.
+
+    Live there is no whole record for the vibration rule. In ``auto`` mode a block counts
+    at once while no speed or GNSS topic is on the graph (``sources`` 0: the node says so
+    in its diagnostics); once one is subscribed to but has not spoken yet, a block waits up
+    to ``FIRST_SPEED_WAIT`` s of data for its first sample (a receiver's cold start takes
+    ~30 s), then counts. ``counted_without_speed`` says how many counted so. In ``speed``
+    mode a block without speed is ``NO_SPEED``.
+    """
+
+    wants_levels = False
+
+    def __init__(self, speed: SpeedJudge, mode: str):
+        self.speed = speed
+        self.mode = mode
+        self.wait_ns = int(FIRST_SPEED_WAIT * NS)
+        self.counted_without_speed = 0
+        self.sources = 0                # speed or GNSS topics subscribed to
+
+    def seen(self, stamp_ns: int) -> None:
+        self.speed.seen(stamp_ns)
+
+    def levels(self, point: str, end_ns: int, levels: np.ndarray) -> None:
+        """Not used: live judges by the speed."""
+
+    def verdict(self, start_ns: int, end_ns: int, final: bool) -> int | None:
+        if len(self.speed.series) or self.mode == 'speed':
+            return self.speed.verdict(start_ns, end_ns, final)
+        data = self.speed.data_ns
+        if final or not self.sources or (data is not None and data >= end_ns + self.wait_ns):
+            self.counted_without_speed += 1
+            return RUNNING
+        return None
+
+
 def make_judge(mode: str, track: RideTrack | None, has_source: bool, min_speed: float):
     """Return the judge of ``mode`` (None for ``all``) and the rule it starts with."""
     if mode == 'all':
@@ -94,6 +134,8 @@ def rule_of(judge) -> str:
         return 'all'
     if isinstance(judge, AutoJudge):
         return judge.rule
+    if isinstance(judge, LiveJudge):
+        return 'speed' if len(judge.speed.series) else 'all'
     return 'vibration' if isinstance(judge, VibrationRule) else 'speed'
 
 

@@ -148,7 +148,7 @@ class SpeedJudge:
         self.change = float(change)
         self.wait_ns = int(round(wait * NS))
         self.ended = False
-        self._data_ns: int | None = None        # the newest IMU stamp seen
+        self.data_ns: int | None = None         # the newest IMU stamp seen
 
     def end(self) -> None:
         """The source can give no more samples (the recording is read)."""
@@ -156,8 +156,8 @@ class SpeedJudge:
 
     def seen(self, stamp_ns: int) -> None:
         """Take the newest IMU stamp (the clock of ``SPEED_WAIT``)."""
-        if self._data_ns is None or stamp_ns > self._data_ns:
-            self._data_ns = int(stamp_ns)
+        if self.data_ns is None or stamp_ns > self.data_ns:
+            self.data_ns = int(stamp_ns)
 
     def levels(self, point: str, end_ns: int, levels: np.ndarray) -> None:
         """Not used: the speed rule needs no vibration levels."""
@@ -165,7 +165,7 @@ class SpeedJudge:
     def verdict(self, start_ns: int, end_ns: int, final: bool) -> int | None:
         newest = self.series.newest
         covered = newest is not None and newest >= end_ns
-        stalled = self._data_ns is not None and self._data_ns >= end_ns + self.wait_ns
+        stalled = self.data_ns is not None and self.data_ns >= end_ns + self.wait_ns
         if not (covered or stalled or final or self.ended):
             return None
         return block_verdict(self.series.stamps, self.series.speeds, start_ns, end_ns,
