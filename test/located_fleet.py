@@ -63,9 +63,9 @@ def line_latlon(s) -> tuple[np.ndarray, np.ndarray]:
     return unproject(line_xy(np.atleast_1d(s)), LAT0, LON0)
 
 
-def _track(rng: np.random.Generator, rough_factor: float):
+def _track(rng: np.random.Generator, rough_factor: float, spread: float):
     """The track's mean-square factor along the line, every 100 m (shared by every run)."""
-    pattern = np.exp(rng.normal(0.0, 0.15, int(LENGTH // 100) + 2))
+    pattern = np.exp(rng.normal(0.0, spread, int(LENGTH // 100) + 2))
 
     def factor(s: np.ndarray) -> np.ndarray:
         f = pattern[np.clip((s // 100).astype(int), 0, len(pattern) - 1)]
@@ -77,10 +77,16 @@ def _track(rng: np.random.Generator, rough_factor: float):
 
 def fleet(runs: int = 10, vehicles: tuple[str, ...] = ('A', 'B'), rough_factor: float = 6.0,
           vehicle_factor: dict[str, float] | None = None, seed: int = 0,
-          points: tuple[str, ...] = ('centre', 'rear'), gnss: bool = True) -> pd.DataFrame:
-    """The located seconds of ``runs`` runs, the vehicles taking turns; one DataFrame."""
+          points: tuple[str, ...] = ('centre', 'rear'), gnss: bool = True,
+          spread: float = 0.15, scatter: float = 0.3) -> pd.DataFrame:
+    """
+    The located seconds of ``runs`` runs, the vehicles taking turns; one DataFrame.
+
+    ``spread``: the track's own variation along the line, ``scatter``: each second's (both
+    lognormal sigmas of the mean square); ``gnss`` False: every position null.
+    """
     rng = np.random.default_rng(seed)
-    track = _track(rng, rough_factor)
+    track = _track(rng, rough_factor, spread)
     factors = vehicle_factor or {}
     rows: dict[str, list] = {name: [] for name in LOCATED_NAMES}
     for i in range(runs):
@@ -100,7 +106,7 @@ def fleet(runs: int = 10, vehicles: tuple[str, ...] = ('A', 'B'), rough_factor: 
         level = LEVEL ** 2 * factors.get(vehicle, 1.0) ** 2 * math.exp(rng.normal(0, 0.05))
         for p, point in enumerate(points):
             mean_square = level * (1.0 + 0.1 * p) * track(s) * \
-                np.exp(rng.normal(0.0, 0.3, len(s)) - 0.045)
+                np.exp(rng.normal(0.0, scatter, len(s)) - scatter ** 2 / 2)
             window = np.convolve(mean_square, np.ones(5) / 5)[:len(s)]
             cc = np.sqrt(window)
             cc[:4] = math.nan                       # the window fills first

@@ -49,6 +49,9 @@ def add_parsers(subparsers) -> None:
     p = subparsers.add_parser('fleet-report', help="a fleet's N_MV per point and vehicle, "
                               'worst periods: PNG and Markdown')
     p.add_argument('results', metavar='RESULTS', help='the results directory of fleet')
+    p.add_argument('--cell-size', type=float, default=200.0, metavar='M',
+                   help='the comfort map\'s cells along the line, in metres (default 200; '
+                   'with located seconds in RESULTS)')
     options.out_directory(p, required=True)
     options.force(p)
     p.set_defaults(func=run_report)
@@ -89,11 +92,16 @@ def run_report(args: argparse.Namespace) -> int:
     """Write a fleet's N_MV distributions and worst periods as PNG and Markdown."""
     from ..fleet.report import write_report
     from ..fleet.results import pyarrow, ResultsStore
+    from ..reports.comfort_map import MapSettings
     pyarrow()
+    if not (args.cell_size > 0 and args.cell_size < float('inf')):
+        raise ParameterError(f'--cell-size {args.cell_size:g}: must be a positive number of '
+                             'metres')
     if not ResultsStore(args.results, 'RESULTS').parts():
         raise ParameterError(f'RESULTS {args.results}: no fleet results there')
     stage = StagedOutput(args.out, args.force, '--out')
-    for path in write_recomputable(stage, lambda d: write_report(args.results, d)):
+    settings = MapSettings(cell_m=args.cell_size)
+    for path in write_recomputable(stage, lambda d: write_report(args.results, d, settings)):
         print(path)
     return 0
 

@@ -65,12 +65,23 @@ def _prediction(args: argparse.Namespace, config: Config, record: Any, made: dic
     return Prediction(speed, source, roughness, track, what, frequency, psd), '', warnings
 
 
+def _located(record: Any) -> Any:
+    """
+    The run's located seconds (``reports.comfort_map.LOCATED_COLUMNS``), or None.
+
+    None until the record carries its positions (issue 28: the located seconds of a bag, as
+    ``fleet`` writes them to RESULTS/located/); then the page gets the run's comfort map.
+    """
+    return getattr(record, 'located', None)
+
+
 def run(args: argparse.Namespace) -> int:
     """One self-contained HTML page: comfort per point, over time, spectra, warnings, run."""
     from ..bags.writer import package_version
     from ..comfort.spectra import SEGMENT
     from ..pipeline.replay import replay
-    from ..reports.page import render
+    from ..reports.map_outputs import located_present
+    from ..reports.page import map_section, render
     config, topics, points, estimator = estimator_inputs.read(args, SEGMENT)
     stage = StagedOutput(args.out, args.force, '--out')
     record = replay(Path(args.bag), topics, points, estimator, keep=[SPEED_TOPIC])
@@ -85,13 +96,18 @@ def run(args: argparse.Namespace) -> int:
         'evaluated by': f'ride_comfort_ros {package_version()}: {shlex.join(args.command_line)}',
         'weighting': estimator.weighting}
     metadata.update({f'bag: {k}': v for k, v in made.items() if k != 'summary'})
-    page = render(record, args.bag, prediction, metadata, why)
+    located = _located(record)
 
     def write(directory: Path) -> list[Path]:
+        sections, written = [], []
+        if located_present(located):
+            section, written = map_section(located, directory)
+            sections.append(section)
+        page = render(record, args.bag, prediction, metadata, why, sections)
         (directory / 'report.html').write_text(page, encoding='utf-8')
-        return [directory / 'report.html']
-    (path,) = write_directory(stage, write)
-    print(path)
+        return [directory / 'report.html'] + written
+    for path in write_directory(stage, write):
+        print(path)
     print_warnings(record.warnings, sys.stderr)
     return outcome(record, f'after {record.duration:g} s of {args.bag}; the report '
                    'covers what was read')

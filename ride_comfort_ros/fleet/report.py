@@ -19,6 +19,10 @@ The distributions are over whole evaluation periods (``valid_blocks`` equal to
 ``evaluation_blocks``): a short period (the end of a record, or one cut by excluded
 blocks) is counted, but its N_MV is over fewer blocks than EN 12299's 5 min and is left
 out of the figures and the worst-periods table.
+
+With located seconds (``RESULTS/located/``) the page adds the comfort map
+(``reports.comfort_map``): ``comfort_map.geojson``, ``comfort_map.png``, the calls of track
+and vehicle faults and the worst cells.
 """
 
 from __future__ import annotations
@@ -30,9 +34,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .located import located_parts, read_located
 from .results import read_results
 from .rows import BAG, PERIOD
 from ..comfort.indices import comfort_class
+from ..reports import map_outputs
+from ..reports.comfort_map import comfort_map, MapSettings
 from ..reports.figures import comfort_bands, pyplot, save
 
 NS = 1_000_000_000
@@ -131,8 +138,24 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
     return [cells(header), '|' + '---|' * len(header)] + [cells(r) for r in rows]
 
 
-def write_report(results: str | Path, out: Path) -> list[Path]:
-    """Write the figures, ``worst_periods.csv`` and ``report.md`` into ``out``."""
+def _map_lines(results: str | Path, out: Path, settings: MapSettings,
+               written: list[Path]) -> list[str]:
+    """The comfort map's section; its GeoJSON and PNG added to ``written`` (if any)."""
+    if not located_parts(results):
+        return map_outputs.markdown_lines(None)
+    cmap = comfort_map(read_located(results), settings)
+    written += map_outputs.write_map(cmap, out)
+    return map_outputs.markdown_lines(cmap)
+
+
+def write_report(results: str | Path, out: Path,
+                 map_settings: MapSettings = MapSettings()) -> list[Path]:
+    """
+    Write the figures, ``worst_periods.csv`` and ``report.md`` into ``out``.
+
+    With located seconds in ``results``, also the comfort map (``map_settings``):
+    ``comfort_map.geojson``, ``comfort_map.png``, and its section of ``report.md``.
+    """
     rows = read_results(results).to_pylist()
     periods = [r for r in rows if r['kind'] == PERIOD]
     whole = _whole(rows)
@@ -181,6 +204,7 @@ def write_report(results: str | Path, out: Path) -> list[Path]:
     else:
         lines += ['No whole evaluation period: nothing to plot.']
     lines += _seat_lines(periods)
+    lines += _map_lines(results, out, map_settings, written)
     if failed:
         lines += ['', '## Bags that could not be evaluated', '']
         lines += _table(['bag', 'error'], [[r['bag'], r['error']] for r in failed])

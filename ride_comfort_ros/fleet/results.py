@@ -35,6 +35,7 @@ from ..errors import OutputError, RideComfortError
 
 PART_PREFIX, PART_SUFFIX = 'part-', '.parquet'
 TEMPORARY = '.partial'          # a part being written; left by a kill, removed by a rerun
+LOCATED_DIR = 'located'         # the located seconds' dataset inside RESULTS (located.py)
 SORT_KEYS = ('bag', 'kind', 'point', 'period_start')
 
 
@@ -93,7 +94,7 @@ class ResultsStore:
 
     @staticmethod
     def _ours(name: str) -> bool:
-        return _is_part(name) or _is_temporary(name)
+        return _is_part(name) or _is_temporary(name) or name == LOCATED_DIR
 
     def parts(self) -> list[Path]:
         """Return the whole part files, in name order."""

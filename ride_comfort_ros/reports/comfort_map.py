@@ -362,6 +362,7 @@ def reference_line(tracks: dict[str, np.ndarray], settings: MapSettings
     east (the west end first; ties: south first), so that its cells do not depend on which
     run came first or which way it ran.
     """
+    from scipy.spatial import cKDTree
     order = sorted(tracks, key=lambda k: (-_extent(tracks[k]), k))
     first = tracks[order[0]]
     vertices = [first[0]]
@@ -370,14 +371,15 @@ def reference_line(tracks: dict[str, np.ndarray], settings: MapSettings
         xy = tracks[key]
         if len(vertices) < 2 or not len(xy):
             continue
-        line = np.asarray(vertices)
-        on = [_nearest(line, p)[0] <= settings.off_line_m for p in xy]
-        if not any(on):
+        # the nearest point of the line resampled every resample_m: a fix whose nearest
+        # is the line's first or last is beyond that end
+        dense, _ = _dense(np.asarray(vertices), np.zeros(len(vertices)), settings.resample_m)
+        distance, nearest = cKDTree(dense).query(xy)
+        if not np.any(distance <= settings.off_line_m):
             continue                    # another line: it extends nothing
-        for end in (True, False):
+        for end, at in ((True, len(dense) - 1), (False, 0)):
             line = np.asarray(vertices if end else vertices[::-1])
-            beyond = np.array([_beyond_end(line, p) and
-                               np.hypot(*(p - line[-1])) >= settings.vertex_m for p in xy])
+            beyond = (nearest == at) & (distance >= settings.vertex_m)
             if not beyond.any():
                 continue
             candidates = xy[beyond]
@@ -387,7 +389,7 @@ def reference_line(tracks: dict[str, np.ndarray], settings: MapSettings
             if np.hypot(*(candidates[0] - line[-1])) > settings.off_line_m + \
                     settings.vertex_m:
                 continue                # not contiguous with the line
-            grown = [v for v in line]
+            grown = list(line)
             _extend(grown, candidates, settings.vertex_m)
             vertices = grown if end else grown[::-1]
     line = np.asarray(vertices)
@@ -586,6 +588,10 @@ def _calls(out: ComfortMap, settings: MapSettings) -> None:
     """The track-fault flags of the cells and the vehicle comparisons, with their notes."""
     eligible = [r for r in out.runs if r.eligible]
     known = sorted({r.vehicle for r in eligible if r.vehicle != NO_VEHICLE})
+    if sum(1 for r in out.runs if r.cells) == 1:
+        out.notes.append('one run: the map of this run; a track fault is told from a vehicle '
+                         'fault over several runs of several vehicles (fleet-report)')
+        return
     if len(eligible) < settings.track_min_runs:
         out.notes.append(f'{len(eligible)} run(s) of at least {settings.min_run_cells} cells: '
                          f'too few to tell a track fault (at least {settings.track_min_runs} '

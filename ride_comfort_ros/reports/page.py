@@ -27,10 +27,13 @@ import html
 import io
 import json
 import math
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
+from . import map_outputs
+from .comfort_map import comfort_map, MapSettings
 from .figures import POINT_TITLES, pyplot, rolling_figure
 from ..comfort.indices import comfort_class
 from ..comfort.spectra import band_rms
@@ -243,9 +246,29 @@ table.meta td { text-align: left; } img { max-width: 100%; }
 """
 
 
+def map_section(located: Any, out_dir: Path,
+                settings: MapSettings = MapSettings()) -> tuple[str, list[Path]]:
+    """
+    The comfort map of one run: its HTML section, and the files written into ``out_dir``.
+
+    ``located``: the run's located seconds (``comfort_map.LOCATED_COLUMNS``, a pandas
+    DataFrame or a mapping of columns). The map's PNG is in the page as a data URI (the
+    page stays self-contained); ``comfort_map.geojson`` and ``comfort_map.png`` are written
+    beside it. One run: the map of that run, no track- or vehicle-fault call. No position
+    (no GNSS): a section that says so, and no file.
+    """
+    cmap = comfort_map(located, settings)
+    written = map_outputs.write_map(cmap, out_dir)
+    uri = None
+    if not cmap.reason:
+        png = out_dir / map_outputs.PNG
+        uri = 'data:image/png;base64,' + base64.b64encode(png.read_bytes()).decode('ascii')
+    return '\n'.join(map_outputs.html_parts(cmap, uri, _table)), written
+
+
 def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, Any],
-           no_prediction: str = '') -> str:
-    """Return the page as one string."""
+           no_prediction: str = '', sections: Sequence[str] = ()) -> str:
+    """Return the page as one string (``sections``: HTML added before the warnings)."""
     parts = [f'<h1>Ride comfort of {html.escape(bag)}</h1>']
     if record.interrupted:
         parts.append('<p class="warn">The evaluation was interrupted; the values cover the '
@@ -278,6 +301,7 @@ def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, 
                      'half overlap, in the carbody frame after the mounting correction.</p>')
     else:
         parts.append(f'<p class="note">No model spectrum: {html.escape(no_prediction)}</p>')
+    parts += list(sections)
     parts.append(f'<h2>Warnings ({len(record.warnings)})</h2>')
     if record.warnings:
         parts.append('<ul>' + ''.join(f'<li class="warn">{html.escape(w)}</li>'
