@@ -19,7 +19,7 @@ from glob import glob
 from setuptools import find_packages, setup
 
 package_name = 'ride_comfort_ros'
-FLEET = ['dask[distributed]>=2024.1', 'pyarrow>=14']
+FLEET = ['dask[distributed]>=2024.1', 'pandas>=2.1', 'pyarrow>=14']
 JAZZY_WHEELS = ('python_version == "3.12" and platform_machine == "x86_64" and '
                 'sys_platform == "linux"')
 
@@ -48,9 +48,10 @@ setup(
     ],
     extras_require={
         # ride-comfort fleet: Parquet results (pyarrow) and the dask engine; the local
-        # engine needs only pyarrow
+        # engine needs only pyarrow; fleet-report's comfort map reads located/ with pandas
         'fleet': FLEET,
-        'test': ['pytest>=7'] + FLEET,
+        # pyogrio: GDAL's GeoJSON reader (QGIS's), to read the comfort map as it is
+        'test': ['pytest>=7', 'pyogrio>=0.7'] + FLEET,
         # ROS 2 Jazzy from the package registry (CPython 3.12 wheels, Linux x86_64): the nodes
         # run with their console scripts, no colcon needed
         'ros': [f'{name}; {JAZZY_WHEELS}' for name in (

@@ -16,7 +16,8 @@
 Many bags at once: rows per bag and period, engines, the results store, the report.
 
 What lives here: a bag's rows and the fleet settings (``rows``), the local and Dask engines
-(``engines``), the Parquet results store (``results``) and the fleet report (``report``).
+(``engines``), the Parquet results store (``results``), the located seconds beside it
+(``located``) and the fleet report (``report``).
 
 It may import everything below it, reports included; never the nodes or the CLI.
 """

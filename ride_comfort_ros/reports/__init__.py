@@ -15,8 +15,9 @@
 """
 Figures and the HTML report page.
 
-What lives here: the paper's figures and the run figures (``figures``) and the one-page report
-of a run (``page``).
+What lives here: the paper's figures and the run figures (``figures``), the one-page report
+of a run (``page``), and the comfort map (``comfort_map``: located seconds by place, track
+and vehicle faults; ``map_outputs``: its GeoJSON, PNG and tables).
 
 It may import everything below it (base, science, bags, interface, config, pipeline).
 """

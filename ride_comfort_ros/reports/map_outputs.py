@@ -99,8 +99,8 @@ def map_figure(cmap: ComfortMap):
     ax.plot([x0, x0 + length], [y0, y0], color='k', lw=3, solid_capstyle='butt', zorder=4)
     ax.text(x0 + length / 2, y0 + 0.15 * pad, _distance(length), ha='center', va='bottom',
             fontsize=9)
-    # north: the projection's y axis is north
-    ax.annotate('N', xy=(0.95, 0.95), xytext=(0.95, 0.83), xycoords='axes fraction',
+    # north, bottom right: the projection's y axis is north
+    ax.annotate('N', xy=(0.95, 0.2), xytext=(0.95, 0.07), xycoords='axes fraction',
                 ha='center', va='center', fontsize=11, fontweight='bold',
                 arrowprops={'arrowstyle': '-|>', 'color': 'k', 'lw': 1.5})
     ax.set_xticks([])
