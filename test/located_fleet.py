@@ -42,7 +42,7 @@ NS = 1_000_000_000
 
 
 def line_xy(s: np.ndarray) -> np.ndarray:
-    """The line's local metres (east, north) at ``s`` metres from its start."""
+    """Return the line's local metres (east, north) at ``s`` metres from its start."""
     s = np.asarray(s, dtype=float)
     arc = RADIUS * TURN
     x = np.where(s <= STRAIGHT, s, 0.0)
@@ -59,12 +59,12 @@ def line_xy(s: np.ndarray) -> np.ndarray:
 
 
 def line_latlon(s) -> tuple[np.ndarray, np.ndarray]:
-    """The line's WGS84 latitude and longitude at ``s``."""
+    """Return the line's WGS84 latitude and longitude at ``s``."""
     return unproject(line_xy(np.atleast_1d(s)), LAT0, LON0)
 
 
 def _track(rng: np.random.Generator, rough_factor: float, spread: float):
-    """The track's mean-square factor along the line, every 100 m (shared by every run)."""
+    """Return the track's mean-square factor along the line, every 100 m (every run's)."""
     pattern = np.exp(rng.normal(0.0, spread, int(LENGTH // 100) + 2))
 
     def factor(s: np.ndarray) -> np.ndarray:
@@ -80,7 +80,7 @@ def fleet(runs: int = 10, vehicles: tuple[str, ...] = ('A', 'B'), rough_factor: 
           points: tuple[str, ...] = ('centre', 'rear'), gnss: bool = True,
           spread: float = 0.15, scatter: float = 0.3) -> pd.DataFrame:
     """
-    The located seconds of ``runs`` runs, the vehicles taking turns; one DataFrame.
+    Return the located seconds of ``runs`` runs, the vehicles taking turns; one DataFrame.
 
     ``spread``: the track's own variation along the line, ``scatter``: each second's (both
     lognormal sigmas of the mean square); ``gnss`` False: every position null.
@@ -133,7 +133,7 @@ def fleet(runs: int = 10, vehicles: tuple[str, ...] = ('A', 'B'), rough_factor: 
 
 
 def rough_centre() -> tuple[float, float]:
-    """The rough section's middle, (lat, lon)."""
+    """Return the rough section's middle, (lat, lon)."""
     lat, lon = line_latlon((ROUGH[0] + ROUGH[1]) / 2)
     return float(lat[0]), float(lon[0])
 

@@ -36,7 +36,7 @@ from ride_comfort_ros.reports.comfort_map import (cell_coordinates, comfort_map,
 
 @pytest.fixture(scope='module')
 def rough():
-    """The target's fleet: the rough section, two healthy vehicles; and its map."""
+    """Make the target's fleet: the rough section, two healthy vehicles; and its map."""
     located = fleet()
     return located, comfort_map(located)
 
@@ -183,8 +183,8 @@ def test_the_geojson_is_rfc_7946(rough, tmp_path):
     assert len(data['features']) == len(cmap.cells)
     positions = []
     for feature in data['features']:
-        assert feature['type'] == 'Feature' and set(feature) == {'type', 'geometry',
-                                                                'properties'}
+        assert feature['type'] == 'Feature'
+        assert set(feature) == {'type', 'geometry', 'properties'}
         geometry = feature['geometry']
         assert geometry['type'] == 'LineString' and len(geometry['coordinates']) >= 2
         for position in geometry['coordinates']:
@@ -247,14 +247,14 @@ def test_the_png_has_the_line_a_scale_bar_and_north(rough, tmp_path):
 
 
 def _results(tmp_path, located=None):
-    """A RESULTS directory: a bag row per run, and ``located`` under located/ if given."""
+    """Make a RESULTS directory: a bag row per run, and ``located`` under located/."""
     import pyarrow as pa
     import pyarrow.parquet as pq
     from ride_comfort_ros.fleet.located import schema
     from ride_comfort_ros.fleet.results import ResultsStore
     from ride_comfort_ros.fleet.rows import COLUMN_NAMES
     results = tmp_path / 'results'
-    rows = [{**{c: None for c in COLUMN_NAMES}, 'bag': f'/archive/run_{i:02d}',
+    rows = [{**dict.fromkeys(COLUMN_NAMES), 'bag': f'/archive/run_{i:02d}',
              'content_key': f'key{i:02d}', 'kind': 'bag', 'point': 'centre'}
             for i in range(3)]
     ResultsStore(results).write(rows)

@@ -50,7 +50,7 @@ def add_parsers(subparsers) -> None:
                               'worst periods: PNG and Markdown')
     p.add_argument('results', metavar='RESULTS', help='the results directory of fleet')
     p.add_argument('--cell-size', type=float, default=200.0, metavar='M',
-                   help='the comfort map\'s cells along the line, in metres (default 200; '
+                   help="the comfort map's cells along the line, in metres (default 200; "
                    'with located seconds in RESULTS)')
     options.out_directory(p, required=True)
     options.force(p)

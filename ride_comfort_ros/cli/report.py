@@ -67,7 +67,7 @@ def _prediction(args: argparse.Namespace, config: Config, record: Any, made: dic
 
 def _located(record: Any) -> Any:
     """
-    The run's located seconds (``reports.comfort_map.LOCATED_COLUMNS``), or None.
+    Return the run's located seconds (``reports.comfort_map.LOCATED_COLUMNS``), or None.
 
     None until the record carries its positions (issue 28: the located seconds of a bag, as
     ``fleet`` writes them to RESULTS/located/); then the page gets the run's comfort map.
@@ -99,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
     located = _located(record)
 
     def write(directory: Path) -> list[Path]:
-        sections, written = [], []
+        sections: list[str] = []
+        written: list[Path] = []
         if located_present(located):
             section, written = map_section(located, directory)
             sections.append(section)

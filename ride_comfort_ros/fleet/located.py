@@ -32,7 +32,7 @@ from ..reports.comfort_map import LOCATED_COLUMNS, LOCATED_NAMES
 
 
 def schema():
-    """The located seconds' Arrow schema, from ``LOCATED_COLUMNS``."""
+    """Return the located seconds' Arrow schema, from ``LOCATED_COLUMNS``."""
     pa = pyarrow()
     types = {'string': pa.string(), 'int64': pa.int64(), 'float64': pa.float64(),
              'bool': pa.bool_()}
@@ -44,14 +44,14 @@ def pandas():
     try:
         import pandas as pd
     except ImportError as exc:
-        raise RideComfortError("the comfort map needs pandas: pip install "
+        raise RideComfortError('the comfort map needs pandas: pip install '
                                f"'ride_comfort_ros[fleet]'; {str(exc).splitlines()[0]}"
                                ) from None
     return pd
 
 
 def located_parts(results: str | Path) -> list[Path]:
-    """The whole part files of ``RESULTS/located/``, in name order (none: absent)."""
+    """Return the whole part files of ``RESULTS/located/``, in name order (none: absent)."""
     directory = Path(results) / LOCATED_DIR
     if not directory.is_dir():
         return []
@@ -60,7 +60,7 @@ def located_parts(results: str | Path) -> list[Path]:
 
 
 def read_located(results: str | Path):
-    """Every located second of ``RESULTS`` as a pandas DataFrame; empty when there are none."""
+    """Read every located second of ``RESULTS`` as a pandas DataFrame; empty if none."""
     pd = pandas()
     parts = located_parts(results)
     if not parts:

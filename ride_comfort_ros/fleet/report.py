@@ -140,7 +140,7 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
 
 def _map_lines(results: str | Path, out: Path, settings: MapSettings,
                written: list[Path]) -> list[str]:
-    """The comfort map's section; its GeoJSON and PNG added to ``written`` (if any)."""
+    """Return the comfort map's section; add its GeoJSON and PNG to ``written`` (if any)."""
     if not located_parts(results):
         return map_outputs.markdown_lines(None)
     cmap = comfort_map(read_located(results), settings)

@@ -220,15 +220,15 @@ class ComfortMap:
         return float(self.reference_s[-1]) if len(self.reference_s) else 0.0
 
     def worst_first(self) -> list[Cell]:
-        """The cells by their median across runs, worst first (ties: along the line)."""
+        """Return the cells by their median across runs, worst first (ties: along the line)."""
         return sorted(self.cells, key=lambda c: (-c.cc_median, c.index))
 
     def track_faults(self) -> list[Cell]:
-        """The cells called a track fault, along the line."""
+        """Return the cells called a track fault, along the line."""
         return [c for c in self.cells if c.fault == TRACK]
 
     def sections(self, fault: str = TRACK) -> list[list[Cell]]:
-        """Runs of neighbouring cells with ``fault``, along the line."""
+        """Return the runs of neighbouring cells with ``fault``, along the line."""
         out: list[list[Cell]] = []
         for c in self.cells:
             if c.fault != fault:
@@ -247,7 +247,7 @@ def _pandas(column: Any) -> bool:
 
 
 def _objects(column: Any) -> np.ndarray:
-    """The values as an object array, None where missing (None, NaN, pandas' NA)."""
+    """Return the values as an object array, None where missing (None, NaN, pandas' NA)."""
     if _pandas(column):
         values = column.to_numpy(dtype=object).copy()
         values[column.isna().to_numpy()] = None
@@ -267,7 +267,7 @@ def _float(column: Any) -> np.ndarray:
 
 
 def located_columns(located: Any) -> dict[str, np.ndarray]:
-    """The located table as numpy columns (floats NaN where null, strings None where null)."""
+    """Return the located table as numpy columns (NaN, or None for strings, where null)."""
     names = set(located.columns) if hasattr(located, 'columns') else set(located)
     missing = [n for n in REQUIRED if n not in names]
     if missing:
@@ -298,21 +298,21 @@ def located_columns(located: Any) -> dict[str, np.ndarray]:
 # -- geometry --------------------------------------------------------------------------
 
 def project(lat: np.ndarray, lon: np.ndarray, lat0: float, lon0: float) -> np.ndarray:
-    """Equirectangular local projection about (lat0, lon0): (n, 2) metres east and north."""
+    """Project equirectangularly about (lat0, lon0): (n, 2) metres east and north."""
     k = math.pi / 180 * EARTH_RADIUS
     return np.column_stack(((np.asarray(lon) - lon0) * k * math.cos(math.radians(lat0)),
                             (np.asarray(lat) - lat0) * k))
 
 
 def unproject(xy: np.ndarray, lat0: float, lon0: float) -> tuple[np.ndarray, np.ndarray]:
-    """The inverse of ``project``: (lat, lon) in degrees."""
+    """Invert ``project``: (lat, lon) in degrees."""
     k = math.pi / 180 * EARTH_RADIUS
     xy = np.atleast_2d(xy)
     return xy[:, 1] / k + lat0, xy[:, 0] / (k * math.cos(math.radians(lat0))) + lon0
 
 
 def haversine(lat1, lon1, lat2, lon2) -> np.ndarray:
-    """Great-circle distance in metres on the mean sphere (vectorised)."""
+    """Return the great-circle distance in metres on the mean sphere (vectorised)."""
     p1, p2 = np.radians(lat1), np.radians(lat2)
     a = np.sin((p2 - p1) / 2) ** 2 + np.cos(p1) * np.cos(p2) * \
         np.sin(np.radians(np.asarray(lon2) - np.asarray(lon1)) / 2) ** 2
@@ -320,7 +320,7 @@ def haversine(lat1, lon1, lat2, lon2) -> np.ndarray:
 
 
 def _nearest(vertices: np.ndarray, p: np.ndarray) -> tuple[float, int, float]:
-    """Distance of ``p`` from the polyline, its segment, and the parameter on it (0-1)."""
+    """Return the distance of ``p`` from the polyline, its segment, and the parameter on it."""
     if len(vertices) == 1:
         return float(np.hypot(*(p - vertices[0]))), 0, 1.0
     a, b = vertices[:-1], vertices[1:]
@@ -333,7 +333,7 @@ def _nearest(vertices: np.ndarray, p: np.ndarray) -> tuple[float, int, float]:
 
 
 def _beyond_end(vertices: np.ndarray, p: np.ndarray) -> bool:
-    """True when the nearest point of the polyline to ``p`` is its last vertex."""
+    """Tell whether the nearest point of the polyline to ``p`` is its last vertex."""
     _, i, t = _nearest(vertices, p)
     return i == max(len(vertices) - 2, 0) and t >= 1.0
 
@@ -353,7 +353,7 @@ def _extent(xy: np.ndarray) -> float:
 def reference_line(tracks: dict[str, np.ndarray], settings: MapSettings
                    ) -> tuple[np.ndarray, str]:
     """
-    The reference polyline (m, local) from the runs' fixes in time order; and its first run.
+    Return the reference polyline (m, local) from the runs' fixes in time order; its run.
 
     The run of the largest extent (bounding-box diagonal; ties by key) gives the line,
     a vertex where the run goes on beyond the line's end (a run that turns back adds
@@ -399,7 +399,7 @@ def reference_line(tracks: dict[str, np.ndarray], settings: MapSettings
 
 
 def _dense(line: np.ndarray, s: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
-    """The polyline resampled every ``step`` metres of its local length, with its true s."""
+    """Resample the polyline every ``step`` metres of its local length; with its true s."""
     local = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(line, axis=0).T))))
     at = np.linspace(0.0, local[-1], max(int(np.ceil(local[-1] / step)) + 1, 2))
     xy = np.column_stack((np.interp(at, local, line[:, 0]), np.interp(at, local, line[:, 1])))
@@ -410,7 +410,7 @@ def _dense(line: np.ndarray, s: np.ndarray, step: float) -> tuple[np.ndarray, np
 
 def _place(t_fix: np.ndarray, xy_fix: np.ndarray, t: np.ndarray, gap_ns: float
            ) -> np.ndarray:
-    """Positions at stamps ``t`` linear in time between fixes; NaN where none is near."""
+    """Interpolate positions at stamps ``t`` linearly in time between fixes; NaN if none near."""
     out = np.full((len(t), 2), math.nan)
     if len(t_fix) == 0:
         return out
@@ -428,7 +428,7 @@ def _place(t_fix: np.ndarray, xy_fix: np.ndarray, t: np.ndarray, gap_ns: float
 
 def comfort_map(located: Any, settings: MapSettings = MapSettings()) -> ComfortMap:
     """
-    The comfort map of the located seconds ``located`` (``LOCATED_COLUMNS``).
+    Return the comfort map of the located seconds ``located`` (``LOCATED_COLUMNS``).
 
     One run gives that run's map and no call; many give the cells' statistics across runs
     and the track- and vehicle-fault calls. A table without positions gives a map whose
@@ -527,7 +527,7 @@ def _notes_on_runs(out: ComfortMap, settings: MapSettings) -> None:
 
 def _cells(out: ComfortMap, c: dict[str, np.ndarray], mapped: np.ndarray, where: np.ndarray,
            cc2: np.ndarray, settings: MapSettings) -> None:
-    """Per run and cell the rms of |Cc|; per cell the statistics across runs."""
+    """Make per run and cell the rms of |Cc|, per cell the statistics across runs."""
     rows = np.flatnonzero(mapped)
     cells = max(int(math.ceil(out.length_m / settings.cell_m)), 1)
     cell = np.clip(np.floor(where[rows] / settings.cell_m).astype(np.int64), 0, cells - 1)
@@ -585,7 +585,7 @@ def _cells(out: ComfortMap, c: dict[str, np.ndarray], mapped: np.ndarray, where:
 
 
 def _calls(out: ComfortMap, settings: MapSettings) -> None:
-    """The track-fault flags of the cells and the vehicle comparisons, with their notes."""
+    """Flag the track faults of the cells, compare the vehicles; with their notes."""
     eligible = [r for r in out.runs if r.eligible]
     known = sorted({r.vehicle for r in eligible if r.vehicle != NO_VEHICLE})
     if sum(1 for r in out.runs if r.cells) == 1:
@@ -606,7 +606,7 @@ def _calls(out: ComfortMap, settings: MapSettings) -> None:
             cell.fault = REPEATABLE
     if len(eligible) >= settings.track_min_runs and len(known) < settings.track_min_vehicles:
         out.notes.append(f'{len(known)} known vehicle(s): a place poor in most runs cannot be '
-                         'told from that vehicle\'s own response there; no track-fault call '
+                         "told from that vehicle's own response there; no track-fault call "
                          f'(flagged "{REPEATABLE}")')
     _compare_vehicles(out, settings, known)
 
@@ -677,7 +677,7 @@ def _finite(x: float, digits: int = 4) -> float | None:
 
 
 def cell_coordinates(cmap: ComfortMap, cell: Cell) -> list[list[float]]:
-    """The cell's part of the line as RFC 7946 positions: [lon, lat], west to east."""
+    """Return the cell's part of the line as RFC 7946 positions: [lon, lat], west to east."""
     s = cmap.reference_s
     inside = (s > cell.start_m) & (s < cell.end_m)
     at = np.concatenate(([cell.start_m], s[inside], [cell.end_m]))
@@ -689,11 +689,13 @@ def cell_coordinates(cmap: ComfortMap, cell: Cell) -> list[list[float]]:
 
 def geojson(cmap: ComfortMap) -> dict[str, Any]:
     """
-    The map as an RFC 7946 FeatureCollection: one LineString per cell, the statistics as
-    properties (|Cc| in m/s²; null where none); WGS84 longitude, latitude.
+    Return the map as an RFC 7946 FeatureCollection: a LineString per cell.
+
+    The statistics are its properties (|Cc| in m/s²; null where none); the positions WGS84
+    longitude, latitude.
     """
     rank = {c.index: i + 1 for i, c in enumerate(cmap.worst_first())}
-    features = []
+    features: list[dict[str, Any]] = []
     for cell in cmap.cells:
         features.append({
             'type': 'Feature',
@@ -719,7 +721,7 @@ def geojson(cmap: ComfortMap) -> dict[str, Any]:
 
 
 def run_values(cmap: ComfortMap) -> Sequence[tuple[str, int, float]]:
-    """Per run and cell (run label, cell, |Cc| rms): the map's values before the statistics."""
+    """Return per run and cell (run label, cell, |Cc| rms): the values under the statistics."""
     pairs = cmap.pairs
     if pairs is None:
         return []
@@ -728,7 +730,7 @@ def run_values(cmap: ComfortMap) -> Sequence[tuple[str, int, float]]:
 
 
 def vehicles_of(cmap: ComfortMap) -> Mapping[str, int]:
-    """Runs per vehicle on the map."""
+    """Count the runs per vehicle on the map."""
     out: dict[str, int] = {}
     for r in cmap.runs:
         if r.cells:

@@ -45,7 +45,7 @@ def write_geojson(cmap: ComfortMap, path: Path) -> Path:
 
 
 def _scale_length(width_m: float) -> float:
-    """A round length (1, 2 or 5 x 10^k m) near a fifth of ``width_m``."""
+    """Return a round length (1, 2 or 5 x 10^k m) near a fifth of ``width_m``."""
     target = max(width_m / 5, 1.0)
     power = 10 ** math.floor(math.log10(target))
     return max(m * power for m in (1, 2, 5) if m * power <= target)
@@ -56,15 +56,17 @@ def _distance(metres: float) -> str:
 
 
 def map_figure(cmap: ComfortMap):
-    """The line coloured by each cell's median |Cc|; track faults marked; scale and north."""
+    """Draw the line coloured by each cell's median |Cc|; track faults; scale and north."""
     from matplotlib.collections import LineCollection
     from matplotlib.colors import Normalize
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8.0, 6.4), constrained_layout=True)
     line = project(cmap.reference_lat, cmap.reference_lon, cmap.lat0, cmap.lon0)
     ax.plot(line[:, 0], line[:, 1], color='0.8', lw=1.0, zorder=1, label='no value')
-    segments = [project(*np.asarray(cell_coordinates(cmap, c)).T[::-1], cmap.lat0, cmap.lon0)
-                for c in cmap.cells]
+    segments = []
+    for c in cmap.cells:
+        lon, lat = np.asarray(cell_coordinates(cmap, c)).T
+        segments.append(project(lat, lon, cmap.lat0, cmap.lon0))
     values = np.array([c.cc_median for c in cmap.cells])
     norm = Normalize(vmin=float(np.nanmin(values)), vmax=float(np.nanmax(values)))
     for fault, colour, label in ((TRACK, 'red', 'track fault'),
@@ -131,7 +133,7 @@ CELL_HEADER = ('rank', 'cell', 'from–to [km]', 'runs', 'vehicles', 'median |Cc
 
 
 def cell_rows(cmap: ComfortMap, limit: int = WORST_CELLS) -> list[list[str]]:
-    """The worst cells first, as table rows (``CELL_HEADER``)."""
+    """Return the worst cells first, as table rows (``CELL_HEADER``)."""
     rows = []
     for rank, c in enumerate(cmap.worst_first()[:limit], 1):
         worst = f'{c.worst_vehicle} ({_f(c.by_vehicle[c.worst_vehicle])})' \
@@ -156,7 +158,7 @@ def vehicle_rows(cmap: ComfortMap) -> list[list[str]]:
 
 
 def findings(cmap: ComfortMap) -> list[str]:
-    """The calls in words, each with its numbers (track sections, then vehicles)."""
+    """Return the calls in words, each with its numbers (track sections, then vehicles)."""
     s = cmap.settings
     out = []
     for cells in cmap.sections(TRACK):
@@ -164,7 +166,7 @@ def findings(cmap: ComfortMap) -> list[str]:
         out.append(f'Track fault at {cells[0].start_m / 1000:.1f}–{cells[-1].end_m / 1000:.1f}'
                    f' km (cell{"s" if len(cells) > 1 else ""} '
                    f'{", ".join(str(c.index) for c in cells)}): poor (above '
-                   f'{s.poor_ratio:g} x the run\'s own median) in {worst.poor_runs} of '
+                   f"{s.poor_ratio:g} x the run's own median) in {worst.poor_runs} of "
                    f'{worst.eligible_runs} runs of {worst.poor_vehicles} vehicles in cell '
                    f'{worst.index}; median |Cc| {worst.cc_median:.3f} m/s².')
     for cells in cmap.sections(REPEATABLE):
@@ -172,7 +174,7 @@ def findings(cmap: ComfortMap) -> list[str]:
         out.append(f'Poor in most runs of one vehicle at {cells[0].start_m / 1000:.1f}–'
                    f'{cells[-1].end_m / 1000:.1f} km ({worst.poor_runs} of '
                    f'{worst.eligible_runs} runs in cell {worst.index}): the track or this '
-                   'vehicle there; another vehicle\'s runs would tell.')
+                   "vehicle there; another vehicle's runs would tell.")
     for v in cmap.vehicles:
         if v.fault:
             out.append(f'Vehicle fault: {v.vehicle} is {v.median_ratio:.2f} x the other '
@@ -191,24 +193,24 @@ def _markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> lis
 
 
 def method_text(cmap: ComfortMap) -> str:
-    """What the map shows, in one paragraph."""
+    """Return what the map shows, in one paragraph."""
     s = cmap.settings
     return (f'|Cc| = √(Cc_x² + Cc_y² + Cc_z²), EN 12299 continuous comfort (the weighted '
             f'rms of the 5 s before each second), placed at the middle of its window, on '
-            f'cells of {s.cell_m:g} m along a reference line made of the runs\' own '
-            f'positions; a run\'s value in a cell is the rms over its running seconds there '
-            f'(every point of the car), the map\'s the median across runs. A cell is poor in '
-            f'a run above {s.poor_ratio:g} x that run\'s median over the line; a track fault '
+            f"cells of {s.cell_m:g} m along a reference line made of the runs' own "
+            f"positions; a run's value in a cell is the rms over its running seconds there "
+            f"(every point of the car), the map's the median across runs. A cell is poor in "
+            f"a run above {s.poor_ratio:g} x that run's median over the line; a track fault "
             f'is poor in at least {s.track_share:.0%} of at least {s.track_min_runs} runs, '
             f'of at least {s.track_min_vehicles} vehicles; a vehicle fault is at least '
             f'{s.vehicle_ratio:g} x the others cell by cell (median), above them in at least '
             f'{s.vehicle_share:.0%} of the shared cells. N_MV is over the last 5 minutes '
-            '(kilometres before the cell): its median is context, not the cell\'s own. '
+            "(kilometres before the cell): its median is context, not the cell's own. "
             'Rules and reasons: docs/fleet.md, "Comfort map".')
 
 
 def summary_lines(cmap: ComfortMap) -> list[str]:
-    """The line and the runs on it, in words."""
+    """Return the line and the runs on it, in words."""
     mapped = [r for r in cmap.runs if r.cells]
     vehicles = sorted({r.vehicle for r in mapped})
     return [f'Reference line {cmap.length_m / 1000:.2f} km (from run '
@@ -222,7 +224,7 @@ def _label(cmap: ComfortMap, key: str) -> str:
 
 
 def markdown_lines(cmap: ComfortMap | None, heading: str = '##') -> list[str]:
-    """The fleet report's section: the picture, the calls, the worst cells, the vehicles."""
+    """Return the fleet report's section: picture, calls, worst cells, vehicles."""
     lines = ['', f'{heading} Comfort by place', '']
     if cmap is None:
         return lines + ['No located seconds in the results (written before positions were '
@@ -244,7 +246,7 @@ def markdown_lines(cmap: ComfortMap | None, heading: str = '##') -> list[str]:
 
 
 def html_parts(cmap: ComfortMap, png_uri: str | None, table) -> list[str]:
-    """The page's section (``table``: the page's HTML table maker), images as data URIs."""
+    """Return the page's section (``table``: the page's HTML table maker)."""
     import html
     parts = ['<h2>Comfort by place</h2>']
     if cmap.reason:
@@ -261,5 +263,5 @@ def html_parts(cmap: ComfortMap, png_uri: str | None, table) -> list[str]:
 
 
 def located_present(located: Any) -> bool:
-    """True for a located table with rows (None, or an empty one: no map section)."""
+    """Tell whether ``located`` has rows (None, or an empty one: no map section)."""
     return located is not None and len(located) > 0

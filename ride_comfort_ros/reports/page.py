@@ -249,7 +249,7 @@ table.meta td { text-align: left; } img { max-width: 100%; }
 def map_section(located: Any, out_dir: Path,
                 settings: MapSettings = MapSettings()) -> tuple[str, list[Path]]:
     """
-    The comfort map of one run: its HTML section, and the files written into ``out_dir``.
+    Return the comfort map of one run: its HTML section and the files written in ``out_dir``.
 
     ``located``: the run's located seconds (``comfort_map.LOCATED_COLUMNS``, a pandas
     DataFrame or a mapping of columns). The map's PNG is in the page as a data URI (the
