@@ -78,12 +78,14 @@ def _track(rng: np.random.Generator, rough_factor: float, spread: float):
 def fleet(runs: int = 10, vehicles: tuple[str, ...] = ('A', 'B'), rough_factor: float = 6.0,
           vehicle_factor: dict[str, float] | None = None, seed: int = 0,
           points: tuple[str, ...] = ('centre', 'rear'), gnss: bool = True,
-          spread: float = 0.15, scatter: float = 0.3) -> pd.DataFrame:
+          spread: float = 0.15, scatter: float = 0.3,
+          vehicle_speed: dict[str, float] | None = None) -> pd.DataFrame:
     """
     Return the located seconds of ``runs`` runs, the vehicles taking turns; one DataFrame.
 
     ``spread``: the track's own variation along the line, ``scatter``: each second's (both
-    lognormal sigmas of the mean square); ``gnss`` False: every position null.
+    lognormal sigmas of the mean square); ``gnss`` False: every position null;
+    ``vehicle_speed``: a vehicle's speed in km/h (else 190-210, drawn per run).
     """
     rng = np.random.default_rng(seed)
     track = _track(rng, rough_factor, spread)
@@ -94,6 +96,7 @@ def fleet(runs: int = 10, vehicles: tuple[str, ...] = ('A', 'B'), rough_factor: 
         eastward = (i // len(vehicles)) % 2 == 0
         begin, finish = rng.uniform(0, 2500), LENGTH - rng.uniform(0, 2500)
         speed = rng.uniform(190, 210) / 3.6
+        speed = (vehicle_speed or {}).get(vehicle, speed * 3.6) / 3.6
         moving = np.arange(0.0, (finish - begin) / speed)
         standing = 10
         t = np.arange(-standing, len(moving))

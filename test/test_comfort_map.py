@@ -104,6 +104,22 @@ def test_a_small_difference_is_no_vehicle_fault():
     assert not calls['B'].fault and 1.05 < calls['B'].median_ratio < 1.2
 
 
+def test_vehicles_at_different_speeds_are_not_compared():
+    # comfort rises with speed: B 1.3 x A but at 240 km/h against 200 is not a vehicle fault
+    cmap = comfort_map(fleet(rough_factor=1.0, vehicle_factor={'B': 1.3}, seed=1,
+                             vehicle_speed={'A': 200.0, 'B': 240.0}))
+    calls = {v.vehicle: v for v in cmap.vehicles}
+    assert not calls['B'].fault and 'speeds differ' in calls['B'].why
+    assert round(calls['B'].speed_kmh) == 240 and round(calls['B'].others_speed_kmh) == 200
+
+
+def test_too_few_runs_say_so():
+    cmap = comfort_map(fleet(runs=2))
+    assert not cmap.track_faults() and cmap.vehicles == []
+    assert any('too few to tell a track fault' in n for n in cmap.notes)
+    assert any('too few runs to compare vehicles' in n for n in cmap.notes)
+
+
 def test_one_vehicle_gives_no_vehicle_call_and_no_track_call(rough):
     cmap = comfort_map(fleet(vehicles=('A',)))
     assert cmap.vehicles == []
