@@ -64,7 +64,11 @@ def test_the_fleet_is_the_targets(rough):
     assert haversine(*starts[0], *starts[1]) > 500      # different starts
     runs = located.groupby('content_key')['lon']
     assert {bool(np.sign(g.iloc[-1] - g.iloc[0]) > 0) for _, g in runs} == {True, False}
-    assert 18_000 < cmap.length_m < 20_100              # the union of the runs, not one
+    assert 18_000 < cmap.length_m < 20_100
+    # the line is the union of the runs, not the longest one: every second of every run
+    # is placed on it, none further than 100 m from it
+    assert all(r.placed == r.seconds > 0 and r.off_line == 0 for r in cmap.runs)
+    assert cmap.notes == []
 
 
 def test_the_worst_cell_is_the_rough_section_and_a_track_fault(rough):
