@@ -334,3 +334,23 @@ def test_the_located_table_may_come_as_columns(rough):
     assert [(c.index, c.cc_median) for c in again.cells] == \
         [(c.index, c.cc_median) for c in cmap.cells]
     assert geojson(again) == geojson(cmap)
+
+
+def test_report_of_one_run_gets_its_map_when_located_seconds_are_there(tmp_path, capsys,
+                                                                      monkeypatch):
+    # report: the page's map section and the two files beside it (the located seconds come
+    # from the record once it has them: here put in its place); without them the page is
+    # test_report's, unchanged
+    import ride_comfort_ros.cli.report as report
+    bag = tmp_path / 'run'
+    assert main(['simulate', '--speed', '200', '--duration', '10', '--out', str(bag)]) == 0
+    capsys.readouterr()
+    monkeypatch.setattr(report, '_located', lambda record: fleet(runs=1))
+    assert main(['report', str(bag), '--out', str(tmp_path / 'mapped')]) in (0, 3)
+    printed = capsys.readouterr().out.split()
+    assert sorted(p.split('/')[-1] for p in printed) == \
+        ['comfort_map.geojson', 'comfort_map.png', 'report.html']
+    page = (tmp_path / 'mapped' / 'report.html').read_text()
+    section = page.split('<h2>Comfort by place</h2>')[1].split('<h2>')[0]
+    assert '<img alt="comfort map" src="data:image/png;base64,' in section
+    assert 'one run: the map of this run' in section
