@@ -446,15 +446,20 @@ def comfort_map(located: Any, settings: MapSettings = MapSettings()) -> ComfortM
     cc2 = c['cc_x'] ** 2 + c['cc_y'] ** 2 + c['cc_z'] ** 2
     valued = c['running'] & np.isfinite(cc2)
     keys = c['content_key']
+    # the rows of each run (its content key) together: one sort, then slices
+    names, run_of_row = np.unique(keys.astype(str), return_inverse=True)
+    by_run = np.argsort(run_of_row, kind='stable')
+    bounds = np.searchsorted(run_of_row[by_run], np.arange(len(names) + 1))
+    rows_of = {str(k): by_run[bounds[r]:bounds[r + 1]] for r, k in enumerate(names)}
     runs: dict[str, Run] = {}
-    for i in np.flatnonzero(valued | fix):
-        key = str(keys[i])
-        if key not in runs:
-            bag = str(c['bag'][i])
-            label = c['run'][i] if c['run'][i] is not None else PurePath(bag).name or bag
-            runs[key] = Run(key, bag, str(label), c['vehicle'][i] or NO_VEHICLE)
-    for key, count in zip(*np.unique(keys[valued].astype(str), return_counts=True)):
-        runs[key].seconds = int(count)
+    for key, rows in rows_of.items():
+        if not (valued[rows] | fix[rows]).any():
+            continue
+        i = rows[0]
+        bag = str(c['bag'][i])
+        label = c['run'][i] if c['run'][i] is not None else PurePath(bag).name or bag
+        runs[key] = Run(key, bag, str(label), c['vehicle'][i] or NO_VEHICLE,
+                        seconds=int(valued[rows].sum()))
     out.runs = sorted(runs.values(), key=lambda r: (r.vehicle, r.label, r.key))
     if not fix.any():
         out.reason = ('no located second has a position (no GNSS fix in any run): no '
@@ -465,9 +470,9 @@ def comfort_map(located: Any, settings: MapSettings = MapSettings()) -> ComfortM
     out.lon0 = float((lon[fix].min() + lon[fix].max()) / 2)
     tracks, times = {}, {}
     for key in runs:
-        mine = fix & (keys == key)
+        mine = rows_of[key][fix[rows_of[key]]]
         stamps, first = np.unique(c['stamp_ns'][mine], return_index=True)
-        rows = np.flatnonzero(mine)[first]
+        rows = mine[first]
         times[key] = stamps
         tracks[key] = project(lat[rows], lon[rows], out.lat0, out.lon0)
     line, out.reference_run = reference_line({k: v for k, v in tracks.items() if len(v)},
@@ -487,7 +492,7 @@ def comfort_map(located: Any, settings: MapSettings = MapSettings()) -> ComfortM
     offset = np.full(n, math.nan)
     shift = settings.window_s * NS
     for key, run in runs.items():
-        mine = np.flatnonzero(valued & (keys == key))
+        mine = rows_of[key][valued[rows_of[key]]]
         if not len(mine):
             continue
         xy = _place(times[key], tracks[key], c['stamp_ns'][mine] - shift,
@@ -532,7 +537,8 @@ def _cells(out: ComfortMap, c: dict[str, np.ndarray], mapped: np.ndarray, where:
     cells = max(int(math.ceil(out.length_m / settings.cell_m)), 1)
     cell = np.clip(np.floor(where[rows] / settings.cell_m).astype(np.int64), 0, cells - 1)
     run_index = {r.key: i for i, r in enumerate(out.runs)}
-    run_of = np.array([run_index[str(k)] for k in c['content_key'][rows]], dtype=np.int64)
+    names, inverse = np.unique(c['content_key'][rows].astype(str), return_inverse=True)
+    run_of = np.array([run_index[str(k)] for k in names], dtype=np.int64)[inverse]
     pair, inverse = np.unique(run_of * cells + cell, return_inverse=True)
     count = np.bincount(inverse)
     value = np.sqrt(np.bincount(inverse, cc2[rows]) / count)
