@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 import pandas as pd
-from ride_comfort_ros.reports.comfort_map import LOCATED_NAMES, project, unproject
+from ride_comfort_ros.reports.comfort_map import LOCATED_NAMES, unproject
 
 LAT0, LON0 = 50.1, 8.6              # the line's start
 LENGTH = 20_000.0                   # m
@@ -139,6 +139,3 @@ def rough_centre() -> tuple[float, float]:
     """Return the rough section's middle, (lat, lon)."""
     lat, lon = line_latlon((ROUGH[0] + ROUGH[1]) / 2)
     return float(lat[0]), float(lon[0])
-
-
-__all__ = ['fleet', 'line_latlon', 'project', 'rough_centre', 'ROUGH']

@@ -25,7 +25,7 @@ RFC 7946 and read by GDAL (pyogrio, QGIS's reader) where installed.
 import json
 import math
 
-from located_fleet import fleet, line_latlon, ROUGH, rough_centre
+from located_fleet import fleet, line_latlon, ROUGH
 import numpy as np
 import pytest
 from ride_comfort_ros.cli.main import main
@@ -244,12 +244,10 @@ def test_gdal_reads_the_geojson_as_it_is(rough, tmp_path):
     assert {'cell', 'cc_median', 'cc_p95', 'runs', 'fault', 'worst_vehicle'} <= \
         set(info['fields'])
     _, bounds = pyogrio.read_bounds(path)
-    lat, lon = rough_centre()
     assert np.all((bounds[0] > 8.5) & (bounds[2] < 8.95))        # x is the longitude
     assert np.all((bounds[1] > 50.0) & (bounds[3] < 50.3))
     _, _, _, fields = pyogrio.raw.read(path, columns=['cc_median'])
     assert np.allclose(fields[0], [round(c.cc_median, 4) for c in cmap.cells])
-    del lat, lon
 
 
 def test_the_png_has_the_line_a_scale_bar_and_north(rough, tmp_path):
@@ -336,8 +334,8 @@ def test_the_located_table_may_come_as_columns(rough):
     assert geojson(again) == geojson(cmap)
 
 
-def test_report_of_one_run_gets_its_map_when_located_seconds_are_there(tmp_path, capsys,
-                                                                      monkeypatch):
+def test_report_of_one_run_gets_its_map_when_located_seconds_are_there(
+        tmp_path, capsys, monkeypatch):
     # report: the page's map section and the two files beside it (the located seconds come
     # from the record once it has them: here put in its place); without them the page is
     # test_report's, unchanged
