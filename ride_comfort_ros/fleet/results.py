@@ -32,9 +32,11 @@ from typing import Any, Sequence
 from .rows import COLUMNS
 from .. import interrupts
 from ..errors import OutputError, RideComfortError
+from ..reports.comfort_map import LOCATED_COLUMNS
 
 PART_PREFIX, PART_SUFFIX = 'part-', '.parquet'
 TEMPORARY = '.partial'          # a part being written; left by a kill, removed by a rerun
+LOCATED_DIR = 'located'         # the located seconds' dataset inside RESULTS (located.py)
 SORT_KEYS = ('bag', 'kind', 'point', 'period_start')
 
 
@@ -64,17 +66,8 @@ def schema():
     return pa.schema([(name, types[kind]) for name, kind in COLUMNS])
 
 
-# the located seconds' columns (issue 28's comfort map): (name, pyarrow type), in order
-LOCATED = 'located'             # their directory inside RESULTS
-LOCATED_COLUMNS = (('content_key', 'string'), ('bag', 'string'), ('vehicle', 'string'),
-                   ('run', 'string'), ('point', 'string'), ('stamp_ns', 'int64'),
-                   ('lat', 'float64'), ('lon', 'float64'), ('distance_m', 'float64'),
-                   ('speed_kmh', 'float64'), ('running', 'bool'), ('cc_x', 'float64'),
-                   ('cc_y', 'float64'), ('cc_z', 'float64'), ('n_mv', 'float64'))
-
-
 def located_schema():
-    """The Arrow schema of RESULTS/located/ (``LOCATED_COLUMNS``)."""
+    """The Arrow schema of RESULTS/located/ (``reports.comfort_map.LOCATED_COLUMNS``)."""
     pa = pyarrow()
     types = {'string': pa.string(), 'int64': pa.int64(), 'float64': pa.float64(),
              'bool': pa.bool_()}
@@ -110,7 +103,7 @@ class ResultsStore:
 
     @staticmethod
     def _ours(name: str) -> bool:
-        return _is_part(name) or _is_temporary(name) or name == LOCATED
+        return _is_part(name) or _is_temporary(name) or name == LOCATED_DIR
 
     def parts(self) -> list[Path]:
         """Return the whole part files, in name order."""
@@ -145,7 +138,7 @@ class ResultsStore:
             return None
         pa, _ = _arrow()
         joined = {name: [v for c in columns for v in c[name]] for name in columns[0]}
-        return self._write_table(self.path / LOCATED,
+        return self._write_table(self.path / LOCATED_DIR,
                                  pa.Table.from_pydict(joined, schema=located_schema()))
 
     def _write_table(self, directory: Path, table) -> Path:
@@ -167,7 +160,7 @@ class ResultsStore:
         """Remove the unfinished parts a killed run left (their bags are evaluated again)."""
         if not self.path.is_dir():
             return []
-        left = [p for d in (self.path, self.path / LOCATED) if d.is_dir()
+        left = [p for d in (self.path, self.path / LOCATED_DIR) if d.is_dir()
                 for p in d.iterdir() if _is_temporary(p.name)]
         for p in left:
             p.unlink()

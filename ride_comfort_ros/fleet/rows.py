@@ -41,13 +41,11 @@ import os
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-import numpy as np
-
 from ..bags.reader import bag_files, SUFFIXES
 from ..comfort.estimator import DataIncident
 from ..comfort.weighting import AXES
 from ..errors import RideComfortError
-from ..pipeline.records import EstimatorSettings
+from ..pipeline.records import EstimatorSettings, located_seconds
 from ..pipeline.replay import replay
 
 NS = 1_000_000_000
@@ -322,57 +320,6 @@ def _place(row: dict[str, Any], record, point: str, settings: FleetSettings) -> 
                start_distance_m=_number(at['distance_m'][0]),
                end_distance_m=_number(at['distance_m'][1]),
                mean_speed_kmh=_number(track.mean_speed_kmh([start], [end])[0]))
-
-
-def located_seconds(record, bag: str, key: str, vehicle, run) -> dict[str, list]:
-    """
-    The bag's Cc seconds with where they were (``located/``'s columns; none: no GNSS).
-
-    One per point and Cc second: its stamp, lat, lon, distance, speed, whether the
-    vehicle ran over it (the running rule's verdict of its block), Cc and the point's
-    rolling N_MV then.
-    """
-    track = record.track
-    if track is None or not len(track.fixes):
-        return {}
-    cc = record.continuous
-    stamps = cc.column('stamp_ns')
-    at = track.at(stamps)
-    points = [cc.names[i] for i in cc.column('point')]
-    values = cc.column('cc')
-    block_ns = int(record.histories[points[0]].block_ns) if points else 1
-    running = np.zeros(len(stamps), bool)
-    n_mv = np.full(len(stamps), np.nan)
-    for point in set(points):
-        mine = np.array([p == point for p in points])
-        history = record.histories[point].rows
-        ends = history['end_ns']
-        # the block holding each second (its end is the next multiple of the block)
-        block_end = -(-stamps[mine] // block_ns) * block_ns
-        k = np.searchsorted(ends, block_end)
-        found = (k < len(ends)) & (ends[np.clip(k, 0, len(ends) - 1)] == block_end) \
-            if len(ends) else np.zeros(mine.sum(), bool)
-        kk = np.clip(k, 0, max(len(ends) - 1, 0))
-        running[mine] = found & (history['excluded'][kk] == 0) if len(ends) else False
-        updates = record.updates
-        u_stamps = updates.column('stamp_ns', point)
-        u_n_mv = updates.column('n_mv_en12299', point)
-        order = np.argsort(u_stamps, kind='stable')
-        j = np.searchsorted(u_stamps[order], stamps[mine], 'right') - 1
-        got = np.full(mine.sum(), np.nan)
-        ok = j >= 0
-        got[ok] = u_n_mv[order][j[ok]]
-        n_mv[mine] = got
-    return {'content_key': [key] * len(stamps), 'bag': [bag] * len(stamps),
-            'vehicle': [vehicle] * len(stamps), 'run': [run] * len(stamps), 'point': points,
-            'stamp_ns': stamps.tolist(), 'lat': _nulls(at['lat']), 'lon': _nulls(at['lon']),
-            'distance_m': _nulls(at['distance_m']), 'speed_kmh': _nulls(at['speed_kmh']),
-            'running': running.tolist(), 'cc_x': _nulls(values[:, 0]),
-            'cc_y': _nulls(values[:, 1]), 'cc_z': _nulls(values[:, 2]), 'n_mv': _nulls(n_mv)}
-
-
-def _nulls(values) -> list:
-    return [float(v) if v == v else None for v in np.asarray(values, float).tolist()]
 
 
 def _seat_values(row: dict[str, Any], name: str, values: dict[str, Any] | None,
