@@ -25,13 +25,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .route import RouteMotion
 from .state_space import CarbodyOutputs, DiscreteVehicle
-from .track import AxleTrackInput, OMEGA_C, OMEGA_R, TrackProfile
+from .track import (AxleTrackInput, OMEGA_C, OMEGA_R, RouteTrackInput, ScaleMap,
+                    SeekableTrackProfile, TrackProfile)
 from .vehicle import VehicleModel
 from .vehicle_parameters import VehicleParameters
 
 NS = 1_000_000_000
 PREROLL = 20.0   # s run before the first sample: ~18 time constants of the slowest mode
+TRACK_MARGIN = 100.0   # m of track before a route's start (a reversed run's axles stand there)
 
 
 @dataclass(frozen=True)
@@ -42,6 +45,7 @@ class SimulationChunk:
     irregularity: np.ndarray       # (n, 4) m, under axles 1..4
     irregularity_rate: np.ndarray  # (n, 4) m/s
     carbody: CarbodyOutputs        # (n, points) each
+    speed: np.ndarray | None = None   # (n,) m/s, the running speed at each sample
 
 
 class TrackVehicleSimulation:
@@ -51,22 +55,38 @@ class TrackVehicleSimulation:
     The vehicle starts at rest ``PREROLL`` seconds before the first returned sample, so the
     returned record is stationary (the track itself starts stationary). ``track_shape``:
     the track spectrum's corners (Omega_c, Omega_r) in rad/m, ORE B176's by default.
+
+    ``motion`` (a ``RouteMotion``): the train runs a route by its speed profile instead of
+    at the constant ``speed``, standing at its start through the preroll; the track is then
+    a profile in route coordinates from ``TRACK_MARGIN`` m before the route's first point,
+    the same for every run of a seed whatever its direction and start. ``sections``: the
+    rough sections' amplitude factor (``track.section_map``), in route coordinates, or
+    without a route in m of track from the carbody centre's place at the first sample.
     """
 
     def __init__(self, vehicle: VehicleParameters, speed: float, roughness: float,
                  seed: int, sample_rate: float, start_ns: int = 0,
-                 track_shape: tuple[float, float] = (OMEGA_C, OMEGA_R)):
+                 track_shape: tuple[float, float] = (OMEGA_C, OMEGA_R),
+                 motion: RouteMotion | None = None, sections: ScaleMap | None = None):
         self.model = VehicleModel(vehicle)
         self.vehicle = DiscreteVehicle(self.model, sample_rate)
         self.sample_rate = float(sample_rate)
-        start = -speed * PREROLL + float(self.model.axle_positions.min())
-        profile = TrackProfile(1.0, seed, start=start - 1.0, shape=track_shape)
-        self.track = AxleTrackInput(profile, self.model.axle_positions, sample_rate, speed,
-                                    roughness, start_position=-speed * PREROLL)
+        self.motion = motion
+        preroll = int(round(PREROLL * sample_rate))
+        self.track: AxleTrackInput | RouteTrackInput
+        if motion is None:
+            start = -speed * PREROLL + float(self.model.axle_positions.min())
+            profile = TrackProfile(1.0, seed, start=start - 1.0, shape=track_shape)
+            self.track = AxleTrackInput(profile, self.model.axle_positions, sample_rate,
+                                        speed, roughness, start_position=-speed * PREROLL,
+                                        sections=sections)
+        else:
+            self.track = RouteTrackInput(
+                SeekableTrackProfile(1.0, seed, start=-TRACK_MARGIN, shape=track_shape),
+                self.model.axle_positions, sample_rate, motion, roughness, sections, preroll)
         self.start_ns = int(start_ns)
         self._period_ns = NS / self.sample_rate
         self.samples = 0
-        preroll = int(round(PREROLL * sample_rate))
         for done in range(0, preroll, 1000):
             self._advance(min(1000, preroll - done))
 
@@ -76,15 +96,21 @@ class TrackVehicleSimulation:
         return self.track.speed
 
     def set_speed(self, speed: float) -> None:
-        """Run at ``speed`` (m/s) from the next sample on."""
+        """Run at ``speed`` (m/s) from the next sample on (not on a route: ValueError)."""
+        if isinstance(self.track, RouteTrackInput):
+            raise ValueError('on a route the speed follows its profile')
         self.track.set_speed(speed)
 
     def set_roughness(self, roughness: float) -> None:
         self.track.set_roughness(roughness)
 
-    def _advance(self, n: int) -> tuple[np.ndarray, np.ndarray, CarbodyOutputs]:
-        eta, eta_dot = self.track.step(n)
-        return eta, eta_dot, self.vehicle.step(eta, eta_dot)
+    def _advance(self, n: int) -> tuple[np.ndarray, np.ndarray, CarbodyOutputs, np.ndarray]:
+        if isinstance(self.track, RouteTrackInput):
+            eta, eta_dot, speed = self.track.step(n)
+        else:
+            speed = np.full(n, self.track.speed)
+            eta, eta_dot = self.track.step(n)
+        return eta, eta_dot, self.vehicle.step(eta, eta_dot), speed
 
     def stamps_ns(self, k: np.ndarray) -> np.ndarray:
         """Return the stamps (ns) of samples ``k`` (0: the first) of this run."""
@@ -94,6 +120,6 @@ class TrackVehicleSimulation:
     def step(self, n: int) -> SimulationChunk:
         """Simulate the next ``n`` samples."""
         stamps = self.stamps_ns(np.arange(self.samples, self.samples + n))
-        eta, eta_dot, carbody = self._advance(n)
+        eta, eta_dot, carbody, speed = self._advance(n)
         self.samples += n
-        return SimulationChunk(stamps, eta, eta_dot, carbody)
+        return SimulationChunk(stamps, eta, eta_dot, carbody, speed)

@@ -21,6 +21,8 @@ convention ``sigma^2 = (1/2pi) int_{-inf}^{inf} S dOmega = (1/pi) int_0^inf S dO
 
 from __future__ import annotations
 
+from typing import Any, Sequence
+
 import numpy as np
 from scipy.linalg import expm, solve_continuous_lyapunov
 from scipy.signal import lfilter
@@ -141,18 +143,22 @@ class TrackProfile:
         self._modal_state = self._to_modal @ (np.linalg.cholesky(stationary)
                                               @ rng.standard_normal(2))
 
-    def _generate_block(self) -> np.ndarray:
+    def _draw_block(self, block: int, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Grid values (BLOCK, 2) of ``block`` from the modal state at its start; end state."""
         rng = np.random.Generator(np.random.PCG64(
-            np.random.SeedSequence([self.seed, self._next_block])))
-        self._next_block += 1
+            np.random.SeedSequence([self.seed, block])))
         noise = self._noise_factor @ rng.standard_normal((2, self.BLOCK))     # modal noise
         modal = np.empty((2, self.BLOCK + 1))
-        modal[:, 0] = self._modal_state
+        modal[:, 0] = state
         for i in range(2):   # y_{n+1} = d y_n + w_n for each modal coordinate
             modal[i, 1:], _ = lfilter([1.0], [1.0, -self._decay[i]], noise[i],
-                                      zi=[self._decay[i] * self._modal_state[i]])
-        self._modal_state = modal[:, -1]
-        return (self._to_state @ modal[:, :-1]).T
+                                      zi=[self._decay[i] * state[i]])
+        return (self._to_state @ modal[:, :-1]).T, modal[:, -1]
+
+    def _generate_block(self) -> np.ndarray:
+        values, self._modal_state = self._draw_block(self._next_block, self._modal_state)
+        self._next_block += 1
+        return values
 
     def _ensure(self, position: float) -> None:
         needed = int(np.floor((position - self._origin) / self.grid_step)) + 2
@@ -176,16 +182,20 @@ class TrackProfile:
         index = np.floor(u).astype(np.int64)
         if index.min() < self._first:
             raise ValueError('track position requested behind the forgotten part of the grid')
-        t = u - index
-        i = index - self._first
-        y0, y1 = self._values[i, 0], self._values[i + 1, 0]
-        d0, d1 = self._values[i, 1] * self.grid_step, self._values[i + 1, 1] * self.grid_step
-        t2, t3 = t * t, t * t * t
-        eta = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * d0 \
-            + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * d1
-        slope = ((6 * t2 - 6 * t) * (y0 - y1) + (3 * t2 - 4 * t + 1) * d0
-                 + (3 * t2 - 2 * t) * d1) / self.grid_step
-        return eta, slope
+        return _hermite(self._values, index - self._first, u - index, self.grid_step)
+
+
+def _hermite(values: np.ndarray, i: np.ndarray, t: np.ndarray, grid_step: float
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Cubic Hermite value and slope between grid rows ``i`` and ``i + 1`` at fraction t."""
+    y0, y1 = values[i, 0], values[i + 1, 0]
+    d0, d1 = values[i, 1] * grid_step, values[i + 1, 1] * grid_step
+    t2, t3 = t * t, t * t * t
+    eta = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * d0 \
+        + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * d1
+    slope = ((6 * t2 - 6 * t) * (y0 - y1) + (3 * t2 - 4 * t + 1) * d0
+             + (3 * t2 - 2 * t) * d1) / grid_step
+    return eta, slope
 
 
 class AxleTrackInput:
@@ -197,8 +207,9 @@ class AxleTrackInput:
     may change between chunks; position is integrated, so the profile under each axle stays
     continuous. Sample times are counted in integers, so chunking never changes a value.
 
-    The profile is generated for unit roughness and scaled by ``sqrt(A)`` as a function of
-    position; a change of roughness ramps the scale over ``ROUGHNESS_RAMP`` metres of track
+    The profile is generated for unit roughness and scaled by ``sqrt(A)`` (and by the rough
+    ``sections``' factor, ``section_map``: positions in m of track from where the carbody
+    centre is at the first recorded sample) as a function of position; a change of roughness ramps the scale over ``ROUGHNESS_RAMP`` metres of track
     starting ahead of the leading axle, so every axle meets the change at the same place
     and the profile stays continuous.
     """
@@ -206,9 +217,11 @@ class AxleTrackInput:
     ROUGHNESS_RAMP = 20.0      # m
 
     def __init__(self, profile: TrackProfile, axle_positions: np.ndarray, sample_rate: float,
-                 speed: float, roughness: float, start_position: float = 0.0):
+                 speed: float, roughness: float, start_position: float = 0.0,
+                 sections: 'ScaleMap | None' = None):
         if profile.roughness != 1.0:
             raise ValueError('AxleTrackInput needs a unit-roughness TrackProfile')
+        self.sections = sections      # rough sections' amplitude factor, by position
         self.profile = profile
         self.axle_positions = np.asarray(axle_positions, dtype=float)
         self.sample_rate = float(sample_rate)
@@ -256,7 +269,192 @@ class AxleTrackInput:
             eta, slope = scale * eta, scale * slope + gradient * eta
         else:
             eta, slope = self._scale[0] * eta, self._scale[0] * slope
+        if self.sections is not None:
+            factor, gradient = self.sections.evaluate(x)
+            eta, slope = factor * eta, factor * slope + gradient * eta
         self._sample += n
         behind = self.position + self.axle_positions.min()
         self.profile.forget_before(behind)
         return eta, slope * self.speed
+
+
+class SeekableTrackProfile(TrackProfile):
+    """
+    A TrackProfile readable anywhere ahead of its origin, in any order (a route, reversed).
+
+    The same grid, block for block, as ``TrackProfile`` with the same seed and origin (the
+    same seeded blocks from the same modal states), so a run against the route reads the
+    very track a run along it reads. The modal state at the start of every block reached is
+    kept (two numbers a block), so a block is drawn again from its start whenever it is
+    needed; the last ``CACHED`` blocks are kept whole. Memory: a few blocks.
+    """
+
+    CACHED = 8
+
+    def __init__(self, roughness: float, seed: int, start: float = 0.0,
+                 grid_step: float = 0.05, shape: tuple[float, float] = (OMEGA_C, OMEGA_R)):
+        super().__init__(roughness, seed, start, grid_step, shape)
+        self._checkpoints = [self._modal_state.copy()]    # modal state at block b's start
+        self._cache: dict[int, np.ndarray] = {}
+
+    def _block(self, block: int) -> np.ndarray:
+        if block in self._cache:
+            self._cache[block] = self._cache.pop(block)    # most recently used last
+            return self._cache[block]
+        while len(self._checkpoints) <= block:
+            last = len(self._checkpoints) - 1
+            values, end = self._draw_block(last, self._checkpoints[last])
+            self._checkpoints.append(end)
+        values, _ = self._draw_block(block, self._checkpoints[block])
+        self._cache[block] = values
+        if len(self._cache) > self.CACHED:
+            del self._cache[next(iter(self._cache))]
+        return values
+
+    def forget_before(self, position: float) -> None:
+        """Nothing to drop: the cache is bounded."""
+
+    def sample(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Irregularity eta (m) and slope d eta/dx (1) at ``positions`` (m), any shape."""
+        positions = np.asarray(positions, dtype=float)
+        u = (positions - self._origin) / self.grid_step
+        index = np.floor(u).astype(np.int64)
+        if index.min() < 0:
+            raise ValueError('track position requested before the origin of the profile')
+        first, last = int(index.min()) // self.BLOCK, (int(index.max()) + 1) // self.BLOCK
+        values = np.vstack([self._block(b) for b in range(first, last + 1)])
+        return _hermite(values, index - first * self.BLOCK, u - index, self.grid_step)
+
+
+class ScaleMap:
+    """
+    A piecewise-linear amplitude factor along the track: value and gradient at positions.
+
+    Breakpoints ``at`` (m, increasing) with ``values`` (1); constant beyond the ends.
+    """
+
+    def __init__(self, at: Sequence[float], values: Sequence[float]):
+        self.at = np.asarray(at, dtype=float)
+        self.values = np.asarray(values, dtype=float)
+        if len(self.at) != len(self.values) or len(self.at) < 1 or np.any(np.diff(self.at) < 0):
+            raise ValueError('ScaleMap: breakpoints must increase, one value each')
+
+    @classmethod
+    def constant(cls, value: float) -> 'ScaleMap':
+        return cls([0.0], [value])
+
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Factor and its gradient d/dx (1/m) at positions ``x`` (m), any shape."""
+        scale = np.interp(x, self.at, self.values)
+        if len(self.at) < 2:
+            return scale, np.zeros_like(scale)
+        i = np.clip(np.searchsorted(self.at, x) - 1, 0, len(self.at) - 2)
+        width = np.diff(self.at)
+        slope = np.divide(np.diff(self.values), width, out=np.zeros(len(width)),
+                          where=width > 0)
+        inside = (x > self.at[i]) & (x < self.at[i + 1])
+        return scale, np.where(inside, slope[i], 0.0)
+
+    def changed(self, at: float, direction: int, value: float, ramp: float) -> 'ScaleMap':
+        """This map behind ``at`` (travelling ``direction``), ramping to ``value`` ahead."""
+        current = float(np.interp(at, self.at, self.values))
+        if direction > 0:
+            keep = self.at < at
+            return ScaleMap(np.concatenate([self.at[keep], [at, at + ramp]]),
+                            np.concatenate([self.values[keep], [current, value]]))
+        keep = self.at > at
+        return ScaleMap(np.concatenate([[at - ramp, at], self.at[keep]]),
+                        np.concatenate([[value, current], self.values[keep]]))
+
+
+SECTION_RAMP = 20.0    # m over which a rough section's amplitude factor ramps, outside it
+
+
+def section_map(sections: Sequence[tuple[float, float, float]]) -> ScaleMap | None:
+    """
+    The amplitude factor of rough sections ``(start, end, factor)`` (m, m, 1), or None.
+
+    A section multiplies the roughness A by ``factor`` (the amplitude by its square root)
+    from ``start`` to ``end``, with a linear ramp of the amplitude over ``SECTION_RAMP`` m
+    outside each end, so the whole section has the factor. Sections must not overlap
+    (ramps included): ValueError.
+    """
+    if not sections:
+        return None
+    at, values = [], []
+    last = -np.inf
+    for start, end, factor in sorted(sections):
+        if not (end > start and factor > 0):
+            raise ValueError('rough section: end must lie beyond start, factor be positive')
+        if start - SECTION_RAMP < last:
+            raise ValueError(f'rough sections overlap (with their {SECTION_RAMP:g}-m ramps) '
+                             f'at {start:g} m')
+        amplitude = float(np.sqrt(factor))
+        at += [start - SECTION_RAMP, start, end, end + SECTION_RAMP]
+        values += [1.0, amplitude, amplitude, 1.0]
+        last = end + SECTION_RAMP
+    return ScaleMap(at, values)
+
+
+class RouteTrackInput:
+    """
+    The irregularity under each axle of a train moving by ``motion`` (streaming).
+
+    ``motion.at(t)`` gives the carbody centre's route coordinate (m) and speed (m/s) at
+    times t (s); ``motion.direction`` (+1/-1) says which way the axles point. Sample k is at
+    ``t = (k - preroll) / sample_rate``, counted in integers, so chunking changes no value.
+    Each axle reads the profile in space at its own position ``x(t) + direction * s_j``
+    (``s_j`` m ahead of the centre); its rate is ``d eta/dx * direction * v(t)``. At a
+    standstill the input is constant. The amplitude is ``sqrt(A)`` times the rough
+    sections' factor (``section_map``, route coordinates), both as functions of position.
+    """
+
+    def __init__(self, profile: SeekableTrackProfile, axle_positions: np.ndarray,
+                 sample_rate: float, motion: Any, roughness: float,
+                 sections: ScaleMap | None = None, preroll: int = 0):
+        if profile.roughness != 1.0:
+            raise ValueError('RouteTrackInput needs a unit-roughness profile')
+        self.profile = profile
+        self.axle_positions = np.asarray(axle_positions, dtype=float)
+        self.sample_rate = float(sample_rate)
+        self.motion = motion
+        self.direction = int(motion.direction)
+        self.roughness = float(roughness)
+        self.sections = sections
+        self._base = ScaleMap.constant(float(np.sqrt(roughness)))
+        self._preroll = int(preroll)
+        self._sample = 0
+
+    def times(self, k: np.ndarray) -> np.ndarray:
+        """Time (s, 0 at the first recorded sample) of samples ``k`` counted from the preroll."""
+        return (np.asarray(k, dtype=np.float64) - self._preroll) / self.sample_rate
+
+    @property
+    def position(self) -> float:
+        """Return the carbody centre's route coordinate at the next sample, in m."""
+        return float(self.motion.at(self.times(self._sample))[0])
+
+    @property
+    def speed(self) -> float:
+        """Return the speed at the next sample, in m/s."""
+        return float(self.motion.at(self.times(self._sample))[1])
+
+    def set_roughness(self, roughness: float) -> None:
+        """Track of roughness A (rad*m) from just ahead of the leading axle on."""
+        lead = self.position + self.direction * (self.axle_positions.max() + 1.0)
+        self._base = self._base.changed(lead, self.direction, float(np.sqrt(roughness)),
+                                        AxleTrackInput.ROUGHNESS_RAMP)
+        self.roughness = float(roughness)
+
+    def step(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Next ``n`` samples: eta (n, axles) m, d eta/dt (n, axles) m/s, speed (n,) m/s."""
+        centre, speed = self.motion.at(self.times(np.arange(self._sample, self._sample + n)))
+        x = centre[:, None] + self.direction * self.axle_positions[None, :]
+        eta, slope = self.profile.sample(x)
+        scale, gradient = self._base.evaluate(x)
+        if self.sections is not None:
+            factor, factor_gradient = self.sections.evaluate(x)
+            scale, gradient = scale * factor, gradient * factor + scale * factor_gradient
+        self._sample += n
+        return scale * eta, (scale * slope + gradient * eta) * (self.direction * speed[:, None]), \
+            speed
