@@ -52,6 +52,18 @@ track_vehicle_sim:
     publish_clock: false                  # true: be the graph's clock source (/clock), faster than real time
     rate_factor: 4.0                      # simulated s per wall-clock s with publish_clock (0 = as fast as possible)
     sample_rate: 500.0                    # Hz, simulated IMU sample rate
+    # --- the route (off by default: '' is the constant-speed run above) ---
+    route: ''                             # '', default (the package's 500-km line) or a GeoJSON LineString file
+    route_reversed: false                 # true: from the route's end to its beginning
+    # route_start (m along the route) is not set: the run departs from the beginning in its direction
+    stops: ''                             # m along the route, e.g. '12000, 31000' ('': none)
+    dwell_time: 120.0                     # s standing at each stop
+    acceleration: 0.5                     # m/s^2, starting up to speed_kmh (the cruise)
+    deceleration: 0.7                     # m/s^2, braking to a stop (service braking)
+    rough_sections: ''                    # START_M:END_M:FACTOR on A, e.g. '9000:9300:6' ('': none)
+    gnss_rate: 5.0                        # Hz, GNSS fixes on a route (/vehicle/gnss/fix)
+    gnss_noise: 1.5                       # m, GNSS error on east and north (3 m on up)
+    gnss_correlation_time: 0.0            # s, 0: white from fix to fix
 
 comfort_estimator:
   ros__parameters:

@@ -135,3 +135,34 @@ def vehicle_and_track(p: Parser, lists: bool = False) -> None:
                    + ('VALUE may be a comma-separated list; ' if lists else '')
                    + 'repeatable')
     p.add_argument('--track', choices=TRACK_QUALITIES, help='ORE B176 track quality level')
+
+
+def route(p: Parser) -> None:
+    """Add the route options; ``ride_inputs.route_settings`` reads them (over the config)."""
+    p.add_argument('--route', metavar='default|FILE', help="run a route: 'default' (the "
+                   "package's 500-km line) or a GeoJSON LineString file (lon, lat in degrees; "
+                   "--speed is then the cruise speed; default from config: none)")
+    p.add_argument('--reverse', action='store_true', default=None,
+                   help="run the route from its end to its beginning")
+    p.add_argument('--route-start', type=float, metavar='M', help='where the run departs, in '
+                   'm along the route from its first position (default: its beginning in '
+                   'the direction of travel)')
+    p.add_argument('--stops', metavar='M1,M2,...', help='stations in m along the route '
+                   "where the train stops (default from config: none)")
+    p.add_argument('--dwell', type=float, metavar='S', help='seconds standing at each stop '
+                   '(default from config: 120)')
+    p.add_argument('--acceleration', type=float, metavar='M/S2', help='starting acceleration '
+                   'in m/s^2 (default from config: 0.5)')
+    p.add_argument('--deceleration', type=float, metavar='M/S2', help='braking rate to a '
+                   'stop in m/s^2 (default from config: 0.7)')
+    p.add_argument('--rough-section', action='append', metavar='START_M:END_M:FACTOR',
+                   help='track whose roughness A is FACTOR times the rest from START_M to '
+                   'END_M (m along the route; without a route, m from the start); '
+                   'repeatable (default from config: none)')
+    p.add_argument('--gnss-rate', type=float, metavar='HZ', help='GNSS fixes per second on a '
+                   'route (default from config: 5)')
+    p.add_argument('--gnss-noise', type=float, metavar='M', help='GNSS error, standard '
+                   'deviation on east and north in m, twice it on up (default from config: '
+                   '1.5)')
+    p.add_argument('--gnss-correlation', type=float, metavar='S', help='correlation time of '
+                   'the GNSS error in s, 0: white (default from config: 0)')

@@ -153,3 +153,53 @@ def run_speed(args: argparse.Namespace, record: Any, made: dict[str, Any]
                                         "bag's custom_data speed_kmh"), \
             "the bag's custom_data", []
     return None, '', []
+
+
+# option -> the route parameter it sets (read by ``route_settings``)
+ROUTE_OPTIONS = {'route': 'route', 'reverse': 'route_reversed', 'route_start': 'route_start',
+                 'stops': 'stops', 'dwell': 'dwell_time', 'acceleration': 'acceleration',
+                 'deceleration': 'deceleration', 'rough_section': 'rough_sections',
+                 'gnss_rate': 'gnss_rate', 'gnss_noise': 'gnss_noise',
+                 'gnss_correlation': 'gnss_correlation_time'}
+
+
+def route_settings(config: Config, args: argparse.Namespace):
+    """
+    The run's route settings (``pipeline.route.RouteSettings``): the options over the config.
+
+    Each value checked by its parameter's rule and named by its option; an option that only
+    a route uses, given without one, is an error.
+    """
+    from ..pipeline.route import RouteSettings
+    values = {n: config[n] for n in ROUTE_OPTIONS.values() if n in config.settings}
+    given = {}
+    for option, name in ROUTE_OPTIONS.items():
+        value = getattr(args, option, None)
+        if value is None:
+            continue
+        flag = '--' + option.replace('_', '-')
+        if option == 'rough_section':
+            value = ','.join(value)
+        if option == 'route' and not value.strip():
+            raise ParameterError(f"{flag}: give 'default' or a GeoJSON file")
+        given[name] = flag
+        values[name] = SPECS[name].check(value, flag)
+    if not values.get('route'):
+        for name, flag in given.items():
+            if name not in ('route', 'rough_sections'):
+                raise ParameterError(f'{flag}: needs --route (default or a GeoJSON file)')
+    return RouteSettings.from_values(values)
+
+
+def route_text(route: Any, motion: Any) -> str:
+    """What a summary's first line adds for a route or rough sections ('' for neither)."""
+    text = ''
+    if motion is not None:
+        stops = len(motion.profile.stops)
+        text = (f' cruise on route {motion.route.name} ({motion.route.length / 1000:.1f} km'
+                + (', reversed' if motion.direction < 0 else '')
+                + f', from {motion.start:.0f} m, {stops} stop{"s" * (stops != 1)})')
+    if route.rough_sections:
+        text += f', {len(route.rough_sections)} rough section' \
+            + 's' * (len(route.rough_sections) != 1)
+    return text

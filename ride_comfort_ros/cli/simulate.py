@@ -37,6 +37,7 @@ def add_parser(subparsers) -> None:
     options.vehicle_and_track(p)
     p.add_argument('--sample-rate', type=float, metavar='HZ',
                    help='simulated IMU sample rate in Hz (default from config: 500)')
+    options.route(p)
     options.out_bag(p)
     options.compression(p, ': ~6.5 MB per simulated minute, none: ~38 MB')
     options.force(p)
@@ -58,13 +59,17 @@ def run(args: argparse.Namespace) -> int:
                              'no IMU message')
     estimator = estimator_inputs.weighting_only(config, args.weighting)
     weighting = estimator.weighting
+    route = ride_inputs.route_settings(config, args)
+    loaded = route.load()
+    motion = route.motion(loaded, speed * KMH) if loaded is not None else None
     made = provenance.simulated_run(args.command_line, vehicle, speed, seed, label,
                                     roughness, weighting, sample_rate, duration,
-                                    config['vehicle_id'])
+                                    config['vehicle_id'], route.provenance(motion))
     record = simulate(vehicle, speed * KMH, duration, roughness, seed, sample_rate,
                       args.out, estimator, compression=args.compression, force=args.force,
-                      custom_data=made)
-    print_summary(f'{args.out}: {record.duration:g} s at {speed:g} km/h, track {label}, '
+                      custom_data=made, route=route)
+    print_summary(f'{args.out}: {record.duration:g} s at {speed:g} km/h'
+                  + ride_inputs.route_text(route, motion) + f', track {label}, '
                   f'seed {seed}, {sample_rate:g} Hz, weighting {weighting}',
                   record.summary, record.points)
     print_warnings(record.warnings, sys.stderr)

@@ -37,7 +37,7 @@ from ..comfort.stamps import STAMPS
 from ..comfort.weighting import WEIGHTINGS
 from ..errors import ParameterError
 from ..interface.seats import ROLES, Seat
-from ..model.track import MAX_SPEED_KMH, SPEED_LIMIT_REASON, TRACK_QUALITIES
+from ..model.track import MAX_SPEED_KMH, SECTION_RAMP, SPEED_LIMIT_REASON, TRACK_QUALITIES
 from ..model.vehicle_parameters import VehicleParameters
 
 PACKAGE_NAME = 'ride_comfort_ros'
@@ -61,7 +61,8 @@ class ParameterSpec:
     name: str
     unit: str
     description: str
-    kind: str = 'float'            # float | int | str | bool | str_list | rate
+    kind: str = 'float'            # float | int | str | bool | str_list | rate | floats
+    #                                | sections (the last two: lists, also as one string)
     rule: str = 'positive'         # positive | non_negative | ratio | any
     choices: tuple[str, ...] = ()
     optional: bool = False         # may be absent from the config (derived or unused)
@@ -75,6 +76,8 @@ class ParameterSpec:
             if isinstance(value, str) and value.strip().lower() == AUTO:
                 return None
             return dataclasses.replace(self, kind='float').check(value, where)
+        if self.kind in ('floats', 'sections'):
+            return self._check_list(value, label)
         if self.kind == 'float':
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 value = _parse_float(value, label)
@@ -123,6 +126,54 @@ class ParameterSpec:
             return list(value)
         raise AssertionError(self.kind)
 
+    def _check_list(self, value: Any, label: str) -> list:
+        """
+        A list of numbers (``floats``) or of ``START:END:FACTOR`` sections; '' is none.
+
+        Either as a list or as one comma-separated string (what a ROS string parameter, a
+        launch argument or a command-line option carries). Each number follows ``rule``
+        and ``bounds``; sections must not overlap with their ramps (``track.section_map``).
+        """
+        items = [v.strip() for v in value.split(',')] if isinstance(value, str) else value
+        if isinstance(items, (list, tuple)) and all(isinstance(v, str) for v in items):
+            items = [v for v in items if v.strip()]
+        if not isinstance(items, (list, tuple)):
+            raise ParameterError(f'{label} = {value!r}: must be a list (or a comma-separated '
+                                 'string)')
+        number = dataclasses.replace(self, kind='float')
+        if self.kind == 'floats':
+            out = [number.check(v, label) for v in items]
+            if sorted(out) != out or len(set(out)) != len(out):
+                raise ParameterError(f'{label} = {value!r}: must increase strictly')
+            return out
+        sections = []
+        for item in items:
+            parts = item.split(':') if isinstance(item, str) else []
+            if len(parts) != 3:
+                raise ParameterError(f'{label}: {item!r}: expected START_M:END_M:FACTOR')
+            start, end = (number.check(v, label) for v in parts[:2])
+            factor = _parse_float(parts[2], label)
+            if not (math.isfinite(factor) and 0.0 < factor <= MAX_SECTION_FACTOR):
+                raise ParameterError(f'{label}: {item!r}: the factor must be within 0 '
+                                     f'(exclusive) and {MAX_SECTION_FACTOR:g}')
+            if not end > start:
+                raise ParameterError(f'{label}: {item!r}: the end must lie beyond the start')
+            sections.append((start, end, factor))
+        sections.sort()
+        for (_, end, _), (start, _, _) in zip(sections, sections[1:]):
+            if start - end < 2 * SECTION_RAMP:
+                raise ParameterError(f'{label} = {value!r}: sections closer than '
+                                     f'{2 * SECTION_RAMP:g} m (their ramps would overlap)')
+        return sections
+
+    def text(self, value: Any) -> Any:
+        """Return ``value`` as a ROS parameter carries it (the lists as one string)."""
+        if self.kind == 'floats':
+            return ', '.join(repr(float(v)) for v in value)
+        if self.kind == 'sections':
+            return ', '.join(f'{float(a)!r}:{float(b)!r}:{float(f)!r}' for a, b, f in value)
+        return value
+
     def check_bounds(self, value: float, label: str) -> None:
         """Raise ParameterError when ``value`` lies outside ``bounds``."""
         if self.bounds is not None and not self.bounds[0] <= value <= self.bounds[1]:
@@ -148,6 +199,7 @@ def _parse_float(value: Any, label: str) -> float:
 
 
 S = ParameterSpec
+MAX_SECTION_FACTOR = 100.0     # a rough section's factor on A: at most 100 (10x the rms)
 
 # Table 2 of the paper, in the names of the public contract (SI units). The bounds are
 # what a railway vehicle can be, wide around Table 2 (light-rail car to locomotive): far
@@ -233,6 +285,36 @@ RUN_PARAMETERS: tuple[ParameterSpec, ...] = (
     SAMPLE_RATE,
 )
 
+TRAIN = 'a passenger train: service rates 0.3-1.2 m/s^2'
+ROUTE_PARAMETERS: tuple[ParameterSpec, ...] = (
+    S('route', '', "the route the train runs ('': none, the constant-speed run at speed_kmh; "
+      "'default': the package's 500-km line; or a GeoJSON LineString file)", kind='str'),
+    S('route_reversed', '', 'run the route from its end to its beginning', kind='bool',
+      rule='any'),
+    S('route_start', 'm', 'route coordinate (m along the line from its first position) where '
+      'the run departs (default: the beginning in the direction of travel)',
+      rule='non_negative', optional=True),
+    S('stops', 'm', 'stations, in route coordinates, where the train stops for dwell_time '
+      "('': none; a list, or one comma-separated string)", kind='floats',
+      rule='non_negative'),
+    S('dwell_time', 's', 'time standing at each stop', rule='non_negative',
+      bounds=(0.0, 3600.0), why='a station stop, at most an hour'),
+    S('acceleration', 'm/s^2', 'starting acceleration, up to the cruise speed_kmh',
+      bounds=(0.05, 1.5), why=TRAIN),
+    S('deceleration', 'm/s^2', 'braking rate to a stop', bounds=(0.05, 1.5), why=TRAIN),
+    S('rough_sections', 'm', "sections START_M:END_M:FACTOR (route coordinates) where the "
+      "roughness A is FACTOR times the track's ('': none; a list, or one comma-separated "
+      'string)', kind='sections', rule='non_negative'),
+    S('gnss_rate', 'Hz', 'GNSS fixes per second of data, on a route', bounds=(0.1, 50.0),
+      why='GNSS receivers give 1-20 fixes a second'),
+    S('gnss_noise', 'm', 'standard deviation of the GNSS error on east and north (twice it '
+      'on up)', rule='non_negative', bounds=(0.0, 100.0),
+      why='a GNSS fix is within a few metres, 100 m is a lost receiver'),
+    S('gnss_correlation_time', 's', 'correlation time of the GNSS error (0: white from fix '
+      'to fix)', rule='non_negative', bounds=(0.0, 3600.0),
+      why='GNSS errors wander over seconds to an hour'),
+)
+
 ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('imu_topics', '', 'sensor_msgs/Imu topics, one per carbody point', kind='str_list',
       rule='any'),
@@ -260,11 +342,12 @@ ESTIMATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
 
 SPECS: dict[str, ParameterSpec] = {
     s.name: s for s in VEHICLE_PARAMETERS + SHARED_PARAMETERS + RUN_PARAMETERS
-    + ESTIMATOR_PARAMETERS}
+    + ROUTE_PARAMETERS + ESTIMATOR_PARAMETERS}
 VEHICLE_NAMES = tuple(s.name for s in VEHICLE_PARAMETERS)
 SECTIONS = {
     ALL_NODES: SHARED_PARAMETERS + (SAMPLE_RATE,),
-    SIMULATOR_NODE: VEHICLE_PARAMETERS + RUN_PARAMETERS + SHARED_PARAMETERS,
+    SIMULATOR_NODE: VEHICLE_PARAMETERS + RUN_PARAMETERS + ROUTE_PARAMETERS
+    + SHARED_PARAMETERS,
     ESTIMATOR_NODE: ESTIMATOR_PARAMETERS + SHARED_PARAMETERS,
 }
 

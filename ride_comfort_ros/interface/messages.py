@@ -29,9 +29,9 @@ from typing import Any, Sequence
 import numpy as np
 
 from .diagnostics import PointStatus
-from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, IMU_TYPE, ISO2631_FIELDS,
-                     JOINT_STATE_TYPE, METHOD_FIELDS, POINT_FIELDS, SEAT_FIELDS, SPEED_FRAME,
-                     SPEED_STEP, SPEED_TYPE, STRING_TYPE)
+from .topics import (AXLE_NAMES, CC_FIELDS, COMFORT_FIELDS, frame_id, GNSS_FRAME, IMU_TYPE,
+                     ISO2631_FIELDS, JOINT_STATE_TYPE, METHOD_FIELDS, NAVSAT_TYPE, POINT_FIELDS,
+                     SEAT_FIELDS, SPEED_FRAME, SPEED_STEP, SPEED_TYPE, STRING_TYPE)
 from ..bags.cdr import FixedLayoutCodec, LITTLE_ENDIAN_CDR
 from ..bags.writer import typestore
 from ..comfort.estimator import ComfortUpdate, ContinuousComfort
@@ -240,6 +240,24 @@ def speed_message(stamp_ns: int, speed: float) -> Any:
     twist = t['geometry_msgs/msg/Twist'](linear=vector(x=float(speed), y=0.0, z=0.0),
                                          angular=vector(x=0.0, y=0.0, z=0.0))
     return t[SPEED_TYPE](header=header(stamp_ns, SPEED_FRAME), twist=twist)
+
+
+def gnss_message(stamp_ns: int, latitude: float, longitude: float, altitude: float,
+                 covariance: Sequence[float]) -> Any:
+    """
+    /vehicle/gnss/fix: sensor_msgs/NavSatFix, a fix (deg WGS84, m) with its ENU variances.
+
+    ``covariance``: the east, north and up variances (m^2) on the diagonal, type
+    DIAGONAL_KNOWN; status STATUS_FIX, service SERVICE_GPS.
+    """
+    t = typestore().types
+    status = t['sensor_msgs/msg/NavSatStatus'](status=0, service=1)
+    east, north, up = (float(c) for c in covariance)
+    return t[NAVSAT_TYPE](header=header(stamp_ns, GNSS_FRAME), status=status,
+                          latitude=float(latitude), longitude=float(longitude),
+                          altitude=float(altitude),
+                          position_covariance=np.diag([east, north, up]).ravel(),
+                          position_covariance_type=2)
 
 
 def speed_stamps(stamps_ns: np.ndarray, start_ns: int) -> list[int]:

@@ -32,7 +32,7 @@ from ..bags.writer import package_version
 from ..model.vehicle_parameters import VehicleParameters
 from ..outputs import strict_json
 
-JSON_KEYS = ('vehicle', 'summary')
+JSON_KEYS = ('vehicle', 'summary', 'route', 'rough_sections')
 
 
 def _json(value: Any) -> str:
@@ -48,13 +48,21 @@ def base(command: Sequence[str], kind: str, vehicle_id: str = '') -> dict[str, s
 
 def simulated_run(command: Sequence[str], vehicle: VehicleParameters, speed_kmh: float,
                   seed: int, track: str, roughness: float, weighting: str,
-                  sample_rate: float, duration: float, vehicle_id: str = '') -> dict[str, str]:
-    """Provenance of a ``simulate`` bag (units in the key names: SI but km/h)."""
+                  sample_rate: float, duration: float, vehicle_id: str = '',
+                  route: Mapping[str, str] | None = None) -> dict[str, str]:
+    """
+    Provenance of a ``simulate`` bag (units in the key names: SI but km/h).
+
+    ``route``: the ``route`` and ``rough_sections`` keys (JSON text) of a run on a route or
+    with rough sections (``pipeline.route.RouteSettings.provenance``); ``speed_kmh`` is
+    then the cruise speed.
+    """
     vehicle_values = {k: v for k, v in dataclasses.asdict(vehicle).items() if v is not None}
     return {**base(command, 'simulation', vehicle_id), 'vehicle': _json(vehicle_values),
             'speed_kmh': f'{speed_kmh:g}', 'seed': str(seed), 'track': track,
             'track_roughness_A': f'{roughness:.6g}', 'weighting': weighting,
-            'sample_rate_hz': f'{sample_rate:g}', 'duration_s': f'{duration:g}'}
+            'sample_rate_hz': f'{sample_rate:g}', 'duration_s': f'{duration:g}',
+            **(route or {})}
 
 
 def evaluation(command: Sequence[str], source: str, weighting: str) -> dict[str, str]:

@@ -66,6 +66,12 @@ the root (``resolve``).
 * ``/vehicle/speed`` (geometry_msgs/msg/TwistStamped), frame ``carbody``, 10 Hz of data:
   the running speed in ``twist.linear.x`` (m/s, forward positive), the rest zero.
   ``identify`` and the estimator read it (any publisher of this type and meaning will do).
+  On a route it follows the speed profile (0 at a standstill).
+* ``/vehicle/gnss/fix`` (sensor_msgs/msg/NavSatFix), frame ``gnss``, on a route only, at
+  ``gnss_rate`` Hz of data: the antenna (carbody centre) position with the receiver's
+  noise, latitude and longitude in degrees WGS84, altitude in m; ``status.status`` 0
+  (STATUS_FIX), ``status.service`` 1 (GPS), ``position_covariance`` the diagonal east,
+  north, up of the noise (m^2), ``position_covariance_type`` 2 (DIAGONAL_KNOWN).
 * ``/vehicle/condition`` (std_msgs/msg/String, transient local): the estimator's latest
   identification as one JSON object, the ``identify --json`` contract.
 """
@@ -92,6 +98,9 @@ SPEED_TOPIC = '/vehicle/speed'
 CONDITION_TOPIC = '/vehicle/condition'
 SPEED_FRAME = 'carbody'
 SPEED_STEP = 0.1             # s of data between /vehicle/speed messages
+NAVSAT_TYPE = 'sensor_msgs/msg/NavSatFix'
+GNSS_TOPIC = '/vehicle/gnss/fix'
+GNSS_FRAME = 'gnss'
 AXLE_NAMES = ('axle_1', 'axle_2', 'axle_3', 'axle_4')
 COMFORT_FIELDS = ('n_mv_en12299', 'n_mv_gaussian', 'warming_up', 'block_rms',
                   'n_mv_vertical_en12299')
@@ -178,6 +187,7 @@ def package_topics(points, seats=()) -> dict[str, tuple[str, str]]:
                    DIAGNOSTICS_TOPIC: (DIAGNOSTICS_TYPE, RELIABLE),
                    CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE),
                    SPEED_TOPIC: (SPEED_TYPE, RELIABLE),
+                   GNSS_TOPIC: (NAVSAT_TYPE, RELIABLE),
                    CONDITION_TOPIC: (STRING_TYPE, LATCHED)})
     for topic in (point_comfort_topic, point_methods_topic, point_cc_topic):
         topics.update({topic(p): (JOINT_STATE_TYPE, RELIABLE) for p in points})

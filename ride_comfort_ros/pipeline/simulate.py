@@ -29,13 +29,15 @@ import numpy as np
 
 from .records import (add_summary, closing, ComfortOutputs, ComfortRecord, conclude,
                       EstimatorSettings, measured_spectra, START_NS)
+from .route import RouteSettings
 from .. import interrupts
 from ..bags.writer import BagWriter, DEFAULT_COMPRESSION
 from ..comfort.estimator import ComfortMonitor
-from ..interface.messages import (ImuEncoder, predicted_message, speed_message, speed_stamps,
-                                  TrackEncoder)
-from ..interface.topics import (imu_topic, IMU_TYPE, JOINT_STATE_TYPE, PREDICTED_TOPIC,
-                                SPEED_TOPIC, SPEED_TYPE, TRACK_TOPIC)
+from ..interface.messages import (gnss_message, ImuEncoder, predicted_message, speed_message,
+                                  speed_stamps, TrackEncoder)
+from ..interface.topics import (GNSS_TOPIC, imu_topic, IMU_TYPE, JOINT_STATE_TYPE, NAVSAT_TYPE,
+                                PREDICTED_TOPIC, SPEED_TOPIC, SPEED_TYPE, TRACK_TOPIC)
+from ..model.gnss import GnssReceiver
 from ..model.imu import imu_samples
 from ..model.prediction import predict
 from ..model.simulation import TrackVehicleSimulation
@@ -60,18 +62,23 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
              estimator: EstimatorSettings = EstimatorSettings(), chunk_seconds: float = 1.0,
              progress: Callable[[float, float], None] = _progress,
              compression: str = DEFAULT_COMPRESSION, custom_data: dict[str, str] | None = None,
-             force: bool = False) -> ComfortRecord:
+             force: bool = False, route: RouteSettings = RouteSettings()) -> ComfortRecord:
     """
     Run track -> vehicle -> IMU -> estimator at ``speed`` (m/s), recording to ``out``.
 
     The estimator runs as it would on the recorded bag (``replay`` gives the same numbers).
     SIGINT/SIGTERM (``interrupts.Interrupted``) ends the run early: what was simulated is
     evaluated, the bag closed, and ``record.interrupted`` says which signal it was.
+    ``route``: on a route ``speed`` is the cruise speed, /vehicle/speed follows the speed
+    profile and /vehicle/gnss/fix is written; its rough sections apply with or without one.
     """
+    motion = route.motion(loaded, speed) if (loaded := route.load()) is not None else None
     # the vehicle's steps (here its settling) run held: scipy's lfilter can turn an
     # interrupt raised inside it into a ValueError; the loop's first check raises it
     with interrupts.held():
-        sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS)
+        sim = TrackVehicleSimulation(vehicle, speed, roughness, seed, sample_rate, START_NS,
+                                     motion=motion, sections=route.sections)
+    receiver = route.receiver(motion, sample_rate, seed) if motion is not None else None
     points = list(POINT_NAMES)
     monitor = estimator.monitor(points)
     record = ComfortRecord(points)
@@ -86,6 +93,8 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         writer.add_topic(TRACK_TOPIC, JOINT_STATE_TYPE)
         writer.add_topic(PREDICTED_TOPIC, JOINT_STATE_TYPE, transient_local=True)
         writer.add_topic(SPEED_TOPIC, SPEED_TYPE)
+        if receiver is not None:
+            writer.add_topic(GNSS_TOPIC, NAVSAT_TYPE)
         outputs = ComfortOutputs(writer, points, estimator.block_duration,
                                  histories=monitor.histories())
         writer.write(PREDICTED_TOPIC, START_NS, predicted_message(START_NS, points, predicted))
@@ -106,8 +115,11 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                     outputs.add(result.updates, result.continuous)
                 writer.write_rows(TRACK_TOPIC, c.stamps_ns,
                                   track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
-                for stamp in speed_stamps(c.stamps_ns, START_NS):
-                    writer.write(SPEED_TOPIC, stamp, speed_message(stamp, sim.speed))
+                stamps = speed_stamps(c.stamps_ns, START_NS)
+                for stamp, v in zip(stamps, c.speed[np.searchsorted(c.stamps_ns, stamps)]):
+                    writer.write(SPEED_TOPIC, stamp, speed_message(stamp, v))
+                if receiver is not None:
+                    write_fixes(writer, receiver, sim, done, done + n)
                 done += n
                 progress(done / sample_rate, duration)
         except KeyboardInterrupt as exc:     # evaluate and close what was simulated
@@ -128,6 +140,16 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
     record.warnings += closing(writer)
     record.summary['predicted'] = dict(zip(points, map(float, predicted)))
     return record
+
+
+def write_fixes(writer: BagWriter, receiver: GnssReceiver, sim: TrackVehicleSimulation,
+                first: int, end: int) -> None:
+    """Write the GNSS fixes taken at samples ``first`` <= k < ``end`` of ``sim``."""
+    fixes = receiver.fixes(first, end)
+    for stamp, lat, lon, alt in zip(sim.stamps_ns(fixes.samples), fixes.latitude,
+                                    fixes.longitude, fixes.altitude):
+        writer.write(GNSS_TOPIC, int(stamp),
+                     gnss_message(int(stamp), lat, lon, alt, receiver.covariance))
 
 
 def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, seed: int,
