@@ -53,6 +53,7 @@ def add_parsers(subparsers) -> None:
                    'it can)')
     options.seed(p)
     options.vehicle_and_track(p)
+    options.route(p)
     options.out_bag(p)
     options.compression(p)
     options.force(p)
@@ -139,14 +140,20 @@ def run(args: argparse.Namespace) -> int:
     factor = SPECS['rate_factor'].check(args.rate_factor, '--rate-factor')
     estimator = estimator_inputs.weighting_only(config, args.weighting)
     sample_rate = config.node(SIMULATOR_NODE)['sample_rate']
+    route = ride_inputs.route_settings(config, args)
+    loaded = route.load()         # a bad route is refused before any node starts
+    motion = route.motion(loaded, speed * KMH) if loaded is not None else None
     live = _live('run')
     points = list(POINT_NAMES)
     simulator = _simulator_parameters(vehicle, roughness, label, {
         'speed_kmh': speed, 'duration': duration, 'rate_factor': factor, 'seed': seed,
-        'weighting': estimator.weighting, 'sample_rate': sample_rate})
+        'weighting': estimator.weighting, 'sample_rate': sample_rate,
+        **route.parameters()})
+    if route.route and loaded is not None and route.route != 'default':
+        simulator['route'] = str(Path(route.route).resolve())   # the node's own directory
     made = provenance.simulated_run(args.command_line, vehicle, speed, seed, label,
                                     roughness, estimator.weighting, sample_rate, duration,
-                                    config['vehicle_id'])
+                                    config['vehicle_id'], route.provenance(motion))
     made['kind'] = 'live run'
     result = live.run(Path(args.out), points, simulator,
                       _estimator_parameters(estimator, config, points), made, args.force,
@@ -162,7 +169,8 @@ def run(args: argparse.Namespace) -> int:
     record.summary['predicted'] = dict(zip(
         POINT_NAMES, map(float, predict(VehicleModel(vehicle), speed * KMH, roughness,
                                         estimator.weighting).n_mv[0, 0])))
-    print_summary(f'{args.out}: {duration:g} s at {speed:g} km/h, track {label}, seed '
+    print_summary(f'{args.out}: {duration:g} s at {speed:g} km/h'
+                  + ride_inputs.route_text(route, motion) + f', track {label}, seed '
                   f'{seed}, rate factor {factor:g}, weighting {estimator.weighting}',
                   record.summary, record.points)
     print_warnings(record.warnings, sys.stderr)

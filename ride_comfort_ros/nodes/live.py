@@ -121,7 +121,7 @@ def ros_value(value: Any) -> str:
     if isinstance(value, (list, tuple)):
         return '[' + ', '.join(ros_value(v) if not isinstance(v, str) else repr(v)
                                for v in value) + ']'
-    return str(value)
+    return str(value) if value != '' else "''"     # an empty string, not a missing value
 
 
 def _node_process(module: str, parameters: Mapping[str, Any], log) -> subprocess.Popen:

@@ -48,6 +48,11 @@ def descriptor(spec: ParameterSpec, dynamic: bool) -> ParameterDescriptor:
         return ParameterDescriptor(name=spec.name, dynamic_typing=True,
                                    description=spec.description + unit, read_only=not dynamic,
                                    additional_constraints="finite, > 0, or 'auto'")
+    if spec.kind in ('floats', 'sections'):   # a list, or one comma-separated string
+        return ParameterDescriptor(
+            name=spec.name, dynamic_typing=True, description=spec.description + unit,
+            read_only=not dynamic, additional_constraints='a list or a comma-separated string'
+            + (' of START_M:END_M:FACTOR' if spec.kind == 'sections' else ' of numbers'))
     d = ParameterDescriptor(name=spec.name, type=_TYPES[spec.kind].value,
                             description=spec.description + unit, read_only=not dynamic)
     if spec.choices:
@@ -128,6 +133,8 @@ def declare(node: Node, defaults: dict[str, Any], names: Iterable[str],
         value = defaults.get(name)
         if spec.kind == 'rate':
             value = 'auto' if value is None else value
+        if spec.kind in ('floats', 'sections'):   # '' types it: an empty list would not
+            value = spec.text(value or [])
         try:
             node.declare_parameter(name, _TYPES[spec.kind] if value is None else value,
                                    descriptor(spec, name in dynamic))

@@ -20,7 +20,9 @@ Publishes ``/carbody/<point>/imu`` (sensor_msgs/Imu) and ``/track/irregularity``
 ``BURST`` samples; ``/comfort/predicted_n_mv`` (latched) is the spectral model's value for
 the current speed and track. With ``publish_clock`` it is the graph's clock source and runs
 ``rate_factor`` times faster than real time (0: as fast as it can). ``speed_kmh`` and
-``track_quality`` (or ``track_roughness_A``) may change at run time.
+``track_quality`` (or ``track_roughness_A``) may change at run time. With a ``route`` the
+train follows its speed profile (``speed_kmh`` is the cruise, fixed), ``/vehicle/speed``
+follows it and ``/vehicle/gnss/fix`` (sensor_msgs/NavSatFix) gives its position.
 """
 
 from __future__ import annotations
@@ -28,27 +30,31 @@ from __future__ import annotations
 import sys
 import time
 
+import numpy as np
+
 from geometry_msgs.msg import TwistStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import Imu, JointState, NavSatFix
 
 from . import ros_parameters
 from .runner import run
-from ..config.parameters import (load_config, RUN_PARAMETERS, SHARED_PARAMETERS, SIMULATOR_NODE,
-                                 SPECS, vehicle_from_mapping, VEHICLE_NAMES)
+from ..config.parameters import (load_config, ROUTE_PARAMETERS, RUN_PARAMETERS,
+                                 SHARED_PARAMETERS, SIMULATOR_NODE, SPECS, vehicle_from_mapping,
+                                 VEHICLE_NAMES)
 from ..errors import ParameterError
 from ..interface import messages
-from ..interface.topics import (CLOCK_TOPIC, imu_topic, node_topic, PREDICTED_TOPIC, SPEED_TOPIC,
-                                STREAM_DEPTH, TRACK_TOPIC)
+from ..interface.topics import (CLOCK_TOPIC, GNSS_TOPIC, imu_topic, node_topic, PREDICTED_TOPIC,
+                                SPEED_TOPIC, STREAM_DEPTH, TRACK_TOPIC)
 from ..model.imu import imu_samples
 from ..model.prediction import predict
 from ..model.simulation import TrackVehicleSimulation
 from ..model.track import KMH, roughness_for
 from ..model.vehicle import POINT_NAMES
 from ..pipeline.records import START_NS
+from ..pipeline.route import RouteSettings
 
 BURST = 10                  # samples per publication burst (50 Hz at 500 Hz)
 MAX_BURST_SECONDS = 0.1     # catch-up limit per timer tick, simulated seconds
@@ -75,7 +81,8 @@ class TrackVehicleSim(Node):
         config = load_config()
         defaults = {**config.node(SIMULATOR_NODE),
                     **{k: getattr(config.vehicle, k) for k in VEHICLE_NAMES}}
-        names = VEHICLE_NAMES + tuple(s.name for s in RUN_PARAMETERS + SHARED_PARAMETERS)
+        specs = RUN_PARAMETERS + ROUTE_PARAMETERS + SHARED_PARAMETERS
+        names = VEHICLE_NAMES + tuple(s.name for s in specs)
         # bending_frequency and EI are alternatives: both start unset, the package value
         # of bending_frequency applies only when neither is given
         ros_parameters.declare(self, {k: v for k, v in defaults.items()
@@ -87,7 +94,7 @@ class TrackVehicleSim(Node):
         self.vehicle = vehicle_from_mapping({k: v for k, v in given.items()
                                              if k in VEHICLE_NAMES}, where)
         run = {spec.name: spec.check(given[spec.name], where)
-               for spec in RUN_PARAMETERS + SHARED_PARAMETERS if spec.name in given}
+               for spec in specs if spec.name in given}
         self.run = run
         if run['sample_rate'] is None:
             raise ParameterError(f"{where}: parameter 'sample_rate' = auto: the simulator "
@@ -99,9 +106,18 @@ class TrackVehicleSim(Node):
         # at a random phase of the run: one seed gave N_MV 1.248, then 1.236, over 10 or 11
         # valid blocks. In real time the stamps follow the node's clock
         start_ns = START_NS if run['publish_clock'] else self.get_clock().now().nanoseconds
+        route = RouteSettings.from_values(run)
+        try:
+            loaded = route.load()
+            motion = route.motion(loaded, run['speed_kmh'] * KMH) if loaded else None
+        except ParameterError as exc:
+            raise ParameterError(f'{where}: {exc}') from None
         self.sim = TrackVehicleSimulation(self.vehicle, run['speed_kmh'] * KMH,
                                           self._roughness(run),
-                                          run['seed'], self.sample_rate, start_ns=start_ns)
+                                          run['seed'], self.sample_rate, start_ns=start_ns,
+                                          motion=motion, sections=route.sections)
+        self._receiver = route.receiver(motion, self.sample_rate, run['seed']) \
+            if motion is not None else None
         self.total = int(round(run['duration'] * self.sample_rate)) if run['duration'] else 0
         self.finished = False
         # relative names: in a namespace every stream moves with the node (/clock stays)
@@ -113,6 +129,8 @@ class TrackVehicleSim(Node):
         self._predicted = self.create_publisher(JointState, node_topic(PREDICTED_TOPIC),
                                                 LATCHED_QOS)
         self._speed = self.create_publisher(TwistStamped, node_topic(SPEED_TOPIC), SPEED_QOS)
+        self._gnss = self.create_publisher(NavSatFix, node_topic(GNSS_TOPIC), SPEED_QOS) \
+            if self._receiver is not None else None
         self._clock_publisher = self.create_publisher(Clock, CLOCK_TOPIC, 10) \
             if run['publish_clock'] else None
         self._wall_start = time.monotonic()
@@ -129,7 +147,9 @@ class TrackVehicleSim(Node):
         self.get_logger().info(
             f"running at {run['speed_kmh']:g} km/h on {self._track_label(run)} track, seed "
             f"{run['seed']}, {self.sample_rate:g} Hz"
-            + (f", /clock at {run['rate_factor']:g}x" if self._clock_publisher else ', real time'))
+            + (f", /clock at {run['rate_factor']:g}x" if self._clock_publisher else ', real time')
+            + (f', on route {motion.route.name} ({motion.route.length:.0f} m, '
+               f'{len(motion.profile.stops)} stops)' if motion is not None else ''))
 
     @staticmethod
     def _roughness(run: dict) -> float:
@@ -142,6 +162,10 @@ class TrackVehicleSim(Node):
 
     def _check_change(self, parameters) -> SetParametersResult:
         for p in parameters:     # the contract's rule, as at start-up (bounds included)
+            if p.name == 'speed_kmh' and self.sim.motion is not None:
+                return SetParametersResult(successful=False, reason='on a route the speed '
+                                           'follows its profile: speed_kmh is its cruise, '
+                                           'fixed at start-up')
             try:
                 SPECS[p.name].check(p.value, f'node {self.get_fully_qualified_name()}')
             except ParameterError as exc:
@@ -208,8 +232,16 @@ class TrackVehicleSim(Node):
         for row in self._track_encoder.encode(stamps, chunk.irregularity,
                                               chunk.irregularity_rate):
             self._track.publish(row.tobytes())
-        for stamp in messages.speed_stamps(stamps, self.sim.start_ns):
-            self._speed.publish(messages.cdr(messages.speed_message(stamp, self.sim.speed)))
+        speed_stamps = messages.speed_stamps(stamps, self.sim.start_ns)
+        for stamp, speed in zip(speed_stamps,
+                                chunk.speed[np.searchsorted(stamps, speed_stamps)]):
+            self._speed.publish(messages.cdr(messages.speed_message(stamp, speed)))
+        if self._gnss is not None:
+            fixes = self._receiver.fixes(self.sim.samples - len(stamps), self.sim.samples)
+            for stamp, lat, lon, alt in zip(self.sim.stamps_ns(fixes.samples), fixes.latitude,
+                                            fixes.longitude, fixes.altitude):
+                self._gnss.publish(messages.cdr(messages.gnss_message(
+                    int(stamp), lat, lon, alt, self._receiver.covariance)))
         if self._clock_publisher:
             self._clock_publisher.publish(messages.cdr(messages.clock_message(
                 int(stamps[-1]))))
