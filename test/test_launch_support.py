@@ -39,7 +39,7 @@ def test_a_users_config_keeps_its_mounting_and_has_its_topics_recorded(tmp_path)
     assert len(topics) == len(set(topics))
     package = recorded_topics(str(default_config_path()))
     # the former fixed list, /comfort/methods (issue 22) and each point's methods and Cc
-    assert len(package) == 21 and {'/comfort/rear/n_mv', '/comfort/methods',
+    assert len(package) == 22 and {'/comfort/rear/n_mv', '/comfort/methods',
                                    '/comfort/rear/methods', '/comfort/rear/cc'} <= set(package)
 
 
@@ -47,7 +47,7 @@ def test_in_a_namespace_the_recorder_records_the_namespaced_topics_and_the_globa
     # issue 20, 1: under namespace:=veh1 every topic moves with the nodes except
     # /diagnostics and /clock; an absolute imu topic of a user stays where it is
     topics = recorded_topics(str(default_config_path()), '/veh1')
-    assert len(topics) == 21
+    assert len(topics) == 22
     assert {'/veh1/carbody/centre/imu', '/veh1/comfort/n_mv', '/veh1/comfort/rear/n_mv',
             '/veh1/comfort/methods',
             '/veh1/track/irregularity', '/veh1/vehicle/speed', '/diagnostics',

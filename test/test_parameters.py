@@ -205,6 +205,8 @@ def test_cli_and_launch_resolve_a_file_alike(tmp_path):
             launch_value = config_parameter(str(path), node, name)
             if SPECS[name].kind == 'rate' and launch_value == 'auto':
                 launch_value = None
+            if SPECS[name].kind in ('floats', 'sections'):   # the text the node checks
+                launch_value = SPECS[name].check(launch_value, 'launch')
             assert launch_value == value, (node, name)
 
 

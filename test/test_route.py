@@ -26,15 +26,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rosbags.highlevel import AnyReader
-from rosbags.typesys import get_typestore, Stores
 from ride_comfort_ros.comfort.weighting import cached_digital_sos
 from ride_comfort_ros.model.gnss import GnssReceiver
 from ride_comfort_ros.model.prediction import predict
 from ride_comfort_ros.model.route import default_route, plan, radii, Route
-from ride_comfort_ros.model.simulation import TrackVehicleSimulation, TRACK_MARGIN
+from ride_comfort_ros.model.simulation import TRACK_MARGIN, TrackVehicleSimulation
 from ride_comfort_ros.model.track import KMH, ROUGHNESS_A, section_map, TrackProfile
 from ride_comfort_ros.model.vehicle import VehicleModel
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import get_typestore, Stores
 from scipy.integrate import quad
 from scipy.signal import sosfilt
 import yaml

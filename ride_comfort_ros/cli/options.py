@@ -141,14 +141,14 @@ def route(p: Parser) -> None:
     """Add the route options; ``ride_inputs.route_settings`` reads them (over the config)."""
     p.add_argument('--route', metavar='default|FILE', help="run a route: 'default' (the "
                    "package's 500-km line) or a GeoJSON LineString file (lon, lat in degrees; "
-                   "--speed is then the cruise speed; default from config: none)")
+                   '--speed is then the cruise speed; default from config: none)')
     p.add_argument('--reverse', action='store_true', default=None,
-                   help="run the route from its end to its beginning")
+                   help='run the route from its end to its beginning')
     p.add_argument('--route-start', type=float, metavar='M', help='where the run departs, in '
                    'm along the route from its first position (default: its beginning in '
                    'the direction of travel)')
     p.add_argument('--stops', metavar='M1,M2,...', help='stations in m along the route '
-                   "where the train stops (default from config: none)")
+                   'where the train stops (default from config: none)')
     p.add_argument('--dwell', type=float, metavar='S', help='seconds standing at each stop '
                    '(default from config: 120)')
     p.add_argument('--acceleration', type=float, metavar='M/S2', help='starting acceleration '

@@ -165,7 +165,7 @@ ROUTE_OPTIONS = {'route': 'route', 'reverse': 'route_reversed', 'route_start': '
 
 def route_settings(config: Config, args: argparse.Namespace):
     """
-    The run's route settings (``pipeline.route.RouteSettings``): the options over the config.
+    Return the run's route settings (``pipeline.route.RouteSettings``), options over config.
 
     Each value checked by its parameter's rule and named by its option; an option that only
     a route uses, given without one, is an error.
@@ -192,7 +192,7 @@ def route_settings(config: Config, args: argparse.Namespace):
 
 
 def route_text(route: Any, motion: Any) -> str:
-    """What a summary's first line adds for a route or rough sections ('' for neither)."""
+    """Return what a summary's first line adds for a route or rough sections ('': neither)."""
     text = ''
     if motion is not None:
         stops = len(motion.profile.stops)

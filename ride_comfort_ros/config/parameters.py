@@ -128,7 +128,7 @@ class ParameterSpec:
 
     def _check_list(self, value: Any, label: str) -> list:
         """
-        A list of numbers (``floats``) or of ``START:END:FACTOR`` sections; '' is none.
+        Return a list of numbers (``floats``) or of ``START:END:FACTOR`` sections ('': none).
 
         Either as a list or as one comma-separated string (what a ROS string parameter, a
         launch argument or a command-line option carries). Each number follows ``rule``
@@ -302,7 +302,7 @@ ROUTE_PARAMETERS: tuple[ParameterSpec, ...] = (
     S('acceleration', 'm/s^2', 'starting acceleration, up to the cruise speed_kmh',
       bounds=(0.05, 1.5), why=TRAIN),
     S('deceleration', 'm/s^2', 'braking rate to a stop', bounds=(0.05, 1.5), why=TRAIN),
-    S('rough_sections', 'm', "sections START_M:END_M:FACTOR (route coordinates) where the "
+    S('rough_sections', 'm', 'sections START_M:END_M:FACTOR (route coordinates) where the '
       "roughness A is FACTOR times the track's ('': none; a list, or one comma-separated "
       'string)', kind='sections', rule='non_negative'),
     S('gnss_rate', 'Hz', 'GNSS fixes per second of data, on a route', bounds=(0.1, 50.0),

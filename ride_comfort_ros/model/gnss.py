@@ -99,12 +99,12 @@ class GnssReceiver:
 
     def fixes(self, first_sample: int, end_sample: int) -> Fixes:
         """Every fix taken at samples ``first_sample`` <= k < ``end_sample``, in order."""
-        j = []
+        taken = []
         while self._sample_of(np.array(self._next)) < end_sample:
             if self._sample_of(np.array(self._next)) >= first_sample:
-                j.append(self._next)
+                taken.append(self._next)
             self._next += 1
-        j = np.array(j, dtype=np.int64)
+        j = np.array(taken, dtype=np.int64)
         while self._first + len(self._noise) < self._next:
             self._draw()
         unit = self._noise[j - self._first] if len(j) else np.empty((0, 3))

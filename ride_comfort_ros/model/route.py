@@ -160,7 +160,7 @@ class Route:
 
 def _default_positions() -> list[list[float]]:
     """
-    The package's default route: a fictitious 500-km line, one position per km.
+    Return the package's default route: a fictitious 500-km line, one position per km.
 
     It starts at 10.0 E, 50.0 N and heads north-east (45 degrees), its heading swinging
     +-20 degrees over 40 km (curves of ~10 km radius at the most, fit for 250 km/h), its
@@ -318,7 +318,7 @@ def plan(route: Route, cruise_speed: float, acceleration: float, deceleration: f
          stops: Sequence[float], dwell: float, reverse: bool = False,
          start: float | None = None) -> RouteMotion:
     """
-    The run along ``route``: stops given in route coordinates (m), served when ahead.
+    Return the run along ``route``: stops given in route coordinates (m), served when ahead.
 
     ``start`` (m, route coordinate) defaults to the route's beginning in the direction of
     travel (its end when ``reverse``); the terminus is the route's other end. A stop behind

@@ -45,7 +45,7 @@ class SimulationChunk:
     irregularity: np.ndarray       # (n, 4) m, under axles 1..4
     irregularity_rate: np.ndarray  # (n, 4) m/s
     carbody: CarbodyOutputs        # (n, points) each
-    speed: np.ndarray | None = None   # (n,) m/s, the running speed at each sample
+    speed: np.ndarray              # (n,) m/s, the running speed at each sample
 
 
 class TrackVehicleSimulation:

@@ -24,6 +24,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import expm, solve_continuous_lyapunov
 from scipy.signal import lfilter
 
@@ -209,7 +210,8 @@ class AxleTrackInput:
 
     The profile is generated for unit roughness and scaled by ``sqrt(A)`` (and by the rough
     ``sections``' factor, ``section_map``: positions in m of track from where the carbody
-    centre is at the first recorded sample) as a function of position; a change of roughness ramps the scale over ``ROUGHNESS_RAMP`` metres of track
+    centre is at the first recorded sample) as a function of position; a change of
+    roughness ramps the scale over ``ROUGHNESS_RAMP`` metres of track
     starting ahead of the leading axle, so every axle meets the change at the same place
     and the profile stays continuous.
     """
@@ -333,7 +335,7 @@ class ScaleMap:
     Breakpoints ``at`` (m, increasing) with ``values`` (1); constant beyond the ends.
     """
 
-    def __init__(self, at: Sequence[float], values: Sequence[float]):
+    def __init__(self, at: ArrayLike, values: ArrayLike):
         self.at = np.asarray(at, dtype=float)
         self.values = np.asarray(values, dtype=float)
         if len(self.at) != len(self.values) or len(self.at) < 1 or np.any(np.diff(self.at) < 0):
@@ -356,7 +358,7 @@ class ScaleMap:
         return scale, np.where(inside, slope[i], 0.0)
 
     def changed(self, at: float, direction: int, value: float, ramp: float) -> 'ScaleMap':
-        """This map behind ``at`` (travelling ``direction``), ramping to ``value`` ahead."""
+        """Return this map behind ``at`` (travelling ``direction``), ramping to ``value`` ahead."""
         current = float(np.interp(at, self.at, self.values))
         if direction > 0:
             keep = self.at < at
@@ -372,7 +374,7 @@ SECTION_RAMP = 20.0    # m over which a rough section's amplitude factor ramps, 
 
 def section_map(sections: Sequence[tuple[float, float, float]]) -> ScaleMap | None:
     """
-    The amplitude factor of rough sections ``(start, end, factor)`` (m, m, 1), or None.
+    Return the amplitude factor of rough sections ``(start, end, factor)`` (m, m, 1), or None.
 
     A section multiplies the roughness A by ``factor`` (the amplitude by its square root)
     from ``start`` to ``end``, with a linear ramp of the amplitude over ``SECTION_RAMP`` m
@@ -425,7 +427,7 @@ class RouteTrackInput:
         self._preroll = int(preroll)
         self._sample = 0
 
-    def times(self, k: np.ndarray) -> np.ndarray:
+    def times(self, k: ArrayLike) -> np.ndarray:
         """Time (s, 0 at the first recorded sample) of samples ``k`` counted from the preroll."""
         return (np.asarray(k, dtype=np.float64) - self._preroll) / self.sample_rate
 

@@ -30,9 +30,8 @@ from __future__ import annotations
 import sys
 import time
 
-import numpy as np
-
 from geometry_msgs.msg import TwistStamped
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy

@@ -13,9 +13,10 @@
 # limitations under the License.
 
 """
-A run's route from its parameters (``config.parameters.ROUTE_PARAMETERS``), for ``simulate``,
-``run`` and the simulator node alike: the motion, the rough sections, the GNSS receiver and
-what the bag's provenance says of them.
+A run's route from its parameters (``config.parameters.ROUTE_PARAMETERS``).
+
+For ``simulate``, ``run`` and the simulator node alike: the motion, the rough sections, the
+GNSS receiver and what the bag's provenance says of them.
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ from typing import Any, Mapping
 from ..config.parameters import ROUTE_PARAMETERS
 from ..errors import ParameterError
 from ..model.gnss import GnssReceiver
-from ..model.route import DEFAULT_ROUTE, default_route, plan, Route, route_from_geojson, RouteMotion
+from ..model.route import (DEFAULT_ROUTE, default_route, plan, Route, route_from_geojson,
+                           RouteMotion)
 from ..model.track import ScaleMap, section_map, SECTION_RAMP
 
 NAMES = tuple(s.name for s in ROUTE_PARAMETERS)
@@ -72,7 +74,7 @@ class RouteSettings:
         return default_route() if self.route == DEFAULT_ROUTE else route_from_geojson(self.route)
 
     def motion(self, route: Route, cruise_speed: float) -> RouteMotion:
-        """The run along ``route`` at ``cruise_speed`` (m/s)."""
+        """Return the run along ``route`` at ``cruise_speed`` (m/s)."""
         if not cruise_speed > 0:
             raise ParameterError('speed 0: a route needs a cruise speed above 0 km/h')
         return plan(route, cruise_speed, self.acceleration, self.deceleration, self.stops,
@@ -106,7 +108,7 @@ class RouteSettings:
         return out
 
     def parameters(self) -> dict[str, Any]:
-        """The node's ROS parameters for these settings (lists as strings)."""
+        """Return the node's ROS parameters for these settings (lists as strings)."""
         from ..config.parameters import SPECS
         return {n: SPECS[n].text(getattr(self, n)) for n in NAMES
                 if getattr(self, n) is not None}
