@@ -112,10 +112,14 @@ def test_a_stop_stands_still_for_its_dwell_and_the_vibration_dies_away(with_a_st
 
 
 def test_the_route_length_is_the_wgs84_arc(vehicle):
-    # along a meridian the length is the integral of the meridian radius: an independent
-    # closed form (scipy's quad) against the route's piecewise sum
+    # along a meridian the length is the integral of WGS84's meridian radius
+    # a (1 - e^2) / (1 - e^2 sin^2 phi)^1.5, written here from the ellipsoid's defining
+    # constants and integrated by scipy's quad: independent of the route's piecewise sum
     route = Route.from_positions('meridian', [[10.0, 50.0], [10.0, 50.2], [10.0, 50.5, 80.0]])
-    arc, _ = quad(lambda phi: radii(np.degrees(phi))[0], np.radians(50.0), np.radians(50.5))
+    a, f = 6378137.0, 1 / 298.257223563
+    e2 = f * (2 - f)
+    arc, _ = quad(lambda phi: a * (1 - e2) / (1 - e2 * np.sin(phi) ** 2) ** 1.5,
+                  np.radians(50.0), np.radians(50.5))
     assert abs(route.length - arc) < 1e-3
     assert route.locate(np.array([route.length]))[2] == 80.0
     # the default route: 500 pieces of 1 km each, stepped with the same radii
