@@ -71,6 +71,12 @@ the root (``resolve``).
 * ``/vehicle/speed`` (geometry_msgs/msg/TwistStamped), frame ``carbody``, 10 Hz of data:
   the running speed in ``twist.linear.x`` (m/s, forward positive), the rest zero.
   ``identify`` and the estimator read it (any publisher of this type and meaning will do).
+  On a route it follows the speed profile (0 at a standstill).
+* ``/vehicle/gnss/fix`` (sensor_msgs/msg/NavSatFix), frame ``gnss``, on a route only, at
+  ``gnss_rate`` Hz of data: the antenna (carbody centre) position with the receiver's
+  noise, latitude and longitude in degrees WGS84, altitude in m; ``status.status`` 0
+  (STATUS_FIX), ``status.service`` 1 (GPS), ``position_covariance`` the diagonal east,
+  north, up of the noise (m^2), ``position_covariance_type`` 2 (DIAGONAL_KNOWN).
 * ``/vehicle/condition`` (std_msgs/msg/String, transient local): the estimator's latest
   identification as one JSON object, the ``identify --json`` contract.
 """
@@ -199,6 +205,7 @@ def package_topics(points, seats=()) -> dict[str, tuple[str, str]]:
                    DIAGNOSTICS_TOPIC: (DIAGNOSTICS_TYPE, RELIABLE),
                    CLOCK_TOPIC: (CLOCK_TYPE, RELIABLE),
                    SPEED_TOPIC: (SPEED_TYPE, RELIABLE),
+                   GNSS_TOPIC: (NAVSAT_TYPE, RELIABLE),
                    CONDITION_TOPIC: (STRING_TYPE, LATCHED)})
     for topic in (point_comfort_topic, point_methods_topic, point_cc_topic,
                   point_located_topic):
