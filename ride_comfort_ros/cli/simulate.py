@@ -21,7 +21,7 @@ import argparse
 import sys
 
 from . import estimator_inputs, options, ride_inputs
-from .common import interrupted, print_summary, print_warnings
+from .common import interrupted, print_running, print_summary, print_warnings
 from ..config.parameters import load_config, SIMULATOR_NODE
 from ..errors import ParameterError
 from ..interface import provenance
@@ -72,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
                   + ride_inputs.route_text(route, motion) + f', track {label}, '
                   f'seed {seed}, {sample_rate:g} Hz, weighting {weighting}',
                   record.summary, record.points)
+    if motion is not None or record.running.get('excluded'):   # a constant run: all ran
+        print_running(record.running)
     print_warnings(record.warnings, sys.stderr)
     return interrupted(record, f'after {record.duration:g} of {duration:g} s simulated; bag '
                        f'{args.out} closed with its {record.messages_written} messages')

@@ -28,7 +28,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .records import (add_summary, closing, ComfortOutputs, ComfortRecord, conclude,
-                      EstimatorSettings, measured_spectra, START_NS)
+                      conclude_running, EstimatorSettings, measured_spectra, START_NS)
 from .route import RouteSettings
 from .. import interrupts
 from ..bags.writer import BagWriter, DEFAULT_COMPRESSION
@@ -44,6 +44,8 @@ from ..model.simulation import TrackVehicleSimulation
 from ..model.track import OMEGA_C, OMEGA_R
 from ..model.vehicle import POINT_NAMES
 from ..model.vehicle_parameters import VehicleParameters
+from ..ride.located import RideTrack
+from ..ride.running import end_of_input, make_judge
 
 
 def _progress(done: float, total: float, width: int = 40) -> None:
@@ -80,8 +82,14 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                                      motion=motion, sections=route.sections)
     receiver = route.receiver(motion, sample_rate, seed) if motion is not None else None
     points = list(POINT_NAMES)
-    monitor = estimator.monitor(points)
+    # the running rule on the simulated speed (and fixes), as replay reads them from the bag
     record = ComfortRecord(points)
+    record.sources = {'speed': {'topic': SPEED_TOPIC, 'type': SPEED_TYPE}}
+    if receiver is not None:
+        record.sources['gnss'] = {'topic': GNSS_TOPIC, 'type': NAVSAT_TYPE}
+    ride = RideTrack(speed_from_gnss=False)
+    judge, _ = make_judge(estimator.running, ride, True, estimator.min_speed)
+    monitor = estimator.monitor(points, judge=judge)
     predicted = predict(sim.model, speed, roughness, estimator.weighting).n_mv[0, 0]
     encoders = [ImuEncoder(p) for p in points]
     track = TrackEncoder()
@@ -105,6 +113,14 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                 n = min(chunk, total - done)
                 with interrupts.held():     # as above: lfilter could mask the signal
                     c = sim.step(n)
+                # the speed and fixes first: the blocks this chunk closes are judged on them
+                stamps = speed_stamps(c.stamps_ns, START_NS)
+                speeds = c.speed[np.searchsorted(c.stamps_ns, stamps)]
+                for stamp, v in zip(stamps, speeds):
+                    writer.write(SPEED_TOPIC, stamp, speed_message(stamp, v))
+                ride.add_speed(np.asarray(stamps, np.int64), speeds)
+                if receiver is not None:
+                    write_fixes(writer, receiver, sim, done, done + n, ride)
                 for i, p in enumerate(points):
                     samples = imu_samples(c.carbody, i)
                     rows = encoders[i].encode(c.stamps_ns, samples)
@@ -115,11 +131,6 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                     outputs.add(result.updates, result.continuous)
                 writer.write_rows(TRACK_TOPIC, c.stamps_ns,
                                   track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
-                stamps = speed_stamps(c.stamps_ns, START_NS)
-                for stamp, v in zip(stamps, c.speed[np.searchsorted(c.stamps_ns, stamps)]):
-                    writer.write(SPEED_TOPIC, stamp, speed_message(stamp, v))
-                if receiver is not None:
-                    write_fixes(writer, receiver, sim, done, done + n)
                 done += n
                 progress(done / sample_rate, duration)
         except KeyboardInterrupt as exc:     # evaluate and close what was simulated
@@ -127,6 +138,8 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         record.duration = done / sample_rate
         # from here a signal is held: the evaluation and the bag are completed first
         with interrupts.held():
+            ride.finish()
+            end_of_input(judge)
             result = monitor.finish()
             record.add(result)
             outputs.add(sorted(result.updates, key=lambda u: (u.stamp_ns, u.point)),
@@ -136,20 +149,25 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
             writer.close()
     record.interrupted = record.interrupted or interrupts.take()
     record.messages_written = writer.count
+    record.track, record.first_stamp = ride, START_NS
     conclude(record, monitor, estimator)
+    conclude_running(record, monitor, judge, estimator)
     record.warnings += closing(writer)
     record.summary['predicted'] = dict(zip(points, map(float, predicted)))
     return record
 
 
 def write_fixes(writer: BagWriter, receiver: GnssReceiver, sim: TrackVehicleSimulation,
-                first: int, end: int) -> None:
-    """Write the GNSS fixes taken at samples ``first`` <= k < ``end`` of ``sim``."""
+                first: int, end: int, ride: RideTrack | None = None) -> None:
+    """Write the GNSS fixes taken at samples ``first`` <= k < ``end`` of ``sim`` (to ``ride``)."""
     fixes = receiver.fixes(first, end)
-    for stamp, lat, lon, alt in zip(sim.stamps_ns(fixes.samples), fixes.latitude,
-                                    fixes.longitude, fixes.altitude):
+    stamps = sim.stamps_ns(fixes.samples)
+    for stamp, lat, lon, alt in zip(stamps, fixes.latitude, fixes.longitude, fixes.altitude):
         writer.write(GNSS_TOPIC, int(stamp),
                      gnss_message(int(stamp), lat, lon, alt, receiver.covariance))
+    if ride is not None and len(stamps):
+        ride.add_fixes(np.asarray(stamps, np.int64), fixes.latitude, fixes.longitude,
+                       np.zeros(len(stamps), np.int8))
 
 
 def ride_spectra(vehicle: VehicleParameters, speed: float, roughness: float, seed: int,
