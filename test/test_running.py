@@ -234,3 +234,60 @@ def test_a_sample_below_the_threshold_makes_a_standstill():
     speeds[33] = 1.0             # one sample at 3.6 km/h inside the block [2.5, 5) s
     assert block_verdict(stamps, speeds, 25 * NS // 10, 5 * NS, 10 / 3.6) == STANDSTILL
     assert block_verdict(stamps, speeds, 0, 25 * NS // 10, 10 / 3.6) == RUNNING
+
+
+@pytest.fixture(scope='module')
+def route_with_a_stop(tmp_path_factory):
+    # the simulator's route: 100 km/h, a 60-s stop at 2 km; the IMUs are noiseless, so at
+    # the stop the weighted levels decay towards nothing (the rule's floor holds them)
+    bag = tmp_path_factory.mktemp('route') / 'stop'
+    assert main(['simulate', '--speed', '100', '--duration', '200', '--route', 'default',
+                 '--stops', '2000', '--dwell', '60', '--out', str(bag)]) == 0
+    return bag
+
+
+def test_the_simulators_stop_is_found_by_the_speed_and_by_the_vibration(route_with_a_stop,
+                                                                        capsys):
+    capsys.readouterr()
+    by_speed = replay_json_points(capsys, route_with_a_stop)
+    by_vibration = replay_json_points(capsys, route_with_a_stop, '--speed-topic', 'none',
+                                      '--gnss-topic', 'none')
+    assert by_speed['running']['rule'] == 'speed'
+    assert by_vibration['running']['rule'] == 'vibration'
+    speed_stop = _seconds(by_speed['running']['excluded']['standstill'])
+    vibration_stop = _seconds(by_vibration['running']['excluded']['standstill_vibration'])
+    # the blocks the vehicle stood still over the whole of (speed 0 at every sample)
+    standing = _standing_blocks(route_with_a_stop)
+    assert len(standing) >= 10
+    # >= 95 % of them found from the vibration alone, and no block it excludes ran
+    assert len(standing & vibration_stop) >= 0.95 * len(standing)
+    assert vibration_stop <= speed_stop
+    # the speed rule excludes them all, and the slow approach and departure too
+    assert standing <= speed_stop
+
+
+def replay_json_points(capsys, bag, *options) -> dict:
+    code = main(['replay', str(bag), '--json', *options])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    return out
+
+
+def _seconds(excluded: dict) -> set[int]:
+    """The 5-s blocks (their start, s from the record's start) of an exclusion's intervals."""
+    return {int(s) for i in excluded['intervals'] for s in np.arange(i['start_s'], i['end_s'], 5)}
+
+
+def _standing_blocks(bag) -> set[int]:
+    from rosbags.highlevel import AnyReader
+    stamps, speeds = [], []
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == '/vehicle/speed']
+        for conn, _, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            stamps.append(m.header.stamp.sec + m.header.stamp.nanosec / 1e9)
+            speeds.append(m.twist.linear.x)
+    t = np.array(stamps) - 1000.0          # simulated time starts at 1000 s
+    v = np.array(speeds)
+    return {int(b) for b in range(0, int(t.max()) - 5, 5)
+            if np.all(v[(t >= b) & (t <= b + 5)] == 0.0)}

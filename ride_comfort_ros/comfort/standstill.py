@@ -31,8 +31,9 @@ The vibration rule (no speed source): a stop is told from the weighted signal al
   of freedom and its rms wanders by a factor of 5 over a 40-s stop; the three together are
   dominated by W_b's ~20-Hz band on z and wander by ~1.5.
 * The point's floor is its quietest second of the whole record, the sensor's noise at a
-  stop. A second is *quiet* when its level is within ``QUIET_FACTOR`` of the floor: every
-  axis has fallen to the noise.
+  stop, but no less than ``NOISE_FLOOR`` (a noiseless record, a simulation's, would
+  otherwise put it at its last decaying microvibration). A second is *quiet* when its
+  level is within ``QUIET_FACTOR`` of the floor: every axis has fallen to the noise.
 * The rule applies only where the running level is far above the floor: the median second
   at least ``RUNNING_FACTOR`` times it. A record without a stop has a floor
   that is its own quietest running second, within a few times its median, so nothing is
@@ -59,6 +60,9 @@ QUIET_FACTOR = 2.0        # a quiet second: within 2x the floor (noise wanders b
 RUNNING_FACTOR = 5.0      # the rule applies when the median second is >= 5x the floor
 QUIET_SECONDS = 3         # of a 5-s block's seconds: "most of a block"
 SECONDS_PER_BLOCK = 5     # the levels a block is split into (1 s each for 5-s blocks)
+# m/s^2: the floor's least value, the weighted noise of a good MEMS IMU (20 ug/sqrt(Hz)
+# over W_b's ~20-Hz band is ~0.9e-3); a phone's is several times more
+NOISE_FLOOR = 1e-3
 
 
 class Judge(Protocol):
@@ -125,7 +129,7 @@ class VibrationRule:
             # (m, parts): each second's magnitude over the three axes
             levels = np.sqrt((np.stack([blocks[int(e)] for e in ends]) ** 2).sum(axis=2))
             seconds = levels[np.isfinite(levels)]
-            floor = float(seconds.min())
+            floor = max(float(seconds.min()), NOISE_FLOOR)
             applies = bool(np.median(seconds) >= RUNNING_FACTOR * floor)
             self.applies[point] = applies
             quiet = (levels <= QUIET_FACTOR * floor).sum(axis=1) >= QUIET_SECONDS \
