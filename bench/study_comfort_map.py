@@ -110,7 +110,7 @@ def main() -> int:
     weak = ['--set', f'secondary_vertical_damping={0.7 * DAMPING:g}']
     for name, a, b in (('track', rough, rough), ('vehicle', [], weak)):
         got = fleet(name, work, route, args.runs, a, b)
-        cells = sorted(got['features'], key=lambda f: -(f['properties'].get('median_cc') or 0))
+        cells = sorted(got['features'], key=lambda f: -(f['properties'].get('cc_median') or 0))
         worst = cells[0]['properties'] if cells else {}
         print(f'== {name} fleet: {args.runs} runs simulated in {got["simulated_s"]:.0f} s, '
               f'evaluated in {got["fleet_s"]:.0f} s')

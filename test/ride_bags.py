@@ -107,6 +107,7 @@ def write_ride(path, schedule, fs=200.0, level=0.3, seed=0, speed=True, gnss=Fal
     (start s, end s): the samples in it left out and the later ones moved back by its
     length (the same samples without a stop; its speed and fixes are then not written).
     Messages are written in log-time order, all topics interleaved, as a recorder does.
+    ``imu_topic`` None: no Imu topic at all.
     """
     stamps, force = ride_force(schedule, fs, level, seed)
     if cut is not None:
@@ -117,7 +118,8 @@ def write_ride(path, schedule, fs=200.0, level=0.3, seed=0, speed=True, gnss=Fal
                           stamps - int((cut[1] - cut[0]) * NS), stamps)
         schedule = [(sum(s for s, _ in schedule) - (cut[1] - cut[0]), schedule[0][1])]
     seconds = (stamps[-1] - START_NS) / NS
-    rows = [(int(s), 0, imu_payload(int(s), f)) for s, f in zip(stamps.tolist(), force.tolist())]
+    rows = [(int(s), 0, imu_payload(int(s), f)) for s, f in zip(stamps.tolist(), force.tolist())
+            ] if imu_topic is not None else []
     if speed:
         t = np.arange(0.05, seconds, 0.1)
         v = schedule_speed(schedule, t)
@@ -132,7 +134,8 @@ def write_ride(path, schedule, fs=200.0, level=0.3, seed=0, speed=True, gnss=Fal
         rows += [(s, 2, fix_payload(s, la, lo, st)) for s, la, lo, st in fixes]
     rows.sort(key=lambda r: (r[0], r[1]))
     with Writer(path, version=9) as writer:
-        conns = [writer.add_connection(imu_topic, 'sensor_msgs/msg/Imu', typestore=STORE)]
+        conns = [writer.add_connection(imu_topic, 'sensor_msgs/msg/Imu', typestore=STORE)
+                 if imu_topic is not None else None]
         if speed:
             conns.append(writer.add_connection('/speed', 'geometry_msgs/msg/TwistStamped',
                                                typestore=STORE))

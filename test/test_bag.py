@@ -193,7 +193,7 @@ def test_replay_out_dir(simulated, tmp_path, capsys):
     # each block's Cc, why it did not count (a standstill), and where and how fast it was
     assert lines[0].endswith(',cc_x,cc_y,cc_z,excluded,lat,lon,distance_m,speed_kmh')
     cc = (tmp_path / 'comfort_cc.csv').read_text().splitlines()
-    assert cc[0] == 'stamp_s,point,cc_x,cc_y,cc_z,lat,lon,distance_m,speed_kmh' and \
+    assert cc[0] == 'stamp_s,point,cc_x,cc_y,cc_z,excluded,lat,lon,distance_m,speed_kmh' and \
         len(cc) == 1 + 3 * 70
     assert (tmp_path / 'comfort_series.png').stat().st_size > 20_000
     with Reader(tmp_path / 'comfort_bag') as reader:

@@ -102,10 +102,14 @@ def test_a_vehicle_poor_everywhere_is_a_vehicle_fault(weak_vehicle):
 
 
 def test_a_small_difference_is_no_vehicle_fault():
-    # silence beats a false alarm: 10 % above the others everywhere is reported, not called
+    # silence beats a false alarm: 4 % above the others everywhere (less than a weak
+    # damper's 10 %, about what a car's load does) is reported, not called; 10 % is called
+    cmap = comfort_map(fleet(rough_factor=1.0, vehicle_factor={'B': 1.04}, seed=2))
+    calls = {v.vehicle: v for v in cmap.vehicles}
+    assert not calls['B'].fault and 1.0 < calls['B'].median_ratio < 1.08
     cmap = comfort_map(fleet(rough_factor=1.0, vehicle_factor={'B': 1.1}, seed=2))
     calls = {v.vehicle: v for v in cmap.vehicles}
-    assert not calls['B'].fault and 1.05 < calls['B'].median_ratio < 1.2
+    assert calls['B'].fault and 1.08 < calls['B'].median_ratio < 1.15
 
 
 def test_vehicles_at_different_speeds_are_not_compared():
@@ -334,16 +338,14 @@ def test_the_located_table_may_come_as_columns(rough):
     assert geojson(again) == geojson(cmap)
 
 
-def test_report_of_one_run_gets_its_map_when_located_seconds_are_there(
-        tmp_path, capsys, monkeypatch):
-    # report: the page's map section and the two files beside it (the located seconds come
-    # from the record once it has them: here put in its place); without them the page is
-    # test_report's, unchanged
-    import ride_comfort_ros.cli.report as report
+def test_report_of_one_run_gets_its_map_when_located_seconds_are_there(tmp_path, capsys):
+    # report: a run with GNSS (the simulator's route) gets the page's map section and the
+    # two files beside it, from its own located seconds (pipeline.records.located_seconds,
+    # the columns fleet writes); without GNSS the page is test_report's, unchanged
     bag = tmp_path / 'run'
-    assert main(['simulate', '--speed', '200', '--duration', '10', '--out', str(bag)]) == 0
+    assert main(['simulate', '--speed', '200', '--duration', '60', '--route', 'default',
+                 '--out', str(bag)]) == 0
     capsys.readouterr()
-    monkeypatch.setattr(report, '_located', lambda record: fleet(runs=1))
     assert main(['report', str(bag), '--out', str(tmp_path / 'mapped')]) in (0, 3)
     printed = capsys.readouterr().out.split()
     assert sorted(p.split('/')[-1] for p in printed) == \

@@ -160,12 +160,28 @@ def test_gnss_gives_the_speed_and_the_place(tmp_path, capsys):
     speed = column('speed_kmh')
     cruise = (t >= 10) & (t <= 50)
     assert np.abs(speed[cruise] - 100.0).max() < 5.0      # 0.6 m/s slope noise: 4 sigma
+    # the CSVs mark what did not count: the stop's blocks, and every Cc second in them
+    marked = t[np.array([r[col['excluded']] == 'standstill' for r in rows])]
+    assert marked.min() == stop[0]['start_s'] + 5 and marked.max() == stop[0]['end_s']
+    cc = [r.split(',') for r in (out_dir / 'comfort_cc.csv').read_text().splitlines()]
+    cc_t = np.array([float(r[0]) for r in cc[1:]]) - START_NS / NS
+    cc_marked = cc_t[np.array([r[cc[0].index('excluded')] == 'standstill' for r in cc[1:]])]
+    assert cc_marked.min() == stop[0]['start_s'] + 1 and cc_marked.max() == stop[0]['end_s']
+    assert len(cc_marked) == stop[0]['end_s'] - stop[0]['start_s']
     distance = column('distance_m')
     # the distance integrates the fixes' speed, whose noise adds ~1 m/s at the stop: 43 m
     # over its 40 s here, so within 60 m
     assert distance[t == 150][0] == pytest.approx(distance_of(STOPPING, np.array([150.0]))[0]
                                                   - distance_of(STOPPING, np.array([0.5]))[0],
                                                   abs=60.0)
+
+
+def test_a_bag_with_gnss_but_no_imu_is_refused_in_one_line(tmp_path, capsys):
+    bag = write_ride(tmp_path / 'gnss', [(20, 100.0)], speed=True, gnss=True, imu_topic=None)
+    code = main(['replay', str(bag), '--topics', '/imu'])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and 'none of the IMU topics /imu' in err[0] and \
+        'sensor_msgs/msg/Imu topics: none' in err[0]
 
 
 def test_bad_fixes_are_dropped_and_counted_never_a_position():
@@ -291,3 +307,21 @@ def _standing_blocks(bag) -> set[int]:
     v = np.array(speeds)
     return {int(b) for b in range(0, int(t.max()) - 5, 5)
             if np.all(v[(t >= b) & (t <= b + 5)] == 0.0)}
+
+
+def test_the_report_page_says_which_blocks_counted(route_with_a_stop, tmp_path, capsys):
+    # the report: the rule, its sources, the stop's interval and N_MV per speed class, the
+    # same numbers as replay --json's running object
+    out = replay_json_points(capsys, route_with_a_stop)
+    assert main(['report', str(route_with_a_stop), '--out', str(tmp_path / 'page')]) == 0
+    page = (tmp_path / 'page' / 'report.html').read_text()
+    section = page.split('<h2>Running: which blocks counted</h2>')[1].split('<h2>')[0]
+    stop = out['running']['excluded']['standstill']
+    assert 'the speed rule: above 10 km/h' in section and '/vehicle/gnss/fix' in section
+    assert ', '.join(f"{i['start_s']:.0f}–{i['end_s']:.0f} s" for i in stop['intervals']) \
+        in section
+    classes = out['running']['speed_classes']
+    assert len(classes) >= 3 and section.count('<tr>') >= 1 + len(classes)
+    top = classes[-1]
+    assert f"{top['from_kmh']:g}–{top['to_kmh']:g}" in section
+    assert f"{top['n_mv_en12299']['centre']:.3f}" in section

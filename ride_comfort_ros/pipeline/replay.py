@@ -107,8 +107,8 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
                 interrupts.check()
                 if topic not in chosen:
                     if topic in ride.topics:    # the speed and positions, as they come
-                        ride.add(topic, payloads, encoding)
-                        with interrupts.held():
+                        with interrupts.held():     # the track is never left half-fed
+                            ride.add(topic, payloads, encoding)
                             record.add(monitor.release())
                     if topic in keep:           # read along, kept as they are
                         record.kept.setdefault(topic, []).extend(payloads)

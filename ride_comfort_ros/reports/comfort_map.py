@@ -98,8 +98,12 @@ class MapSettings:
     gap_s: float = 3.0
     # a cell is poor in a run at this many times the run's own median over the line: on a
     # homogeneous simulated track the 200-m cells' |Cc| reach 1.30 x their median at P99
-    # and 1.41 x at most, and a comfort class spans a factor of two in N_MV
-    poor_ratio: float = 1.5
+    # and 1.41 x at most in one run; every run over a line sees the same track, so its
+    # roughest natural stretch is poor in all of them alike: on the 20-km line of
+    # bench/study_comfort_map.py 1.48 x (cell 52 of 100, 6 of 10 runs above 1.5 x, in both
+    # fleets), where a 300-m section of 6 x the roughness reaches 2.56 x and its two
+    # neighbouring cells 1.8 x
+    poor_ratio: float = 1.75
     # a run covering fewer cells has no typical level of its own: left out of the calls
     min_run_cells: int = 10
     # track fault: poor in at least this share of the runs over the cell ...
@@ -111,10 +115,14 @@ class MapSettings:
     track_min_vehicles: int = 2
     # vehicle fault: the median over the shared cells of (this vehicle's median / the other
     # vehicles' median in the cell) at least this ...
-    vehicle_ratio: float = 1.2
+    # (the model: a 30 % weaker secondary damper raises the pooled |Cc| by 10 %, and
+    # bench/study_comfort_map.py measures 1.10 x, above the others in 98 % of 100 cells;
+    # 10 % more carbody mass, a full car, lowers it by 6 % at the centre and 1 % above the
+    # bogies, and two healthy cars differ by 1.00 x; vehicles of one type are assumed) ...
+    vehicle_ratio: float = 1.08
     # ... and this vehicle above the others in at least this share of the shared cells
-    # ("everywhere", not a few places) ...
-    vehicle_share: float = 0.75
+    # ("everywhere", not a few places: by chance alone 90 % of 10 cells is p = 0.01) ...
+    vehicle_share: float = 0.9
     # ... each vehicle compared with at least this many runs ...
     vehicle_min_runs: int = 2
     # ... over at least this many shared cells

@@ -313,11 +313,17 @@ def write_rolling(record, out: Path) -> list[Path]:
     path_cc = out / 'comfort_cc.csv'
     with path_cc.open('w', newline='') as handle:
         writer = csv.writer(handle)
-        writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z', *PLACE_COLUMNS])
+        writer.writerow(['stamp_s', 'point', 'cc_x', 'cc_y', 'cc_z', 'excluded',
+                         *PLACE_COLUMNS])
         place = _places(record, continuous.column('stamp_ns'))
+        # a second is marked as its block is: the block ending at or after it
+        block_ns = next(iter(getattr(record, 'histories', {}).values()), None)
+        width = block_ns.block_ns if block_ns is not None else 1
+        why = {p: iter(exclusions(record, p, -(-continuous.column('stamp_ns', p) // width)
+                                  * width)) for p in continuous.names}
         for i, c in enumerate(continuous):
             writer.writerow([f'{c.stamp_ns / 1e9:.3f}', c.point, *(f'{v:.6f}' for v in c.cc),
-                             *place[i]])
+                             next(why[c.point]), *place[i]])
     return [path_csv, path_cc, save(rolling_figure(record), out / 'comfort_series.png')]
 
 

@@ -266,6 +266,42 @@ def map_section(located: Any, out_dir: Path,
     return '\n'.join(map_outputs.html_parts(cmap, uri, _table)), written
 
 
+def running_section(running: dict) -> list[str]:
+    """Which blocks counted (the running rule), what it excluded, N_MV per speed class."""
+    if not running:
+        return []
+    rule = {'speed': f"the speed rule: above {running['min_speed_kmh']:g} km/h over the "
+                     'whole block',
+            'vibration': 'the vibration rule (no speed source): standstills taken from the '
+                         'signal',
+            'all': 'every block (--running all)'}[running['rule']]
+    sources = ', '.join(f"{kind} {s['topic']} ({s['type']})"
+                        for kind, s in running.get('sources', {}).items()) or 'none'
+    parts = ['<h2>Running: which blocks counted</h2>',
+             f"<p>{html.escape(rule)}. Sources: {html.escape(sources)}. "
+             f"{running['running_seconds']:g} s running, {running['excluded_seconds']:g} s "
+             'excluded.</p>']
+    rows = [[name, f"{e['seconds']:g}", ', '.join(f"{i['start_s']:.0f}–{i['end_s']:.0f} s"
+                                                 for i in e['intervals'])]
+            for name, e in running['excluded'].items()]
+    if rows:
+        parts.append(_table(('excluded', 'seconds', 'intervals (from the first sample)'),
+                            rows, 'running'))
+    classes = running.get('speed_classes', [])
+    if classes:
+        points = list(classes[0]['n_mv_en12299'])
+        parts.append('<h3>N_MV by speed class</h3>' + _table(
+            ['speed [km/h]'] + [f'N_MV {p}' for p in points] + ['blocks'],
+            [[f"{c['from_kmh']:g}–{c['to_kmh']:g}"]
+             + [_value(c['n_mv_en12299'][p]) for p in points]
+             + [max(c['valid_blocks'].values())] for c in classes], 'speeds'))
+        parts.append('<p class="note">EN 12299 standard method over the valid blocks whose '
+                     'mean speed lies in each class (short classes are no 5-min N_MV).</p>')
+    parts.append('<p class="note">EN 12299 evaluates a running vehicle: a block at a stop '
+                 'counts in no method (docs/running.md).</p>')
+    return parts
+
+
 def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, Any],
            no_prediction: str = '', sections: Sequence[str] = ()) -> str:
     """Return the page as one string (``sections``: HTML added before the warnings)."""
@@ -280,6 +316,7 @@ def render(record, bag: str, prediction: Prediction | None, metadata: dict[str, 
                  '× the W_b-weighted vertical rms (Gaussian). Classes: Table 1 (below 1 very '
                  'good, 1–2 good, 2–4 acceptable, 4–5 poor, above 5 very poor).</p>')
     parts += _methods_section(record)
+    parts += running_section(getattr(record, 'running', {}))
     parts.append('<h2>N_MV and Cc against time</h2>')
     if len(record.updates):
         parts.append(f'<img alt="N_MV and Cc against time" src="{_png(rolling_figure(record))}">')
