@@ -278,11 +278,11 @@ def running_section(running: dict) -> list[str]:
     sources = ', '.join(f"{kind} {s['topic']} ({s['type']})"
                         for kind, s in running.get('sources', {}).items()) or 'none'
     parts = ['<h2>Running: which blocks counted</h2>',
-             f"<p>{html.escape(rule)}. Sources: {html.escape(sources)}. "
+             f'<p>{html.escape(rule)}. Sources: {html.escape(sources)}. '
              f"{running['running_seconds']:g} s running, {running['excluded_seconds']:g} s "
              'excluded.</p>']
-    rows = [[name, f"{e['seconds']:g}", ', '.join(f"{i['start_s']:.0f}–{i['end_s']:.0f} s"
-                                                 for i in e['intervals'])]
+    rows = [[name, f"{e['seconds']:g}",
+             ', '.join(f"{i['start_s']:.0f}–{i['end_s']:.0f} s" for i in e['intervals'])]
             for name, e in running['excluded'].items()]
     if rows:
         parts.append(_table(('excluded', 'seconds', 'intervals (from the first sample)'),
