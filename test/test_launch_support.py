@@ -38,16 +38,18 @@ def test_a_users_config_keeps_its_mounting_and_has_its_topics_recorded(tmp_path)
             '/comfort/methods', '/diagnostics', '/clock'} <= set(topics)
     assert len(topics) == len(set(topics))
     package = recorded_topics(str(default_config_path()))
-    # the former fixed list, /comfort/methods (issue 22) and each point's methods and Cc
-    assert len(package) == 22 and {'/comfort/rear/n_mv', '/comfort/methods',
-                                   '/comfort/rear/methods', '/comfort/rear/cc'} <= set(package)
+    # the former fixed list, /comfort/methods (issue 22), each point's methods and Cc, the
+    # GNSS fixes and each point's located N_MV (issue 28)
+    assert len(package) == 25 and {'/comfort/rear/n_mv', '/comfort/methods',
+                                   '/comfort/rear/methods', '/comfort/rear/cc',
+                                   '/vehicle/gnss/fix', '/comfort/rear/located'} <= set(package)
 
 
 def test_in_a_namespace_the_recorder_records_the_namespaced_topics_and_the_global_ones():
     # issue 20, 1: under namespace:=veh1 every topic moves with the nodes except
     # /diagnostics and /clock; an absolute imu topic of a user stays where it is
     topics = recorded_topics(str(default_config_path()), '/veh1')
-    assert len(topics) == 22
+    assert len(topics) == 25
     assert {'/veh1/carbody/centre/imu', '/veh1/comfort/n_mv', '/veh1/comfort/rear/n_mv',
             '/veh1/comfort/methods',
             '/veh1/track/irregularity', '/veh1/vehicle/speed', '/diagnostics',
@@ -92,7 +94,7 @@ def test_a_configs_seats_are_recorded_their_sensors_and_their_n_va(tmp_path):
     topics = recorded_topics(str(user), '/veh1')
     seat = {'/veh1/seat_a/pan', '/cab/back', '/veh1/comfort/seat/A/n_va'} | {
         f'/veh1/comfort/A/{point}/{kind}' for point in ('seat', 'backrest')
-        for kind in ('n_mv', 'methods', 'cc')}
+        for kind in ('n_mv', 'methods', 'cc', 'located')}
     assert set(topics) - set(recorded_topics(str(default_config_path()), '/veh1')) == seat
 
 
