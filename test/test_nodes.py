@@ -785,7 +785,10 @@ def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
     # the speed at each running block's end: 20 m/s (the blocks ending 1008 and 1011 end on
     # a step of it), the fixture has no GNSS, so no position
     assert {s: v['speed_kmh'] for s, v in live.items() if v['running'] == 1.0} == \
-        {s: pytest.approx(72.0) for s in range(1001, 1018) if not 1008 <= s <= 1011}
+        {s: pytest.approx(72.0) for s in range(1004, 1018) if not 1008 <= s <= 1011}
+    # the blocks of the filters' settling (3 s) were not judged: their data excluded them
+    assert [s for s, v in sorted(live.items()) if math.isnan(v['running'])] == \
+        [1001, 1002, 1003]
     assert all(math.isnan(v['lat']) and math.isnan(v['lon']) for v in live.values())
     # offline: the same samples and speeds through the same estimator and judge
     track = RideTrack(speed_from_gnss=False)

@@ -129,6 +129,22 @@ def excluded_at(rows: np.ndarray, stamps_ns) -> np.ndarray:
     return out
 
 
+def running_state(rows: np.ndarray, stamp_ns: int) -> float:
+    """
+    Whether the vehicle ran over the block ending at ``stamp_ns``: 1.0, 0.0 or NaN.
+
+    1 when the block counted, 0 when it was excluded because the vehicle stood, NaN when
+    it was not judged (its data excluded it first) or is not among ``rows``.
+    """
+    ends = rows['end_ns']
+    k = int(np.searchsorted(ends, stamp_ns))
+    if k >= len(ends) or ends[k] != stamp_ns:
+        return math.nan
+    if rows['excluded'][k]:
+        return 0.0
+    return 1.0 if rows['valid'][k] else math.nan
+
+
 def period_index(end_ns: np.ndarray, origin_ns: int, block_ns: int,
                  evaluation_blocks: int) -> np.ndarray:
     """Return the evaluation period (0, 1, ...) of each block end from ``origin_ns`` on."""

@@ -135,6 +135,8 @@ class ParameterSpec:
         launch argument or a command-line option carries). Each number follows ``rule``
         and ``bounds``; sections must not overlap with their ramps (``track.section_map``).
         """
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = [value]     # one stop given as '-p stops:=1000.0' arrives as a double
         items = [v.strip() for v in value.split(',')] if isinstance(value, str) else value
         if isinstance(items, (list, tuple)) and all(isinstance(v, str) for v in items):
             items = [v for v in items if v.strip()]

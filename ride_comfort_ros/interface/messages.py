@@ -149,11 +149,16 @@ def point_message(update: ComfortUpdate) -> Any:
     return named_values(update.stamp_ns, POINT_FIELDS, values)
 
 
-def located_message(update: ComfortUpdate, place: dict[str, float], counted: bool) -> Any:
-    """/comfort/<point>/located: an update's N_MV with its block's place (LOCATED_FIELDS)."""
+def located_message(update: ComfortUpdate, place: dict[str, float], running: float) -> Any:
+    """
+    /comfort/<point>/located: an update's N_MV with its block's place (LOCATED_FIELDS).
+
+    ``running``: 1 the block counted, 0 the vehicle stood, NaN not judged (its data
+    excluded it) (``comfort.history.running_state``).
+    """
     return named_values(update.stamp_ns, LOCATED_FIELDS,
                         (update.n_mv_en12299, place['lat'], place['lon'], place['distance_m'],
-                         place['speed_kmh'], 1.0 if counted else 0.0))
+                         place['speed_kmh'], running))
 
 
 def seat_values(update: SeatUpdate) -> tuple[float, ...]:

@@ -57,7 +57,8 @@ the root (``resolve``).
   beside ``/comfort/<point>/n_mv`` where the estimator reads a speed or GNSS source: ``name``
   = ``LOCATED_FIELDS`` in that fixed order: the rolling N_MV, the block end's latitude and
   longitude (deg WGS84; NaN without a fix), distance travelled (m) and speed (km/h), and
-  ``running`` (1 when the block counted, 0 when the vehicle stood: docs/running.md).
+  ``running`` (1 when the block counted, 0 when the vehicle stood, NaN when its data
+  excluded it first: docs/running.md).
 * ``/comfort/seat/<name>/n_va`` (sensor_msgs/msg/JointState), per seat (``seats``), stamped
   with the end of each block closed on its three sensors: ``name`` = ``SEAT_FIELDS`` in that
   fixed order (``n_va`` first, so ``position[0]``): EN 12299 N_VA over the last
@@ -125,7 +126,8 @@ METHOD_FIELDS = (('n_vd',) + tuple(f'{key}_{axis}' for key in ISO2631_FIELDS for
 POINT_FIELDS = COMFORT_FIELDS + ('valid_blocks',)
 # /comfort/seat/<name>/n_va: one seat's rolling N_VA, in this fixed order (``SeatUpdate``)
 # a block's place beside its comfort (/comfort/<point>/located): N_MV, where (deg WGS84,
-# m travelled), how fast (km/h), and 1 when the block counted, 0 when it did not (a stop)
+# m travelled), how fast (km/h), and 1 when the block counted, 0 when the vehicle stood,
+# NaN when it was not judged (its data excluded it first)
 LOCATED_FIELDS = ('n_mv_en12299', 'lat', 'lon', 'distance_m', 'speed_kmh', 'running')
 SEAT_FIELDS = ('n_va', 'a_zp95_floor', 'a_ya95', 'a_za95', 'a_xd95', 'valid_blocks',
                'warming_up')

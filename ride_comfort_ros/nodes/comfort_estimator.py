@@ -77,7 +77,7 @@ from .outbox import Outbox, PACE
 from .recorder import never_called, take_all
 from .runner import run
 from ..comfort.estimator import BlockCollator, CC_STEP, ComfortUpdate
-from ..comfort.history import excluded_at
+from ..comfort.history import running_state
 from ..comfort.periods import PeriodStream, PeriodValues
 from ..comfort.seat_comfort import seat_streams, SeatUpdate
 from ..comfort.stamps import StampChoice
@@ -417,10 +417,9 @@ class ComfortEstimator(Node):
             self._latest[u.point] = u
             self._outbox.add(self._per_point[u.point], messages.cdr(messages.point_message(u)))
             if places is not None:
-                counted = not excluded_at(self.monitor.estimators[u.point].history.rows,
-                                          [u.stamp_ns])[0]
+                state = running_state(self.monitor.estimators[u.point].history.rows, u.stamp_ns)
                 self._outbox.add(self._located[u.point], messages.cdr(messages.located_message(
-                    u, {k: float(v[i]) for k, v in places.items()}, counted)))
+                    u, {k: float(v[i]) for k, v in places.items()}, state)))
         for point in dict.fromkeys(u.point for u in updates):
             closed += self.periods.add(point)       # its history: every block it closed
         for periods in closed + (self.periods.finish() if final else []):

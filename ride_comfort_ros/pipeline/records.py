@@ -31,7 +31,7 @@ from ..comfort.complete_method import n_va_of_blocks
 from ..comfort.estimator import (BlockCollator, CC_STEP, ComfortMonitor, ComfortUpdate,
                                  ContinuousComfort, DataIncident, MOUNTING_WINDOW, RATE_WINDOW,
                                  SETTLE_TIME, StepResult)
-from ..comfort.history import BlockHistory, excluded_at, seat_periods
+from ..comfort.history import BlockHistory, running_state, seat_periods
 from ..comfort.mounting import MountingSpec
 from ..comfort.periods import message_stamp, PeriodStream, PeriodValues
 from ..comfort.seat_comfort import seat_streams, SeatUpdate
@@ -159,9 +159,9 @@ class ComfortOutputs:
         for i, u in enumerate(updates):
             self.writer.write(point_comfort_topic(u.point), u.stamp_ns, point_message(u))
             if places is not None:
-                counted = not excluded_at(self.histories[u.point].rows, [u.stamp_ns])[0]
                 self.writer.write(point_located_topic(u.point), u.stamp_ns, located_message(
-                    u, {k: float(v[i]) for k, v in places.items()}, counted))
+                    u, {k: float(v[i]) for k, v in places.items()},
+                    running_state(self.histories[u.point].rows, u.stamp_ns)))
             # the history may hold the whole run: a period closes with the update of its
             # end block (whatever the batch), and the statuses from that block on show it
             self._write_periods(self.periods.add(u.point, u.stamp_ns))
