@@ -176,3 +176,45 @@ def test_speed_and_condition_are_rclpy_bytes():
     text = '{"bending_frequency": {"value": 8.0, "ci95": [7.9, 8.1]}}'
     same_bytes(messages.cdr(messages.string_message(text)), serialize_message(String(data=text)),
                String)
+
+
+def test_gnss_fixes_are_rclpy_bytes_and_every_speed_source_decodes_as_rclpy_made_it():
+    # issue 28: the simulator's NavSatFix is rclpy's bytes; the running rule's decoder reads
+    # rclpy-made TwistStamped, TwistWithCovarianceStamped, Odometry and NavSatFix (the
+    # speed as the magnitude of the linear velocity, m/s)
+    from geometry_msgs.msg import TwistStamped, TwistWithCovarianceStamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import NavSatFix
+    fix = NavSatFix()
+    fix.header.stamp = _time(1000 * NS + 200_000_000)
+    fix.header.frame_id = 'gnss'
+    fix.status.status, fix.status.service = 0, 1
+    fix.latitude, fix.longitude, fix.altitude = 50.0123456789, 10.0098765432, 231.5
+    fix.position_covariance = [2.25, 0.0, 0.0, 0.0, 2.25, 0.0, 0.0, 0.0, 9.0]
+    fix.position_covariance_type = 2
+    ours = messages.cdr(messages.gnss_message(1000 * NS + 200_000_000, 50.0123456789,
+                                              10.0098765432, 231.5, (2.25, 2.25, 9.0)))
+    same_bytes(ours, serialize_message(fix), NavSatFix)
+    fix.status.status = -1
+    stamps, columns, good, problems = messages.MotionDecoder(
+        '/fix', 'sensor_msgs/msg/NavSatFix').decode([serialize_message(fix)])
+    assert good.tolist() == [True] and not problems
+    assert stamps.tolist() == [1000 * NS + 200_000_000]
+    assert (columns['status.status'].tolist(), columns['latitude'].tolist(),
+            columns['longitude'].tolist()) == ([-1.0], [50.0123456789], [10.0098765432])
+    twist = TwistStamped()
+    twist.header.stamp, twist.header.frame_id = _time(1000 * NS), 'gps'
+    twist.twist.linear.x, twist.twist.linear.y = 3.0, 4.0        # nmea's east and north
+    covariance = TwistWithCovarianceStamped()
+    covariance.header.stamp = _time(1000 * NS)
+    covariance.twist.twist.linear.x = 5.0
+    odometry = Odometry()
+    odometry.header.stamp, odometry.header.frame_id = _time(1000 * NS), 'odom'
+    odometry.child_frame_id = 'base_link'
+    odometry.twist.twist.linear.x, odometry.twist.twist.linear.z = 4.0, 3.0
+    for msg, typename in ((twist, 'geometry_msgs/msg/TwistStamped'),
+                          (covariance, 'geometry_msgs/msg/TwistWithCovarianceStamped'),
+                          (odometry, 'nav_msgs/msg/Odometry')):
+        stamps, columns, good, _ = messages.MotionDecoder('/v', typename).decode(
+            [serialize_message(msg)] * 3)
+        assert stamps.tolist() == [1000 * NS] * 3 and columns['speed'].tolist() == [5.0] * 3
