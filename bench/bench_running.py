@@ -13,8 +13,10 @@
 # limitations under the License.
 
 """
-What the running rule costs (issue 28): replay with its speed and GNSS topics against
-replay without them, and the fleet's throughput against an earlier checkout.
+Measure what the running rule costs (issue 28), replay and fleet.
+
+Replay with its speed and GNSS topics against replay without them, and the fleet's
+throughput against an earlier checkout.
 
 1. ``replay`` of one simulated route bag (3 IMUs at 500 Hz, /vehicle/speed at 10 Hz,
    /vehicle/gnss/fix at 5 Hz; M minutes), the rule on (``running auto``: both topics read,
@@ -39,7 +41,7 @@ import time
 
 CLI = [sys.executable, '-m', 'ride_comfort_ros.cli']
 HERE = Path(__file__).resolve().parents[1]
-ROWS = '''
+ROWS = """
 import sys, time
 from ride_comfort_ros.fleet.rows import bag_rows, FleetSettings
 from ride_comfort_ros.interface.topics import imu_topic
@@ -52,7 +54,7 @@ for bag in bags:
     rows = bag_rows(bag, settings)
     messages += sum(r['messages'] or 0 for r in rows if r['kind'] == 'bag')
 print(messages / (time.perf_counter() - start))
-'''
+"""
 
 
 def timed(command: list[str], env: dict | None = None) -> float:

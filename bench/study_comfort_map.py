@@ -47,7 +47,7 @@ DAMPING = 34_300.0           # N*s/m, the package car's secondary vertical dampi
 
 
 def line_geojson(path: Path) -> Path:
-    """A 20-km line: 10 km north-east, a 60-degree bend, 10 km east-north-east."""
+    """Write a 20-km line: 10 km north-east, a 60-degree bend, 10 km east-north-east."""
     lat0, lon0, radius = 48.0, 11.0, 6_371_008.8
     points, east, north = [], 0.0, 0.0
     for k in range(0, 201):

@@ -34,7 +34,7 @@ EARTH_RADIUS = 6_371_008.8
 
 
 def schedule_speed(schedule, t: np.ndarray) -> np.ndarray:
-    """The speed (m/s) at times ``t`` (s from the start): constant per segment."""
+    """Return the speed (m/s) at times ``t`` (s from the start): constant per segment."""
     ends = np.cumsum([s for s, _ in schedule])
     speeds = np.array([v for _, v in schedule]) / 3.6
     return speeds[np.clip(np.searchsorted(ends, t, 'right'), 0, len(speeds) - 1)]
@@ -92,7 +92,7 @@ def line_position(distance_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def distance_of(schedule, t: np.ndarray) -> np.ndarray:
-    """The distance (m) travelled at ``t`` (s), exactly (the speed is piecewise constant)."""
+    """Return the distance (m) travelled at ``t`` (s), exactly (piecewise constant speed)."""
     fine = np.arange(0, t.max() + 0.01, 0.01)
     travelled = np.concatenate([[0.0], np.cumsum(schedule_speed(schedule, fine[:-1]) * 0.01)])
     return np.interp(t, fine, travelled)

@@ -805,8 +805,8 @@ def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
     expected = {u.stamp_ns // NS: u.n_mv_en12299 for u in updates if u.point == 'centre'}
     assert set(expected) == set(live)
     for s, v in live.items():
-        assert v['n_mv_en12299'] == expected[s] or (math.isnan(v['n_mv_en12299'])
-                                                   and math.isnan(expected[s])), s
+        both_nan = math.isnan(v['n_mv_en12299']) and math.isnan(expected[s])
+        assert v['n_mv_en12299'] == expected[s] or both_nan, s
     status = {s.name: {v.key: v.value for v in s.values} for s in probe.diagnostics[-1].status}
     assert status['ride_comfort: centre']['running'].startswith('speed above 10 km/h')
     assert status['ride_comfort: centre']['excluded_blocks'] == '4'

@@ -45,7 +45,7 @@ def replay_json(capsys, bag, *options) -> dict:
 
 
 def running_parts_alone(tmp_path):
-    """The stopping ride's two runs, joined without the stop (the same samples and blocks)."""
+    """Write the stopping ride's two runs, joined without the stop (the same samples)."""
     return write_ride(tmp_path / 'alone', STOPPING, seed=0, speed=True, cut=(60, 100))
 
 
@@ -290,7 +290,7 @@ def replay_json_points(capsys, bag, *options) -> dict:
 
 
 def _seconds(excluded: dict) -> set[int]:
-    """The 5-s blocks (their start, s from the record's start) of an exclusion's intervals."""
+    """Return the 5-s blocks (their start, s from the record's start) of an exclusion."""
     return {int(s) for i in excluded['intervals'] for s in np.arange(i['start_s'], i['end_s'], 5)}
 
 

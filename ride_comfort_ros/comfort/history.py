@@ -67,8 +67,9 @@ class BlockHistory:
     @property
     def rows(self) -> np.ndarray:
         """
-        Every block so far: ``end_ns``, ``rms`` (3,), ``valid``, ``methods``, ``count`` and
-        ``excluded``.
+        Return every block so far (``end_ns``, ``rms``, ``valid``, ``methods``, ...).
+
+        Per block: ``end_ns``, ``rms`` (3,), ``valid``, ``methods``, ``count``, ``excluded``.
 
         ``excluded`` is 0, or the reason (``standstill.EXCLUSIONS``) a block with good data
         does not count; such a block is not ``valid`` and its ``rms`` is NaN.
@@ -118,7 +119,7 @@ class BlockHistory:
 
 
 def excluded_at(rows: np.ndarray, stamps_ns) -> np.ndarray:
-    """The ``excluded`` code of the blocks ending at ``stamps_ns`` among ``rows`` (0: none)."""
+    """Return the ``excluded`` code of the blocks ending at ``stamps_ns`` (0: none)."""
     stamps = np.asarray(stamps_ns, np.int64)
     out = np.zeros(len(stamps), np.int8)
     ends = rows['end_ns']
@@ -131,7 +132,7 @@ def excluded_at(rows: np.ndarray, stamps_ns) -> np.ndarray:
 
 def running_state(rows: np.ndarray, stamp_ns: int) -> float:
     """
-    Whether the vehicle ran over the block ending at ``stamp_ns``: 1.0, 0.0 or NaN.
+    Return whether the vehicle ran over the block ending at ``stamp_ns``: 1.0, 0.0 or NaN.
 
     1 when the block counted, 0 when it was excluded because the vehicle stood, NaN when
     it was not judged (its data excluded it first) or is not among ``rows``.

@@ -146,7 +146,7 @@ class VibrationRule:
 
 
 def intervals(starts_ns: np.ndarray, ends_ns: np.ndarray) -> list[tuple[int, int]]:
-    """Join blocks [start, end) that touch into intervals (ns), in order."""
+    """Join blocks that touch (each from its start to its end, ns) into intervals."""
     out: list[tuple[int, int]] = []
     for s, e in sorted(zip(np.asarray(starts_ns).tolist(), np.asarray(ends_ns).tolist())):
         if out and s <= out[-1][1]:

@@ -67,7 +67,7 @@ def schema():
 
 
 def located_schema():
-    """The Arrow schema of RESULTS/located/ (``reports.comfort_map.LOCATED_COLUMNS``)."""
+    """Return the Arrow schema of RESULTS/located/ (``comfort_map.LOCATED_COLUMNS``)."""
     pa = pyarrow()
     types = {'string': pa.string(), 'int64': pa.int64(), 'float64': pa.float64(),
              'bool': pa.bool_()}

@@ -470,7 +470,7 @@ class MotionDecoder:
                 codec = self._codec(length, raw[idx[0]])
                 batch = np.all(rows[:, :4] == np.frombuffer(LITTLE_ENDIAN_CDR, np.uint8),
                                axis=1) if codec is not None else np.zeros(len(idx), bool)
-                if batch.any():
+                if codec is not None and batch.any():
                     got = codec.decode(rows[batch], [*STAMP_FIELDS, *self.fields])
                     stamps[idx[batch]] = joined_stamps(got)
                     for f in self.fields:

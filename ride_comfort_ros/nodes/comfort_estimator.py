@@ -534,7 +534,7 @@ class ComfortEstimator(Node):
         return tuple(out)
 
     def _running_text(self) -> str:
-        """What the running rule rests on now (the diagnostics' ``running`` value)."""
+        """Say what the running rule rests on now (the diagnostics' ``running`` value)."""
         assert self.judge is not None and self.track is not None, 'only with a running rule'
         sources = ', '.join(f'{kind} {topic}' for topic, (_, _, kind) in self._ride.items())
         if len(self.track.speed):

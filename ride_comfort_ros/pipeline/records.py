@@ -410,7 +410,7 @@ def _no_block_reason(est, estimator: EstimatorSettings) -> str:
 
 def located_seconds(record, bag: str, key: str, vehicle, run) -> dict[str, list]:
     """
-    The bag's Cc seconds with where they were (``located/``'s columns; none: no GNSS).
+    Return the bag's Cc seconds with where they were (``located/``'s columns; {}: no GNSS).
 
     One per point and Cc second: its stamp, lat, lon, distance, speed, whether the
     vehicle ran over it (the running rule's verdict of its block), Cc and the point's

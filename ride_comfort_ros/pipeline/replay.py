@@ -167,7 +167,7 @@ def replay(path: Path, topics: Sequence[str], points: Sequence[str],
 
 def ride_judge(estimator: EstimatorSettings, topics: dict[str, str], where: str):
     """
-    The ride's sources among ``topics`` (topic -> type) read, and the running judge.
+    Return the reader of the ride's sources among ``topics`` (topic -> type), and the judge.
 
     ``--running speed`` without a speed source is refused (``BagError``, one line).
     """

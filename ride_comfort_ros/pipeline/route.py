@@ -60,7 +60,7 @@ class RouteSettings:
 
     @property
     def sections(self) -> ScaleMap | None:
-        """The rough sections' amplitude factor (None: no section)."""
+        """Return the rough sections' amplitude factor (None: no section)."""
         return section_map(self.rough_sections)
 
     def load(self) -> Route | None:

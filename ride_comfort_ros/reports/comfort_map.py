@@ -224,7 +224,7 @@ class ComfortMap:
 
     @property
     def length_m(self) -> float:
-        """The reference line's length."""
+        """Return the reference line's length (m)."""
         return float(self.reference_s[-1]) if len(self.reference_s) else 0.0
 
     def worst_first(self) -> list[Cell]:

@@ -98,7 +98,7 @@ class RideTrack:
         return self.at(stamps)
 
     def mean_speed_kmh(self, starts_ns, ends_ns) -> np.ndarray:
-        """The mean speed (km/h) over each [start, end): distance over time; NaN unknown."""
+        """Return the mean speed (km/h) over each [start, end): distance over time (NaN)."""
         t, v = self.speed.stamps, self.speed.speeds
         starts, ends = np.asarray(starts_ns, np.int64), np.asarray(ends_ns, np.int64)
         travelled = distance_at(t, v, ends) - distance_at(t, v, starts)

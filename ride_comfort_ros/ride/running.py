@@ -129,7 +129,7 @@ def end_of_input(judge) -> None:
 
 
 def rule_of(judge) -> str:
-    """The rule a judge applied: 'all', 'speed' or 'vibration'."""
+    """Return the rule a judge applied: 'all', 'speed' or 'vibration'."""
     if judge is None:
         return 'all'
     if isinstance(judge, AutoJudge):
@@ -148,7 +148,7 @@ def running_summary(histories: dict, block_ns: int, rule: str, track: RideTrack 
                     origin_ns: int | None, min_speed: float,
                     speed_class_kmh: float = SPEED_CLASS_KMH) -> dict:
     """
-    The ``running`` object: what the rule judged, over every point's blocks.
+    Return the ``running`` object: what the rule judged, over every point's blocks.
 
     Seconds are of the vehicle, not of a point: a block end excluded on any point is
     excluded (the judge's verdict is the vehicle's, so the points agree where their data
@@ -162,12 +162,14 @@ def running_summary(histories: dict, block_ns: int, rule: str, track: RideTrack 
     seconds = block_ns / NS
     origin = origin_ns if origin_ns is not None else (int(ends[0]) - block_ns if len(ends)
                                                       else 0)
-    excluded = {}
+    excluded: dict[str, dict] = {}
+    total = 0.0
     for code, name in EXCLUSIONS.items():
         hit = np.unique(np.concatenate([r['end_ns'][r['excluded'] == code] for r in rows])) \
             if rows else ends
         if len(hit):
             spans = intervals(hit - block_ns, hit)
+            total += len(hit) * seconds
             excluded[name] = {
                 'seconds': float(len(hit) * seconds),
                 'intervals': [{'start_ns': int(s), 'end_ns': int(e),
@@ -175,7 +177,7 @@ def running_summary(histories: dict, block_ns: int, rule: str, track: RideTrack 
                               for s, e in spans]}
     return {'rule': rule, 'min_speed_kmh': 3.6 * min_speed,
             'running_seconds': float(len(running_ends) * seconds),
-            'excluded_seconds': float(sum(e['seconds'] for e in excluded.values())),
+            'excluded_seconds': float(total),
             'excluded': excluded,
             'speed_classes': speed_classes(histories, block_ns, track, speed_class_kmh)}
 
@@ -213,7 +215,7 @@ def _num(value: float) -> float | None:
 
 
 def describe(summary: dict) -> list[str]:
-    """The lines that say what was excluded (the text output and the warnings)."""
+    """Return the lines that say what was excluded (the text output and the warnings)."""
     lines = []
     for name, e in summary['excluded'].items():
         spans = ', '.join(f"{i['start_s']:.0f}-{i['end_s']:.0f} s" for i in e['intervals'][:8])

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The vehicle's speed over time, and the speed rule: did it run over a block?
+The vehicle's speed over time, and the speed rule: whether it ran over a block.
 
 A block counts only while the vehicle runs: above ``min_speed`` over the whole block
 (``MIN_SPEED_KMH`` by default). The speed is known at its samples (a speed topic, odometry,
@@ -108,7 +108,7 @@ def block_verdict(stamps_ns: np.ndarray, speeds: np.ndarray, start_ns: int, end_
 
 def lowest_speed(t: np.ndarray, v: np.ndarray, start_ns: int, end_ns: int,
                  change: float = SPEED_CHANGE) -> float:
-    """The lowest speed (m/s) physics allows in [start_ns, end_ns) from samples ``t``, ``v``."""
+    """Return the lowest speed (m/s) physics allows in [start_ns, end_ns) from ``t``, ``v``."""
     lo = max(int(np.searchsorted(t, start_ns, 'left')) - 1, 0)
     hi = min(int(np.searchsorted(t, end_ns, 'right')) + 1, len(t))
     ts = (t[lo:hi] - start_ns) / NS            # s from the block's start
@@ -151,7 +151,7 @@ class SpeedJudge:
         self.data_ns: int | None = None         # the newest IMU stamp seen
 
     def end(self) -> None:
-        """The source can give no more samples (the recording is read)."""
+        """Say that the source gives no more samples (the recording is read)."""
         self.ended = True
 
     def seen(self, stamp_ns: int) -> None:
