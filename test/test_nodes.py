@@ -812,3 +812,31 @@ def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
     assert status['ride_comfort: centre']['excluded_blocks'] == '4'
     executor.shutdown()
     estimator.destroy_node()
+
+
+def test_a_holding_simulator_publishes_its_start_time_on_clock_without_advancing(context):
+    # issue 30, 0: rosbag2's recorder under use_sim_time subscribes only after a first
+    # /clock, and the simulator held its first sample (and its clock) until the recorder
+    # had subscribed: both waited for ever. Holding, it now publishes the start time
+    # (1000 s), not advancing; once a reader subscribes it runs and the clock moves on
+    from rosgraph_msgs.msg import Clock
+    sim = sim_node(context, publish_clock=True, rate_factor=4.0, duration=2.0,
+                   wait_for_subscribers=1)
+    probe = rclpy.create_node('clock_reader', context=context)
+    clocks = []
+    probe.create_subscription(Clock, '/clock', clocks.append, 100)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(sim)
+    executor.add_node(probe)
+    assert spin_until(executor, lambda: len(clocks) >= 5, timeout=15)
+    assert sim.sim.samples == 0                   # still holding: nothing simulated
+    assert {c.clock.sec * NS + c.clock.nanosec for c in clocks} == {1000 * NS}
+    received = []
+    for p in POINTS:
+        probe.create_subscription(Imu, f'/carbody/{p}/imu', received.append,
+                                  QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE))
+    assert spin_until(executor, lambda: sim.finished, timeout=30)
+    assert max(c.clock.sec * NS + c.clock.nanosec for c in clocks) >= 1001 * NS
+    executor.shutdown()
+    probe.destroy_node()
+    sim.destroy_node()

@@ -101,6 +101,7 @@ from ..interface.topics import (CC_TOPIC, COMFORT_TOPIC, CONDITION_TOPIC, DIAGNO
 from ..model.track import roughness_for
 from ..outputs import strict_json
 from ..pipeline.records import EstimatorSettings
+from ..pipeline.ride_sources import feed
 from ..ride.located import RideTrack
 from ..ride.running import FIRST_SPEED_WAIT, LiveJudge
 from ..ride.speed import SpeedJudge
@@ -335,16 +336,9 @@ class ComfortEstimator(Node):
         self._find_ride_topics()
         for topic, (sub, decoder, kind) in self._ride.items():
             payloads = [data for data, _ in take_all(sub)]
-            if not payloads:
-                continue
-            stamps, columns, good, problems = decoder.decode(payloads)
-            for problem in problems:
-                self.get_logger().warning(problem)
-            if kind == 'speed':
-                self.track.add_speed(stamps[good], columns['speed'][good])
-            else:
-                self.track.add_fixes(stamps[good], columns['latitude'][good],
-                                     columns['longitude'][good], columns['status.status'][good])
+            if payloads:
+                for problem in feed(self.track, kind, decoder, payloads):
+                    self.get_logger().warning(problem)
 
     def _identify(self) -> None:
         """Start a due identification in the worker; publish a finished one."""

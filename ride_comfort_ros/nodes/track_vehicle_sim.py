@@ -27,6 +27,7 @@ follows it and ``/vehicle/gnss/fix`` (sensor_msgs/NavSatFix) gives its position.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -57,6 +58,7 @@ from ..pipeline.route import RouteSettings
 
 BURST = 10                  # samples per publication burst (50 Hz at 500 Hz)
 MAX_BURST_SECONDS = 0.1     # catch-up limit per timer tick, simulated seconds
+HOLD_CLOCK = 0.1            # s of wall time between /clock messages while holding
 DYNAMIC = ('speed_kmh', 'track_quality', 'track_roughness_A')
 # Reliable, keep last STREAM_DEPTH: a sample the transport drops under load (shared memory
 # when a reader is descheduled) is sent again; measured, a best-effort stream lost 1.2 % at
@@ -136,6 +138,7 @@ class TrackVehicleSim(Node):
         # best-effort samples published before a subscriber has matched are lost: a
         # recorder and an estimator started first ask the simulator to wait for them
         self._waiting_for = run.get('wait_for_subscribers', 0)
+        self._held_clock = -math.inf           # when the held start time was last published
         self.add_on_set_parameters_callback(self._check_change)
         self.add_post_set_parameters_callback(self._apply_change)
         self._publish_prediction()
@@ -200,6 +203,7 @@ class TrackVehicleSim(Node):
             return
         if self._waiting_for:
             if min(p.get_subscription_count() for p in self._imu) < self._waiting_for:
+                self._hold_clock()
                 return
             self._waiting_for = 0
             self._wall_start = time.monotonic()
@@ -219,6 +223,20 @@ class TrackVehicleSim(Node):
         if self.total and self.sim.samples >= self.total:
             self.finished = True
             self.get_logger().info(f"duration {self.run['duration']:g} s reached")
+
+    def _hold_clock(self) -> None:
+        """
+        While holding, publish the start time on /clock, not advancing (every HOLD_CLOCK s).
+
+        rosbag2's recorder under use_sim_time waits for a first /clock before it subscribes
+        (rosbag2_transport's recorder, jazzy), and the hold waits for its subscription: with
+        no clock until the first sample the two waited for each other for ever (issue 30).
+        """
+        now = time.monotonic()
+        if self._clock_publisher is None or now - self._held_clock < HOLD_CLOCK:
+            return
+        self._held_clock = now
+        self._clock_publisher.publish(messages.cdr(messages.clock_message(self.sim.start_ns)))
 
     def _publish(self, chunk) -> None:
         # the batch codec's rows are the messages' serialised bytes (messages.py, the one

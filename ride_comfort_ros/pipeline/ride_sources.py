@@ -63,6 +63,18 @@ def choose(topics: dict[str, str], speed_topic: str = 'auto', gnss_topic: str = 
     return chosen
 
 
+def feed(track: RideTrack, kind: str, decoder: MotionDecoder, payloads: list[bytes],
+         encoding: str = 'cdr') -> list[str]:
+    """Decode a source's messages into ``track`` (``kind``: speed or gnss); the problems."""
+    stamps, columns, good, problems = decoder.decode(payloads, encoding)
+    if kind == 'speed':
+        track.add_speed(stamps[good], columns['speed'][good])
+    else:
+        track.add_fixes(stamps[good], columns['latitude'][good], columns['longitude'][good],
+                        columns['status.status'][good])
+    return problems
+
+
 class RideReader:
     """Decodes the chosen sources' messages into a ``RideTrack``; counts and problems."""
 
@@ -82,14 +94,8 @@ class RideReader:
         """Take one batch of a source topic's messages."""
         assert self.track is not None, 'a source topic has a track'
         kind, decoder = self._decoders[topic]
-        stamps, columns, good, problems = decoder.decode(payloads, encoding)
-        self.problems += problems
+        self.problems += feed(self.track, kind, decoder, payloads, encoding)
         self.counts[topic] += len(payloads)
-        if kind == 'speed':
-            self.track.add_speed(stamps[good], columns['speed'][good])
-        else:
-            self.track.add_fixes(stamps[good], columns['latitude'][good],
-                                 columns['longitude'][good], columns['status.status'][good])
 
     def finish(self) -> None:
         if self.track is not None:
