@@ -325,3 +325,15 @@ def test_the_report_page_says_which_blocks_counted(route_with_a_stop, tmp_path, 
     top = classes[-1]
     assert f"{top['from_kmh']:g}–{top['to_kmh']:g}" in section
     assert f"{top['n_mv_en12299']['centre']:.3f}" in section
+
+
+def test_speed_samples_not_after_the_last_or_not_a_speed_are_dropped_in_any_chunking():
+    from ride_comfort_ros.ride.speed import SpeedSeries
+    stamps, speeds = [1, 2, 2, 5, 3, 7, 6, 8, 7, 9], [1, 2, 3, np.nan, 4, -1, 1, 1, 1, 1]
+    for cut in range(len(stamps) + 1):
+        series = SpeedSeries()
+        series.add(stamps[:cut], speeds[:cut])
+        series.add(stamps[cut:], speeds[cut:])
+        # a NaN and a negative are no speed; a repeated or earlier stamp is not after the last
+        assert (series.stamps.tolist(), series.speeds.tolist(), series.dropped) == \
+            ([1, 2, 3, 6, 8, 9], [1.0, 2.0, 4.0, 1.0, 1.0, 1.0], 4), cut

@@ -46,7 +46,10 @@ SPEED_CLASS_KMH = 20.0          # km/h: the width of a speed class
 class AutoJudge:
     """The speed rule while the speed has samples; the vibration rule if it never has."""
 
-    wants_levels = True
+    @property
+    def wants_levels(self) -> bool:
+        """Take the blocks' levels only while no speed sample has come (they cost time)."""
+        return not len(self.speed.series)
 
     def __init__(self, speed: SpeedJudge):
         self.speed = speed

@@ -62,14 +62,20 @@ class SpeedSeries:
         t = np.asarray(stamps_ns, np.int64)
         v = np.asarray(speeds, float)
         good = np.isfinite(v) & (v >= 0)
-        last = self.newest
         keep = np.zeros(len(t), bool)
-        for i in np.flatnonzero(good):      # in order, each after the last kept
-            if last is None or t[i] > last:
-                keep[i], last = True, int(t[i])
+        if good.any():
+            tg = t[good]
+            last = self.newest
+            # each kept after every earlier one: after the running maximum before it (a
+            # sample dropped for being early was below that maximum already)
+            before = np.maximum.accumulate(np.concatenate(
+                [[np.iinfo(np.int64).min if last is None else last], tg[:-1]]))
+            keep[np.flatnonzero(good)] = tg > before
         self.dropped += int(len(t) - keep.sum())
         if keep.any():
-            self._table.append(list(zip(t[keep].tolist(), v[keep].tolist())))
+            rows = np.empty(int(keep.sum()), dtype=self._table.rows.dtype)
+            rows['stamp_ns'], rows['speed'] = t[keep], v[keep]
+            self._table.append(rows)
 
     @property
     def newest(self) -> int | None:
@@ -98,6 +104,10 @@ def block_verdict(stamps_ns: np.ndarray, speeds: np.ndarray, start_ns: int, end_
     i0 = int(np.searchsorted(t, start_ns, 'left'))
     i1 = int(np.searchsorted(t, end_ns, 'right'))
     inside = v[i0:i1]
+    # only the samples in the block and one each side matter: a whole day's series is not
+    # touched per block (a 2-h ride's 72 000 samples x 1 440 blocks x 3 points otherwise)
+    lo, hi = max(i0 - 1, 0), min(i1 + 1, len(t))
+    t, v = t[lo:hi], v[lo:hi]
     edges = [x for x in (start_ns, end_ns) if t[0] <= x <= t[-1]]
     linear = np.interp((np.array(edges) - t[0]) / NS, (t - t[0]) / NS, v) if edges \
         else np.array([])
