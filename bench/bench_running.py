@@ -24,8 +24,10 @@ throughput against an earlier checkout.
    GNSS topics ``none``), interleaved, R rounds, best and median of each. Target: <= 1.10.
 2. With ``--base DIR`` (a checkout of an earlier commit, e.g. ``git worktree add /tmp/base
    20dded7``): ``fleet.bag_rows`` over N constant-speed bags in a plain loop (one core), in
-   a subprocess of this checkout and of DIR, interleaved; messages per second of each.
-   Target: within 10 %.
+   a subprocess of this checkout and of DIR, interleaved; messages per second of each, in
+   the steady state a fleet worker is in (the first bag evaluated once untimed: one-off
+   costs such as rosbags' generating the TwistStamped classes, 0.15 s, would otherwise
+   weigh on 3 bags what they weigh on thousands). Target: within 10 %.
 
 Run: python bench/bench_running.py [--minutes 10] [--rounds 3] [--base DIR] [--bags N]
 """
@@ -48,6 +50,7 @@ from ride_comfort_ros.interface.topics import imu_topic
 from ride_comfort_ros.model.vehicle import POINT_NAMES
 bags = sys.argv[1:]
 settings = FleetSettings(tuple(imu_topic(p) for p in POINT_NAMES), tuple(POINT_NAMES))
+bag_rows(bags[0], settings)     # warm-up: one-off costs (type store, designs) not timed
 start = time.perf_counter()
 messages = 0
 for bag in bags:

@@ -337,3 +337,15 @@ def test_speed_samples_not_after_the_last_or_not_a_speed_are_dropped_in_any_chun
         # a NaN and a negative are no speed; a repeated or earlier stamp is not after the last
         assert (series.stamps.tolist(), series.speeds.tolist(), series.dropped) == \
             ([1, 2, 3, 6, 8, 9], [1.0, 2.0, 4.0, 1.0, 1.0, 1.0], 4), cut
+
+
+def test_the_scalar_great_circle_is_the_arrays():
+    # the screen's per-fix distance (plain floats) against the array one, to the last bits
+    from ride_comfort_ros.ride.gnss import _great_circle, great_circle
+    rng = np.random.default_rng(5)
+    for lat1, lon1, lat2, lon2 in rng.uniform([-89, -179, -89, -179], [89, 179, 89, 179],
+                                              (200, 4)):
+        assert _great_circle(lat1, lon1, lat2, lon2) == pytest.approx(
+            float(great_circle(lat1, lon1, lat2, lon2)), rel=1e-12, abs=1e-6)
+    # one degree of a meridian on the 6 371 008.8-m sphere: 111 195 m
+    assert _great_circle(48.0, 11.0, 49.0, 11.0) == pytest.approx(111_195.08, abs=0.01)

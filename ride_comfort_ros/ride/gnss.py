@@ -56,6 +56,14 @@ def great_circle(lat1, lon1, lat2, lon2) -> np.ndarray:
     return 2 * EARTH_RADIUS * np.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
 
 
+def _great_circle(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
+    """``great_circle`` of two points in plain floats (per fix: numpy on scalars is 5x slower)."""
+    p1, p2 = math.radians(lat1), math.radians(lat2)
+    h = math.sin((p2 - p1) / 2) ** 2 + \
+        math.cos(p1) * math.cos(p2) * math.sin(math.radians(lon2 - lon1) / 2) ** 2
+    return 2 * EARTH_RADIUS * math.asin(math.sqrt(min(max(h, 0.0), 1.0)))
+
+
 class FixScreen:
     """Accepted fixes from raw ones: ``add`` returns the accepted (stamps, lat, lon)."""
 
@@ -67,7 +75,7 @@ class FixScreen:
 
     def _speed(self, a: tuple[int, float, float], b: tuple[int, float, float]) -> float:
         dt = (b[0] - a[0]) / NS
-        return float(great_circle(a[1], a[2], b[1], b[2])) / dt if dt > 0 else math.inf
+        return _great_circle(a[1], a[2], b[1], b[2]) / dt if dt > 0 else math.inf
 
     def add(self, stamps_ns, lat, lon, status) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         out: list[tuple[int, float, float]] = []
