@@ -15,7 +15,8 @@
 """
 Recordings of a ride with station stops, written by rosbags (an independent writer).
 
-A schedule is a list of (seconds, speed km/h) segments; a segment of speed 0 is a stop.
+A schedule is a list of (seconds, speed km/h[, level factor]) segments; a segment of
+speed 0 is a stop.
 Every boundary lies on the 5-s block grid (START_NS is a multiple of 5 s). While running,
 the IMU reads gravity plus band-limited noise (0.5-15 Hz, per-axis rms ``level`` x (0.3,
 0.5, 1)) and the sensor's noise; at a stop, gravity and the sensor's noise only. The speed
@@ -35,14 +36,14 @@ EARTH_RADIUS = 6_371_008.8
 
 def schedule_speed(schedule, t: np.ndarray) -> np.ndarray:
     """Return the speed (m/s) at times ``t`` (s from the start): constant per segment."""
-    ends = np.cumsum([s for s, _ in schedule])
-    speeds = np.array([v for _, v in schedule]) / 3.6
+    ends = np.cumsum([seg[0] for seg in schedule])
+    speeds = np.array([seg[1] for seg in schedule]) / 3.6
     return speeds[np.clip(np.searchsorted(ends, t, 'right'), 0, len(speeds) - 1)]
 
 
 def ride_force(schedule, fs: float, level: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Stamps (ns) and specific force (n, 3) of the schedule (see the module docstring)."""
-    seconds = sum(s for s, _ in schedule)
+    seconds = sum(seg[0] for seg in schedule)
     n = int(round(seconds * fs))
     stamps = START_NS + np.round(np.arange(n) * NS / fs).astype(np.int64)
     t = np.arange(n) / fs
@@ -50,8 +51,12 @@ def ride_force(schedule, fs: float, level: float, seed: int) -> tuple[np.ndarray
     sos = signal.butter(4, [0.5, 15.0], 'bandpass', fs=fs, output='sos')
     ride = signal.sosfilt(sos, rng.standard_normal((n, 3)), axis=0)
     ride *= level * np.array([0.3, 0.5, 1.0]) / ride.std(axis=0)
+    # a segment's optional third element scales its level (a smooth stretch at low speed)
+    ends = np.cumsum([seg[0] for seg in schedule])
+    scale = np.array([seg[2] if len(seg) > 2 else 1.0 for seg in schedule])
     running = schedule_speed(schedule, t) > 0
-    force = SENSOR_NOISE * rng.standard_normal((n, 3)) + ride * running[:, None]
+    gain = scale[np.clip(np.searchsorted(ends, t, 'right'), 0, len(scale) - 1)] * running
+    force = SENSOR_NOISE * rng.standard_normal((n, 3)) + ride * gain[:, None]
     force[:, 2] += G
     return stamps, force
 
@@ -116,7 +121,7 @@ def write_ride(path, schedule, fs=200.0, level=0.3, seed=0, speed=True, gnss=Fal
         stamps, force = stamps[keep], force[keep]
         stamps = np.where(stamps >= START_NS + cut[1] * NS,
                           stamps - int((cut[1] - cut[0]) * NS), stamps)
-        schedule = [(sum(s for s, _ in schedule) - (cut[1] - cut[0]), schedule[0][1])]
+        schedule = [(sum(seg[0] for seg in schedule) - (cut[1] - cut[0]), schedule[0][1])]
     seconds = (stamps[-1] - START_NS) / NS
     rows = [(int(s), 0, imu_payload(int(s), f)) for s, f in zip(stamps.tolist(), force.tolist())
             ] if imu_topic is not None else []

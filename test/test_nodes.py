@@ -791,11 +791,11 @@ def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
         [1001, 1002, 1003]
     assert all(math.isnan(v['lat']) and math.isnan(v['lon']) for v in live.values())
     # offline: the same samples and speeds through the same estimator and judge
-    track = RideTrack(speed_from_gnss=False)
+    track = RideTrack()
     track.add_speed(stamps, speeds)
     offline = ComfortMonitor(list(POINTS), 500.0, 'en12299', 1.0, 5,
                              dict.fromkeys(POINTS, MountingSpec(auto=False)), units='m/s2',
-                             judge=LiveJudge(SpeedJudge(track.speed, 10 / 3.6), 'auto'))
+                             judge=LiveJudge(SpeedJudge(track, 10 / 3.6), 'auto'))
     t = 1000 * NS + np.arange(17 * 500) * 2_000_000
     z = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - t[0]) / NS)
     updates = []

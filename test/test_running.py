@@ -114,10 +114,25 @@ def test_a_smooth_track_at_30_kmh_is_not_taken_for_a_stop(tmp_path, capsys):
     out = replay_json(capsys, bag)
     stop = out['running']['excluded']['standstill_vibration']
     assert [(i['start_s'], i['end_s']) for i in stop['intervals']] == [(60.0, 100.0)]
-    # and with no stop at all, nothing is excluded (the rule does not apply)
+    # and with no stop at all, nothing is excluded (the rule does not apply), and it says
+    # it could not tell
     bag = write_ride(tmp_path / 'nonstop', [(120, 30.0)], level=0.02, seed=4, speed=False)
     out = replay_json(capsys, bag)
     assert out['running']['excluded'] == {} and out['valid_blocks']['p'] > 15
+    assert out['running']['vibration'] == {'applies': {'p': False}}
+    assert sum('could not tell a stop from the ride' in w for w in out['warnings']) == 1
+
+
+def test_a_smooth_slow_stretch_beside_a_stop_is_not_taken_for_one(tmp_path, capsys):
+    # the package's model on the high-quality track at 30 km/h: a_w 0.0072 m/s^2 vertical
+    # (ride-comfort predict --speed 30 --track high), here ~0.007 weighted against the
+    # 100-km/h stretches' ~0.2 and a MEMS sensor's noise (0.004 m/s^2 a raw axis, ~0.002
+    # weighted): the stop is excluded, the slow stretch is not
+    ride = [(100, 100.0), (60, 30.0, 0.035), (40, 0.0), (100, 100.0)]
+    bag = write_ride(tmp_path / 'mixed', ride, level=0.3, seed=6, speed=False)
+    out = replay_json(capsys, bag)
+    stop = out['running']['excluded']['standstill_vibration']
+    assert [(i['start_s'], i['end_s']) for i in stop['intervals']] == [(160.0, 200.0)]
 
 
 def test_running_speed_without_a_speed_source_is_one_line_and_exit_2(tmp_path, capsys):
@@ -349,3 +364,57 @@ def test_the_scalar_great_circle_is_the_arrays():
             float(great_circle(lat1, lon1, lat2, lon2)), rel=1e-12, abs=1e-6)
     # one degree of a meridian on the 6 371 008.8-m sphere: 111 195 m
     assert _great_circle(48.0, 11.0, 49.0, 11.0) == pytest.approx(111_195.08, abs=0.01)
+
+
+@pytest.mark.parametrize('where', ['cold start', 'relock'])
+def test_a_fix_5_km_off_never_makes_a_speed_of_thousands_of_kmh(where):
+    # a standing receiver at 1 Hz whose first fix is 5 km off (a cold start), or that
+    # relocks 5 km away and stays there: no fitted speed above 540 km/h, and no
+    # kilometres travelled while standing (a window never spans the step)
+    from ride_comfort_ros.ride.located import RideTrack
+    track = RideTrack()
+    t = np.arange(60) * NS
+    lat = np.full(60, 48.0)
+    if where == 'cold start':
+        lat[0] += 0.045
+    else:
+        lat[30:] += 0.045
+    track.add_fixes(t, lat, np.full(60, 11.0), np.zeros(60))
+    track.finish()
+    speeds = track.speed.speeds
+    assert len(speeds) >= 50 and speeds.max() < 1.0        # standing: below 3.6 km/h
+    travelled = track.at([59 * NS])['distance_m'][0]
+    assert travelled < (60.0 if where == 'cold start' else 120.0)
+    if where == 'cold start':   # the lone first fix is no position: dropped as a jump
+        assert track.screen.dropped['jump'] == 1 and track.fixes['lat'].max() < 48.001
+        assert np.isnan(track.at([NS // 2])['lat'][0])
+
+
+def test_without_a_speed_topic_the_fixes_give_the_speed_and_a_speed_topic_wins():
+    from ride_comfort_ros.ride.located import RideTrack
+    track = RideTrack()
+    t = np.arange(20) * NS
+    lat = 48.0 + np.arange(20) * 10.0 / 111_195        # 10 m/s north
+    track.add_fixes(t, lat, np.full(20, 11.0), np.zeros(20))
+    assert track.speed is track.fitted and track.speed.speeds[5] == pytest.approx(10.0, 1e-3)
+    track.add_speed(t, np.full(20, 30.0))
+    assert track.speed is track.measured and track.at([5 * NS])['speed_kmh'][0] == 108.0
+
+
+def test_located_seconds_written_twice_are_read_once(tmp_path):
+    # a kill between a bag's located part and its rows part, then the bag again: its
+    # seconds are in located/ twice and must count as one run's
+    pytest.importorskip('pyarrow')
+    pytest.importorskip('pandas')
+    from ride_comfort_ros.fleet.located import read_located
+    from ride_comfort_ros.fleet.results import ResultsStore
+    seconds = {'content_key': ['k'] * 3, 'bag': ['b'] * 3, 'vehicle': [None] * 3,
+               'run': [None] * 3, 'point': ['p'] * 3, 'stamp_ns': [1, 2, 3],
+               'lat': [48.0] * 3, 'lon': [11.0] * 3, 'distance_m': [0.0, 1.0, 2.0],
+               'speed_kmh': [3.6] * 3, 'running': [True] * 3, 'cc_x': [0.1] * 3,
+               'cc_y': [0.1] * 3, 'cc_z': [0.1] * 3, 'n_mv': [None] * 3}
+    store = ResultsStore(tmp_path / 'results')
+    store.write_located([seconds])
+    store.write_located([seconds])
+    table = read_located(tmp_path / 'results')
+    assert len(table) == 3 and table['stamp_ns'].tolist() == [1, 2, 3]

@@ -32,6 +32,7 @@ from .columns import GrowingTable
 from .complete_method import n_va_of_blocks, n_vd_of_blocks
 from .indices import a_p95, n_mv_en12299, n_mv_gaussian_of_blocks
 from .method_signals import methods_of_blocks, WIDTH
+from .standstill import NO_SPEED
 from .weighting import AXES
 
 
@@ -134,12 +135,15 @@ def running_state(rows: np.ndarray, stamp_ns: int) -> float:
     """
     Return whether the vehicle ran over the block ending at ``stamp_ns``: 1.0, 0.0 or NaN.
 
-    1 when the block counted, 0 when it was excluded because the vehicle stood, NaN when
-    it was not judged (its data excluded it first) or is not among ``rows``.
+    1 when the block counted, 0 when it was excluded because the vehicle stood (or ran
+    below the threshold), NaN when that is not known: its data excluded it before it was
+    judged, its speed was unknown (``NO_SPEED``), or it is not among ``rows``.
     """
     ends = rows['end_ns']
     k = int(np.searchsorted(ends, stamp_ns))
     if k >= len(ends) or ends[k] != stamp_ns:
+        return math.nan
+    if rows['excluded'][k] == NO_SPEED:
         return math.nan
     if rows['excluded'][k]:
         return 0.0

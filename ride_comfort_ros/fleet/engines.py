@@ -339,11 +339,14 @@ def run_fleet(bags: Sequence[str], settings: FleetSettings, store: ResultsStore,
 
     def flush() -> None:
         nonlocal buffer, located, last_flush
+        # the located seconds first: a rerun skips a bag by its rows' key, so rows written
+        # before a kill would leave its map data lost for good; seconds written twice (a
+        # kill between the two, then the bag again) are read once (fleet.located)
+        store.write_located(located)
         part = store.write(buffer)
         if part is not None:
             summary.parts.append(str(part))
             summary.rows += len(buffer)
-        store.write_located(located)        # after the rows: a rerun skips by the rows' keys
         buffer, located, last_flush = [], [], time.monotonic()
 
     runner = None

@@ -69,4 +69,7 @@ def read_located(results: str | Path):
     except (OSError, ValueError) as exc:
         raise OutputError(f'RESULTS {results}: {LOCATED_DIR}/ is not readable Parquet '
                           f'({str(exc).splitlines()[0]})') from None
-    return table.to_pandas()
+    # a bag's seconds written twice (a kill between its located part and its rows, then
+    # the bag evaluated again) are one run's, read once
+    return table.to_pandas().drop_duplicates(['content_key', 'point', 'stamp_ns'],
+                                             ignore_index=True)

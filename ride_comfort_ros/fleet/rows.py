@@ -101,7 +101,10 @@ COLUMNS = (
     ('end_lat', 'float64'), ('end_lon', 'float64'),
     ('start_distance_m', 'float64'), ('end_distance_m', 'float64'),
     ('mean_speed_kmh', 'float64'),
-    ('excluded_seconds', 'float64'),
+    ('excluded_seconds', 'float64'),    # not counted by the running rule: stood, no speed
+    # the running rule the row was evaluated with (auto, speed or all) and its threshold
+    # (km/h): results of different rules are not to be mixed
+    ('running', 'string'), ('min_speed_kmh', 'float64'),
 )
 COLUMN_NAMES = tuple(name for name, _ in COLUMNS)
 VALUE_KEYS = ('n_mv_en12299', 'n_mv_vertical_en12299', 'n_mv_gaussian', 'a_p95', 'valid_blocks',
@@ -205,6 +208,8 @@ def _base(bag: str, key: str, settings: FleetSettings) -> dict[str, Any]:
     row: dict[str, Any] = dict.fromkeys(COLUMN_NAMES)
     row.update(bag=bag, content_key=key, package_version=settings.package_version,
                weighting=settings.estimator.weighting, warnings=[], warning_count=0,
+               running=settings.estimator.running,
+               min_speed_kmh=3.6 * settings.estimator.min_speed,
                evaluation_blocks=settings.estimator.evaluation_blocks)
     return row
 

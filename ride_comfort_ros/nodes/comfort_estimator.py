@@ -118,6 +118,9 @@ SENSOR_QOS = QoSProfile(depth=STREAM_DEPTH, reliability=qos_profile_sensor_data.
 # best effort, so a speed from any driver matches (a reliable publisher matches it too)
 SPEED_QOS = QoSProfile(depth=100, reliability=qos_profile_sensor_data.reliability,
                        durability=qos_profile_sensor_data.durability)
+# s of speed and fixes the live track keeps (a block waits at most 60 s of data for its
+# speed): an hour is 36 000 speed samples and 18 000 fixes, ~1.3 MB
+TRACK_KEPT = 3600.0
 # the running rule's speed and GNSS topics, drained like the IMU: deep enough for a played
 # bag's burst between two drains (160 speed messages a second at rate factor 16)
 RIDE_QOS = QoSProfile(depth=5000, reliability=qos_profile_sensor_data.reliability,
@@ -165,14 +168,16 @@ class ComfortEstimator(Node):
         # speaks; the topics are subscribed to once the graph shows them with their type
         self.track, self.judge = None, None
         self._wanted: dict[str, str] = {}       # kind -> the resolved topic looked for
+        self._auto: dict[str, bool] = {}        # kind -> chosen by type (speed_topic: auto)
         if p['running'] != 'all':
             for kind, name, default in (('speed', p['speed_topic'], SPEED_TOPIC),
                                         ('gnss', p['gnss_topic'], GNSS_TOPIC)):
                 if name != 'none':
                     self._wanted[kind] = self.resolve_topic_name(
                         node_topic(default) if name == 'auto' else name)
-            self.track = RideTrack(speed_from_gnss='speed' not in self._wanted)
-            self.judge = LiveJudge(SpeedJudge(self.track.speed, p['min_speed_kmh'] / 3.6),
+                    self._auto[kind] = name == 'auto'
+            self.track = RideTrack()
+            self.judge = LiveJudge(SpeedJudge(self.track, p['min_speed_kmh'] / 3.6),
                                    p['running'])
         self._ride: dict[str, tuple] = {}       # topic -> (subscription, decoder, kind)
         self._looked = -math.inf                # when the graph was last searched (s)
@@ -310,18 +315,34 @@ class ComfortEstimator(Node):
             self.condition.add_speeds(messages.decode_speeds(payloads)[1])
 
     def _find_ride_topics(self) -> None:
-        """Subscribe to the wanted speed and GNSS topics the graph now shows (once a second)."""
+        """
+        Subscribe to the speed and GNSS topics the graph now shows (looked for once a second).
+
+        A configured topic is taken by its name; ``auto``, the package's name in this
+        node's namespace, else by type (a twist before odometry; then by name) among the
+        topics of this namespace and its ``vehicle/`` (nmea_navsat_driver's ``vel`` and
+        ``fix``), never another vehicle's namespace.
+        """
         now = time.monotonic()
-        missing = {t: k for k, t in self._wanted.items() if t not in self._ride}
+        missing = [k for k in self._wanted if k not in {kind for _, _, kind in
+                                                        self._ride.values()}]
         if not missing or now - self._looked < 1.0:
             return
         self._looked = now
-        kinds = {'speed': SPEED_TYPES, 'gnss': (NAVSAT_TYPE,)}
-        for topic, types in self.get_topic_names_and_types():
-            kind = missing.get(topic)
-            typename = next((t for t in types if kind and t in kinds[kind]), None)
-            if typename is None:
+        graph = dict(self.get_topic_names_and_types())
+        ns = self.get_namespace().rstrip('/')
+        near = {t: types for t, types in graph.items()
+                if t.rsplit('/', 1)[0] in (ns, f'{ns}/vehicle')}
+        for kind in missing:
+            kinds = SPEED_TYPES if kind == 'speed' else (NAVSAT_TYPE,)
+            picked = next(((self._wanted[kind], t) for t in kinds
+                           if t in graph.get(self._wanted[kind], [])), None)
+            if picked is None and self._auto[kind]:
+                picked = next(((topic, t) for t in kinds for topic in sorted(near)
+                               if t in near[topic]), None)
+            if picked is None:
                 continue
+            topic, typename = picked
             sub = self.create_subscription(
                 RIDE_TYPES[typename], topic, never_called, copy.copy(RIDE_QOS), raw=True,
                 event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
@@ -329,6 +350,13 @@ class ComfortEstimator(Node):
             assert self.judge is not None, 'sources are looked for by the running rule'
             self.judge.sources = len(self._ride)
             self.get_logger().info(f'running: {kind} from {topic} ({typename})')
+
+    def _forget(self, newest_ns: int) -> None:
+        """Keep the track's last ``TRACK_KEPT`` s of data: memory bounded over weeks."""
+        oldest = [int(x[0]) for x in (self.track.measured.stamps, self.track.fitted.stamps,
+                                      self.track.fixes['stamp_ns']) if len(x)]
+        if oldest and newest_ns - min(oldest) > 2 * TRACK_KEPT * NS:
+            self.track.forget_before(newest_ns - int(TRACK_KEPT * NS))
 
     def _take_ride(self) -> None:
         """Feed the speed and fixes that arrived to the track (the running rule's input)."""
@@ -384,6 +412,8 @@ class ComfortEstimator(Node):
         if self.judge is not None:          # blocks the new speed has decided
             updates += self.monitor.release().updates
         self._publish(updates, continuous)
+        if self.track is not None and self._newest is not None:
+            self._forget(self._newest)
         self._schedule_drain(min(reached) if reached else None)
 
     def _evaluate(self, point: str, step):

@@ -37,7 +37,7 @@ from ..comfort.periods import message_stamp, PeriodStream, PeriodValues
 from ..comfort.seat_comfort import seat_streams, SeatUpdate
 from ..comfort.series import ContinuousSeries, UpdateSeries
 from ..comfort.spectra import WelchSpectrum
-from ..comfort.standstill import Judge
+from ..comfort.standstill import Judge, RUNNING_FACTOR, VibrationRule
 from ..comfort.vibration_dose import crest_warning
 from ..interface import provenance
 from ..interface.diagnostics import point_status, seat_status
@@ -318,6 +318,16 @@ def conclude_running(record: ComfortRecord, monitor: ComfortMonitor, judge: Judg
                 f"gnss {record.sources['gnss']['topic']}: {sum(dropped.values())} fix(es) "
                 f"dropped ({', '.join(f'{k} {v}' for k, v in dropped.items())}); "
                 f'{track.screen.accepted} kept')
+    vibration = judge if isinstance(judge, VibrationRule) else getattr(judge, 'vibration',
+                                                                        None)
+    if rule == 'vibration' and vibration is not None:
+        record.running['vibration'] = {'applies': dict(vibration.applies)}
+        if vibration.applies and not any(vibration.applies.values()):
+            record.warnings.append(
+                'running: no speed source, and the vibration rule could not tell a stop '
+                'from the ride on any point (the median second is not '
+                f'{RUNNING_FACTOR:g}x the quietest: a record without a stop, or one that '
+                'mostly stands); every block counted, stops too if there are any')
     if rule == 'vibration' and record.running['excluded']:
         record.warnings += [f'running: no speed source, so standstills were taken from the '
                             f'vibration ({VIBRATION_RULE}): {line}'

@@ -80,7 +80,7 @@ class RideReader:
 
     def __init__(self, sources: dict[str, dict]):
         self.sources = sources
-        self.track = RideTrack(speed_from_gnss='speed' not in sources) if sources else None
+        self.track = RideTrack() if sources else None
         self._decoders = {s['topic']: (kind, MotionDecoder(s['topic'], s['type']))
                           for kind, s in sources.items()}
         self.counts = {s['topic']: 0 for s in sources.values()}

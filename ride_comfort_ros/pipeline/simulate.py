@@ -87,7 +87,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
     record.sources = {'speed': {'topic': SPEED_TOPIC, 'type': SPEED_TYPE}}
     if receiver is not None:
         record.sources['gnss'] = {'topic': GNSS_TOPIC, 'type': NAVSAT_TYPE}
-    ride = RideTrack(speed_from_gnss=False)
+    ride = RideTrack()
     judge, _ = make_judge(estimator.running, ride, True, estimator.min_speed)
     monitor = estimator.monitor(points, judge=judge)
     predicted = predict(sim.model, speed, roughness, estimator.weighting).n_mv[0, 0]
@@ -104,7 +104,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
         if receiver is not None:
             writer.add_topic(GNSS_TOPIC, NAVSAT_TYPE)
         outputs = ComfortOutputs(writer, points, estimator.block_duration,
-                                 histories=monitor.histories())
+                                 histories=monitor.histories(), track=ride)
         writer.write(PREDICTED_TOPIC, START_NS, predicted_message(START_NS, points, predicted))
         done = 0
         try:

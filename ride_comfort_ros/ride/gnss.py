@@ -22,10 +22,14 @@ a fix that is not a position is dropped and counted by kind: ``no_fix`` (status.
 (a fix that would mean a speed above ``MAX_SPEED`` from the last accepted one: a 5-km jump
 between two 1-Hz fixes is 18 000 km/h). A receiver that really moved during an outage is
 not rejected for ever: ``RELOCK_FIXES`` fixes in a row that agree with one another (each
-within ``MAX_SPEED`` of the one before) are accepted as the new track.
+within ``MAX_SPEED`` of the one before) are accepted as the new track. The very first fix
+is no track yet either: it waits for ``RELOCK_FIXES`` that agree (a cold start's first fix
+5 km off would otherwise be the track, and every right one after it a jump).
 
 Speed (``FixSpeed``): at each accepted fix, the horizontal velocity is the least-squares
-slope of east and north over the fixes within +-``SPEED_WINDOW``/2 of it (local east/north
+slope of east and north over the fixes within +-``SPEED_WINDOW``/2 of it on its own track
+(a window never spans a relock: two fixes further apart than ``MAX_SPEED`` allows), and
+no fitted speed above ``MAX_SPEED`` is given (local east/north
 metres around that fix, equirectangular: exact to 1e-6 over the few hundred metres of a
 window), and the speed is its magnitude. With fixes of 2 m noise at 1 Hz, five fixes give
 a slope noise of 2/sqrt(10) = 0.6 m/s per axis: a standing vehicle reads ~0.8 m/s (3 km/h),
@@ -91,7 +95,7 @@ class FixScreen:
                 self.dropped['not_finite'] += 1
             elif self._last is not None and t <= self._last[0]:
                 self.dropped['out_of_order'] += 1
-            elif self._last is None or self._speed(self._last, fix) <= MAX_SPEED:
+            elif self._last is not None and self._speed(self._last, fix) <= MAX_SPEED:
                 self.dropped['jump'] += len(self._held)     # the held ones were jumps
                 self._held = []
                 self._take(fix, out)
@@ -148,12 +152,19 @@ class FixSpeed:
             t = np.array([f[0] for f in self._fixes], np.int64)
             lat = np.array([f[1] for f in self._fixes])
             lon = np.array([f[2] for f in self._fixes])
+            # the tracks: a step no train can make (a relock) starts another
+            dt = np.diff(t) / NS
+            step = great_circle(lat[:-1], lon[:-1], lat[1:], lon[1:])
+            track = np.concatenate([[0], np.cumsum(step > MAX_SPEED * np.maximum(dt, 1e-9))])
             while self._next < len(t) and (final or t[self._next] + self.half_ns <= t[-1]):
                 i = self._next
                 lo = int(np.searchsorted(t, t[i] - self.half_ns, 'left'))
                 hi = int(np.searchsorted(t, t[i] + self.half_ns, 'right'))
+                mine = track[lo:hi] == track[i]
+                speed = _fitted_speed(t[lo:hi][mine], lat[lo:hi][mine], lon[lo:hi][mine],
+                                      lat[i], lon[i])
                 stamps.append(int(t[i]))
-                speeds.append(_fitted_speed(t[lo:hi], lat[lo:hi], lon[lo:hi], lat[i], lon[i]))
+                speeds.append(speed if speed <= MAX_SPEED else math.nan)
                 self._next += 1
             # the fixes no later window reaches are forgotten: memory stays a window's
             if self._next < len(t):

@@ -15,18 +15,23 @@
 """
 Where the vehicle was and how fast it went, at any stamp: the ride's track.
 
-``RideTrack`` takes a speed source (speed samples, m/s) and GNSS fixes (screened by
-``gnss.FixScreen``); when there is no speed source but fixes, the fixes' speed
-(``gnss.FixSpeed``) is the speed. ``at(stamps)`` gives per stamp:
+``RideTrack`` takes a speed source (speed samples, m/s: ``measured``) and GNSS fixes
+(screened by ``gnss.FixScreen``, and their fitted speed, ``gnss.FixSpeed``: ``fitted``).
+Its ``speed`` is the measured one once it has a sample, else the fixes' (a vehicle with a
+GNSS receiver only, live or recorded). ``at(stamps)`` gives per stamp:
 
 * ``lat``, ``lon`` (deg): the accepted fixes, linear in time between two no more than
   ``MAX_FIX_GAP`` apart (a train on rails between them); NaN elsewhere;
-* ``distance_m``: travelled since the first speed sample (0 before it), the speed integrated
-  (trapezoids between samples, the end speeds held ``EDGE_HOLD`` s past the first and last:
-  a 10-Hz speed's last sample falls up to 0.1 s before the data's last block ends); NaN
-  further out. GNSS speed carries its
-  noise at a stop (~1 m/s with 2-m fixes at 1 Hz), so a stop adds up to ~1 m per second;
+* ``distance_m``: travelled since the first speed sample (0 before it), the speed
+  integrated (trapezoids between samples, the end speeds held ``EDGE_HOLD`` s past the
+  first and last: a 10-Hz speed's last sample falls up to 0.1 s before the data's last
+  block ends); NaN further out. GNSS speed carries its noise at a stop (~1 m/s with 2-m
+  fixes at 1 Hz), so a stop adds up to ~1 m per second;
 * ``speed_kmh``: the speed, linear between samples (km/h at this user-facing edge only).
+
+Every query is a search in the stamps (the distance is kept integrated as the samples
+come), so a live node that asks at every block pays the same after a week as after a
+minute; ``forget_before`` bounds its memory.
 """
 
 from __future__ import annotations
@@ -40,39 +45,52 @@ from ..comfort.columns import GrowingTable
 NS = 1_000_000_000
 MAX_FIX_GAP = 30.0            # s: fixes further apart leave the position unknown between
 EDGE_HOLD = 1.0               # s: the first and last speed hold this long past the samples
+FIX_COLUMNS = [('stamp_ns', 'i8'), ('lat', 'f8'), ('lon', 'f8')]
 
 
 class RideTrack:
     """The speed and the positions of one ride (see the module docstring)."""
 
-    def __init__(self, speed_from_gnss: bool):
-        self.speed = SpeedSeries()
-        self.speed_from_gnss = bool(speed_from_gnss)
+    def __init__(self) -> None:
+        self.measured = SpeedSeries()           # a speed topic's (twist, odometry)
+        self.fitted = SpeedSeries()             # the fixes' fitted speed
         self.screen = FixScreen()
         self._fix_speed = FixSpeed()
-        self._fixes = GrowingTable([('stamp_ns', 'i8'), ('lat', 'f8'), ('lon', 'f8')])
+        self._fixes = GrowingTable(FIX_COLUMNS)
+
+    @property
+    def speed(self) -> SpeedSeries:
+        """Return the speed in use: the measured one once it has a sample, else the fixes'."""
+        return self.measured if len(self.measured) else self.fitted
 
     def add_speed(self, stamps_ns, speeds) -> None:
         """Take speed samples (m/s) of the speed source."""
-        if not self.speed_from_gnss:
-            self.speed.add(stamps_ns, speeds)
+        self.measured.add(stamps_ns, speeds)
 
     def add_fixes(self, stamps_ns, lat, lon, status) -> None:
-        """Take raw NavSatFix fields; the accepted fixes are positions (and the speed)."""
+        """Take raw NavSatFix fields; the accepted fixes are positions (and a speed)."""
         t, la, lo = self.screen.add(stamps_ns, lat, lon, status)
-        self._take(t, la, lo)
-
-    def _take(self, t: np.ndarray, la: np.ndarray, lo: np.ndarray) -> None:
         if len(t):
-            self._fixes.append(list(zip(t.tolist(), la.tolist(), lo.tolist())))
-            if self.speed_from_gnss:
-                self.speed.add(*self._fix_speed.add(t, la, lo))
+            rows = np.empty(len(t), dtype=np.dtype(FIX_COLUMNS))
+            rows['stamp_ns'], rows['lat'], rows['lon'] = t, la, lo
+            self._fixes.append(rows)
+            self.fitted.add(*self._fix_speed.add(t, la, lo))
 
     def finish(self) -> None:
         """End of the input: held fixes are jumps, the last fixes' speeds are fitted."""
         self.screen.finish()
-        if self.speed_from_gnss:
-            self.speed.add(*self._fix_speed.finish())
+        self.fitted.add(*self._fix_speed.finish())
+
+    def forget_before(self, stamp_ns: int) -> None:
+        """Drop what lies before ``stamp_ns`` (a live node keeps the last hour or so)."""
+        self.measured.forget_before(stamp_ns)
+        self.fitted.forget_before(stamp_ns)
+        rows = self._fixes.rows
+        k = max(int(np.searchsorted(rows['stamp_ns'], stamp_ns)) - 1, 0)
+        if k:
+            kept = rows[k:].copy()
+            self._fixes = GrowingTable(FIX_COLUMNS)
+            self._fixes.append(kept)
 
     @property
     def fixes(self) -> np.ndarray:
@@ -83,9 +101,10 @@ class RideTrack:
         stamps = np.asarray(stamps_ns, np.int64)
         fixes = self.fixes
         lat, lon = position_at(fixes['stamp_ns'], fixes['lat'], fixes['lon'], stamps)
-        t, v = self.speed.stamps, self.speed.speeds
-        return {'lat': lat, 'lon': lon, 'distance_m': distance_at(t, v, stamps),
-                'speed_kmh': 3.6 * _linear(t, v, stamps, int(EDGE_HOLD * NS))}
+        series = self.speed
+        return {'lat': lat, 'lon': lon, 'distance_m': distance_at(series, stamps),
+                'speed_kmh': 3.6 * _linear(series.stamps, series.speeds, stamps,
+                                           int(EDGE_HOLD * NS))}
 
     def place_near(self, stamps_ns, within_ns: int) -> dict[str, np.ndarray]:
         """``at``, with a stamp up to ``within_ns`` outside the fixes moved to the nearest."""
@@ -99,9 +118,9 @@ class RideTrack:
 
     def mean_speed_kmh(self, starts_ns, ends_ns) -> np.ndarray:
         """Return the mean speed (km/h) over each [start, end): distance over time (NaN)."""
-        t, v = self.speed.stamps, self.speed.speeds
         starts, ends = np.asarray(starts_ns, np.int64), np.asarray(ends_ns, np.int64)
-        travelled = distance_at(t, v, ends) - distance_at(t, v, starts)
+        series = self.speed
+        travelled = distance_at(series, ends) - distance_at(series, starts)
         with np.errstate(invalid='ignore', divide='ignore'):
             return 3.6 * travelled / ((ends - starts) / NS)
 
@@ -109,9 +128,18 @@ class RideTrack:
 def _linear(t: np.ndarray, v: np.ndarray, at: np.ndarray, hold_ns: int = 0) -> np.ndarray:
     """``v`` linear in time between samples, at ``at`` (held ``hold_ns`` past the ends)."""
     out = np.full(len(at), np.nan)
-    if len(t):
-        inside = (at >= t[0] - hold_ns) & (at <= t[-1] + hold_ns)
-        out[inside] = np.interp((at[inside] - t[0]) / NS, (t - t[0]) / NS, v)
+    if not len(t):
+        return out
+    inside = (at >= t[0] - hold_ns) & (at <= t[-1] + hold_ns)
+    x = np.clip(at[inside], t[0], t[-1])
+    if len(t) == 1:
+        out[inside] = v[0]
+        return out
+    # a search per stamp, not np.interp over the whole series (a live day's is 864 000)
+    k = np.clip(np.searchsorted(t, x, 'right') - 1, 0, len(t) - 2)
+    span = (t[k + 1] - t[k]).astype(float)
+    w = np.where(span > 0, (x - t[k]) / np.where(span > 0, span, 1.0), 0.0)
+    out[inside] = v[k] + w * (v[k + 1] - v[k])
     return out
 
 
@@ -122,28 +150,30 @@ def position_at(t: np.ndarray, lat: np.ndarray, lon: np.ndarray, at: np.ndarray
     if len(t) > 1:
         after = np.clip(np.searchsorted(t, at, 'left'), 1, len(t) - 1)
         gap = (t[after] - t[after - 1]) / NS
-        exact = np.isin(at, t)
+        exact = t[np.clip(np.searchsorted(t, at), 0, len(t) - 1)] == at
         far = (gap > MAX_FIX_GAP) & ~exact
         out_lat[far], out_lon[far] = np.nan, np.nan
     return out_lat, out_lon
 
 
-def distance_at(t: np.ndarray, v: np.ndarray, at: np.ndarray) -> np.ndarray:
-    """Distance (m) travelled from the first sample to ``at``: speed integrated; NaN outside."""
+def distance_at(series: SpeedSeries, at: np.ndarray) -> np.ndarray:
+    """Distance (m) travelled from the first sample to ``at``; 0 before, NaN far outside."""
     out = np.full(len(at), np.nan)
-    if len(t) < 1:
+    t, v, d = series.stamps, series.speeds, series.distances
+    if not len(t):
         return out
     hold = int(EDGE_HOLD * NS)
-    # the end speeds held: two more samples, EDGE_HOLD before the first and after the last
-    t = np.concatenate([[t[0] - hold], t, [t[-1] + hold]])
-    v = np.concatenate([[v[0]], v, [v[-1]]])
-    s = (t - t[1]) / NS
-    cumulative = np.concatenate([[0.0], np.cumsum(np.diff(s) * (v[1:] + v[:-1]) / 2)])
-    cumulative -= cumulative[1]         # from the first real sample
+    before = (at >= t[0] - hold) & (at < t[0])
+    after = (at > t[-1]) & (at <= t[-1] + hold)
     inside = (at >= t[0]) & (at <= t[-1])
-    x = (at[inside] - t[1]) / NS
-    k = np.clip(np.searchsorted(s, x, 'right') - 1, 0, len(s) - 2)
-    dt = x - s[k]
-    slope = (v[k + 1] - v[k]) / (s[k + 1] - s[k])
-    out[inside] = np.maximum(cumulative[k] + v[k] * dt + slope * dt * dt / 2, 0.0)
+    out[before] = 0.0
+    out[after] = d[-1] + v[-1] * (at[after] - t[-1]) / NS
+    if len(t) == 1:
+        out[inside] = 0.0
+        return out
+    x = at[inside]
+    k = np.clip(np.searchsorted(t, x, 'right') - 1, 0, len(t) - 2)
+    dt = (x - t[k]) / NS
+    slope = (v[k + 1] - v[k]) / ((t[k + 1] - t[k]) / NS)
+    out[inside] = d[k] + v[k] * dt + slope * dt * dt / 2
     return out

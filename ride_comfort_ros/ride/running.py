@@ -121,7 +121,7 @@ def make_judge(mode: str, track: RideTrack | None, has_source: bool, min_speed: 
         return None, 'all'
     if not has_source or track is None:
         return VibrationRule(), 'vibration'
-    speed = SpeedJudge(track.speed, min_speed)
+    speed = SpeedJudge(track, min_speed)
     return (speed, 'speed') if mode == 'speed' else (AutoJudge(speed), 'speed')
 
 

@@ -52,10 +52,16 @@ SPEED_WAIT = 10.0             # s of IMU data past a block's end before it is ju
 
 
 class SpeedSeries:
-    """Speed samples (stamp ns, m/s) in stamp order; a sample not after the last is dropped."""
+    """
+    Speed samples (stamp ns, m/s) in stamp order, with the distance (m) travelled to each.
+
+    A sample not after the last, or not a speed (NaN, negative), is dropped and counted.
+    The distance is the speed integrated (trapezoids) from the first sample, kept as a
+    column as the samples come, so a query costs a search, not a pass over the ride.
+    """
 
     def __init__(self) -> None:
-        self._table = GrowingTable([('stamp_ns', 'i8'), ('speed', 'f8')])
+        self._table = GrowingTable([('stamp_ns', 'i8'), ('speed', 'f8'), ('distance', 'f8')])
         self.dropped = 0          # not finite, negative, or not after the last sample
 
     def add(self, stamps_ns, speeds) -> None:
@@ -75,7 +81,23 @@ class SpeedSeries:
         if keep.any():
             rows = np.empty(int(keep.sum()), dtype=self._table.rows.dtype)
             rows['stamp_ns'], rows['speed'] = t[keep], v[keep]
+            old = self._table.rows
+            t0, v0, d0 = (int(old['stamp_ns'][-1]), float(old['speed'][-1]),
+                          float(old['distance'][-1])) if len(old) else \
+                (int(rows['stamp_ns'][0]), float(rows['speed'][0]), 0.0)
+            ts = np.concatenate([[t0], rows['stamp_ns']])
+            vs = np.concatenate([[v0], rows['speed']])
+            rows['distance'] = d0 + np.cumsum(np.diff(ts) / NS * (vs[1:] + vs[:-1]) / 2)
             self._table.append(rows)
+
+    def forget_before(self, stamp_ns: int) -> None:
+        """Drop the samples before ``stamp_ns`` but the last of them (a live node's memory)."""
+        rows = self._table.rows
+        k = max(int(np.searchsorted(rows['stamp_ns'], stamp_ns)) - 1, 0)
+        if k:
+            kept = rows[k:].copy()
+            self._table = GrowingTable(self._table.rows.dtype)
+            self._table.append(kept)
 
     @property
     def newest(self) -> int | None:
@@ -89,6 +111,10 @@ class SpeedSeries:
     @property
     def speeds(self) -> np.ndarray:
         return self._table.rows['speed']
+
+    @property
+    def distances(self) -> np.ndarray:
+        return self._table.rows['distance']
 
     def __len__(self) -> int:
         return len(self._table)
@@ -143,22 +169,29 @@ def lowest_speed(t: np.ndarray, v: np.ndarray, start_ns: int, end_ns: int,
 
 class SpeedJudge:
     """
-    The speed rule as a ``comfort.standstill`` judge over a ``SpeedSeries``.
+    The speed rule as a ``comfort.standstill`` judge over the ``speed`` of ``source``.
 
+    ``source`` is anything with a ``speed`` (a ``SpeedSeries``), read at every verdict: a
+    ride's track gives its measured speed, or the fixes' while none was measured.
     ``ended`` once the source can give no more (the bag is read): blocks after the last
     sample are judged by the envelope then, not waited for.
     """
 
     wants_levels = False
 
-    def __init__(self, series: SpeedSeries, min_speed: float,
+    def __init__(self, source, min_speed: float,
                  change: float = SPEED_CHANGE, wait: float = SPEED_WAIT):
-        self.series = series
+        self.source = source
         self.min_speed = float(min_speed)
         self.change = float(change)
         self.wait_ns = int(round(wait * NS))
         self.ended = False
         self.data_ns: int | None = None         # the newest IMU stamp seen
+
+    @property
+    def series(self) -> SpeedSeries:
+        """Return the speed the rule reads now."""
+        return self.source.speed
 
     def end(self) -> None:
         """Say that the source gives no more samples (the recording is read)."""
