@@ -318,8 +318,8 @@ def conclude_running(record: ComfortRecord, monitor: ComfortMonitor, judge: Judg
                 f"gnss {record.sources['gnss']['topic']}: {sum(dropped.values())} fix(es) "
                 f"dropped ({', '.join(f'{k} {v}' for k, v in dropped.items())}); "
                 f'{track.screen.accepted} kept')
-    vibration = judge if isinstance(judge, VibrationRule) else getattr(judge, 'vibration',
-                                                                        None)
+    vibration = judge if isinstance(judge, VibrationRule) else \
+        getattr(judge, 'vibration', None)
     if rule == 'vibration' and vibration is not None:
         record.running['vibration'] = {'applies': dict(vibration.applies)}
         if vibration.applies and not any(vibration.applies.values()):
