@@ -21,7 +21,7 @@ on loopback and on a domain of its own.
 
 import json
 import math
-import random
+import os
 import time
 
 import pytest
@@ -56,7 +56,10 @@ POINTS = ('centre', 'front', 'rear')
 @pytest.fixture
 def context():
     ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=random.randint(100, 200))
+    # the run's own domain (loopback_dds: CI gives each half of the ROS suite one): a random
+    # one in 100-200 met the other half's 151 in about one CI run in five (a test's probe
+    # then fed the other half's estimator, and each saw the other's samples as jumps)
+    rclpy.init(context=ctx, domain_id=int(os.environ['ROS_DOMAIN_ID']))
     yield ctx
     rclpy.shutdown(context=ctx)
 
@@ -840,3 +843,46 @@ def test_a_holding_simulator_publishes_its_start_time_on_clock_without_advancing
     executor.shutdown()
     probe.destroy_node()
     sim.destroy_node()
+
+
+def test_a_gnss_receiver_alone_found_by_type_gives_the_live_speed(context):
+    # issue 28, review: no speed topic, only a receiver's NavSatFix on /fix (found by
+    # type in the node's namespace, as nmea_navsat_driver names it): the speed comes
+    # from the fixes (5 Hz, 20 m/s north), live as offline
+    from sensor_msgs.msg import NavSatFix
+    estimator = estimator_node(context, stale_timeout=30.0)
+    probe = Probe(context)
+    fix = probe.node.create_publisher(NavSatFix, '/fix', QoSProfile(
+        depth=500, reliability=ReliabilityPolicy.RELIABLE))
+    located = []
+    probe.node.create_subscription(JointState, '/comfort/centre/located', located.append, 100)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(estimator)
+    executor.add_node(probe.node)
+    assert spin_until(executor, lambda: '/fix' in estimator._ride and all(
+        probe.node.count_subscribers(f'/carbody/{p}/imu') >= 1 for p in POINTS))
+    spin_until(executor, lambda: False, timeout=1.0)
+    stamps = 1000 * NS + np.arange(90) * NS // 5
+    for stamp in stamps.tolist():
+        msg = NavSatFix()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = stamp // NS, stamp % NS
+        msg.latitude = 48.0 + 20.0 * (stamp - 1000 * NS) / NS / 111_195.08
+        msg.longitude = 11.0
+        msg.status.status = 0           # STATUS_FIX (Jazzy's default is STATUS_NO_FIX, -1)
+        fix.publish(msg)
+    # a fix has its speed once the fixes reach 2.5 s past it: 90 - 13 of them by now
+    assert spin_until(executor, lambda: len(estimator.track.fitted) >= 77, timeout=10)
+    stream(executor, probe, 17.0)
+    estimator.end_input()
+    assert spin_until(executor, lambda: len(located) >= 17, timeout=15)
+    live = {m.header.stamp.sec: dict(zip(m.name, m.position)) for m in located}
+    # every judged block ran, at 72 km/h (the 5-s fit of exact fixes: 1e-6 of it)
+    assert [s for s, v in sorted(live.items()) if v['running'] == 1.0] == \
+        list(range(1004, 1018))
+    assert all(v['speed_kmh'] == pytest.approx(72.0, rel=1e-4)
+               for s, v in live.items() if 1002 <= s <= 1017)
+    assert live[1010]['lat'] == pytest.approx(48.0 + 200.0 / 111_195.08, abs=1e-9)
+    status = {s.name: {v.key: v.value for v in s.values} for s in probe.diagnostics[-1].status}
+    assert status['ride_comfort: centre']['running'] == 'speed above 10 km/h (gnss /fix)'
+    executor.shutdown()
+    estimator.destroy_node()
