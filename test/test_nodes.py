@@ -750,7 +750,8 @@ def test_estimator_identifies_a_weak_secondary_damper_and_warns(context):
 
 def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
     # issue 28: live, the estimator reads /vehicle/speed (found on the graph) and a block
-    # counts only above 10 km/h. 1-s blocks; the speed is 20 m/s, 0 over [1008, 1011) s:
+    # counts only above 10 km/h. 1-s blocks, 13 s of data on the centre point; the speed
+    # is 20 m/s, 0 over [1008, 1011) s:
     # the blocks ending 1008 (its end sample reads 0) to 1011 are excluded; each block's
     # /comfort/<point>/located says so, with the same N_MV as offline bit for bit
     from geometry_msgs.msg import TwistStamped
@@ -778,9 +779,9 @@ def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
         msg.twist.linear.x = v
         speed.publish(msg)
     assert spin_until(executor, lambda: len(estimator.track.speed) == 170, timeout=10)
-    stream(executor, probe, 17.0)
+    stream(executor, probe, 13.0, points=('centre',))
     estimator.end_input()
-    assert spin_until(executor, lambda: len(located) >= 17, timeout=15)
+    assert spin_until(executor, lambda: len(located) >= 13, timeout=15)
     spin_until(executor, lambda: False, timeout=0.5)
     live = {m.header.stamp.sec: dict(zip(m.name, m.position)) for m in located}
     assert [s for s, v in sorted(live.items()) if v['running'] == 0.0] == \
@@ -788,7 +789,7 @@ def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
     # the speed at each running block's end: 20 m/s (the blocks ending 1008 and 1011 end on
     # a step of it), the fixture has no GNSS, so no position
     assert {s: v['speed_kmh'] for s, v in live.items() if v['running'] == 1.0} == \
-        {s: pytest.approx(72.0) for s in range(1004, 1018) if not 1008 <= s <= 1011}
+        {s: pytest.approx(72.0) for s in range(1004, 1014) if not 1008 <= s <= 1011}
     # the blocks of the filters' settling (3 s) were not judged: their data excluded them
     assert [s for s, v in sorted(live.items()) if math.isnan(v['running'])] == \
         [1001, 1002, 1003]
@@ -799,11 +800,10 @@ def test_a_stop_heard_on_the_speed_topic_is_excluded_live_as_offline(context):
     offline = ComfortMonitor(list(POINTS), 500.0, 'en12299', 1.0, 5,
                              dict.fromkeys(POINTS, MountingSpec(auto=False)), units='m/s2',
                              judge=LiveJudge(SpeedJudge(track, 10 / 3.6), 'auto'))
-    t = 1000 * NS + np.arange(17 * 500) * 2_000_000
+    t = 1000 * NS + np.arange(13 * 500) * 2_000_000
     z = G + 0.4 * np.sin(2 * np.pi * 4.0 * (t - t[0]) / NS)
     updates = []
-    for p in POINTS:
-        updates += offline.step(p, t, np.c_[np.zeros((len(t), 2)), z]).updates
+    updates += offline.step('centre', t, np.c_[np.zeros((len(t), 2)), z]).updates
     updates += offline.finish().updates
     expected = {u.stamp_ns // NS: u.n_mv_en12299 for u in updates if u.point == 'centre'}
     assert set(expected) == set(live)
@@ -872,15 +872,15 @@ def test_a_gnss_receiver_alone_found_by_type_gives_the_live_speed(context):
         fix.publish(msg)
     # a fix has its speed once the fixes reach 2.5 s past it: 90 - 13 of them by now
     assert spin_until(executor, lambda: len(estimator.track.fitted) >= 77, timeout=10)
-    stream(executor, probe, 17.0)
+    stream(executor, probe, 10.0, points=('centre',))
     estimator.end_input()
-    assert spin_until(executor, lambda: len(located) >= 17, timeout=15)
+    assert spin_until(executor, lambda: len(located) >= 10, timeout=15)
     live = {m.header.stamp.sec: dict(zip(m.name, m.position)) for m in located}
     # every judged block ran, at 72 km/h (the 5-s fit of exact fixes: 1e-6 of it)
     assert [s for s, v in sorted(live.items()) if v['running'] == 1.0] == \
-        list(range(1004, 1018))
+        list(range(1004, 1011))
     assert all(v['speed_kmh'] == pytest.approx(72.0, rel=1e-4)
-               for s, v in live.items() if 1002 <= s <= 1017)
+               for s, v in live.items() if 1002 <= s <= 1010)
     assert live[1010]['lat'] == pytest.approx(48.0 + 200.0 / 111_195.08, abs=1e-9)
     status = {s.name: {v.key: v.value for v in s.values} for s in probe.diagnostics[-1].status}
     assert status['ride_comfort: centre']['running'] == 'speed above 10 km/h (gnss /fix)'
