@@ -177,7 +177,7 @@ def ride_judge(estimator: EstimatorSettings, topics: dict[str, str], where: str)
                        'TwistStamped, TwistWithCovarianceStamped, Odometry or NavSatFix '
                        'topic; --running auto takes standstills from the vibration)')
     ride = RideReader(sources)
-    judge, _ = make_judge(estimator.running, ride.track, bool(sources), estimator.min_speed)
+    judge = make_judge(estimator.running, ride.track, bool(sources), estimator.min_speed)
     return ride, judge
 
 

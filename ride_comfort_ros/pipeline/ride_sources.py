@@ -76,14 +76,13 @@ def feed(track: RideTrack, kind: str, decoder: MotionDecoder, payloads: list[byt
 
 
 class RideReader:
-    """Decodes the chosen sources' messages into a ``RideTrack``; counts and problems."""
+    """Decodes the chosen sources' messages into a ``RideTrack``; the problems met."""
 
     def __init__(self, sources: dict[str, dict]):
         self.sources = sources
         self.track = RideTrack() if sources else None
         self._decoders = {s['topic']: (kind, MotionDecoder(s['topic'], s['type']))
                           for kind, s in sources.items()}
-        self.counts = {s['topic']: 0 for s in sources.values()}
         self.problems: list[str] = []
 
     @property
@@ -95,7 +94,6 @@ class RideReader:
         assert self.track is not None, 'a source topic has a track'
         kind, decoder = self._decoders[topic]
         self.problems += feed(self.track, kind, decoder, payloads, encoding)
-        self.counts[topic] += len(payloads)
 
     def finish(self) -> None:
         if self.track is not None:

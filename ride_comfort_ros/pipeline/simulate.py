@@ -88,7 +88,7 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
     if receiver is not None:
         record.sources['gnss'] = {'topic': GNSS_TOPIC, 'type': NAVSAT_TYPE}
     ride = RideTrack()
-    judge, _ = make_judge(estimator.running, ride, True, estimator.min_speed)
+    judge = make_judge(estimator.running, ride, True, estimator.min_speed)
     monitor = estimator.monitor(points, judge=judge)
     predicted = predict(sim.model, speed, roughness, estimator.weighting).n_mv[0, 0]
     encoders = [ImuEncoder(p) for p in points]

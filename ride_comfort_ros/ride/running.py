@@ -66,8 +66,8 @@ class AutoJudge:
         self.speed.end()
 
     def levels(self, point: str, end_ns: int, levels: np.ndarray) -> None:
-        if not len(self.speed.series):        # kept only while the speed may never come
-            self.vibration.levels(point, end_ns, levels)
+        # given only while ``wants_levels``: no speed sample yet, it may never come
+        self.vibration.levels(point, end_ns, levels)
 
     def verdict(self, start_ns: int, end_ns: int, final: bool) -> int | None:
         if len(self.speed.series):
@@ -116,13 +116,13 @@ class LiveJudge:
 
 
 def make_judge(mode: str, track: RideTrack | None, has_source: bool, min_speed: float):
-    """Return the judge of ``mode`` (None for ``all``) and the rule it starts with."""
+    """Return the judge of ``mode`` (None for ``all``; the rule it applied: ``rule_of``)."""
     if mode == 'all':
-        return None, 'all'
+        return None
     if not has_source or track is None:
-        return VibrationRule(), 'vibration'
+        return VibrationRule()
     speed = SpeedJudge(track, min_speed)
-    return (speed, 'speed') if mode == 'speed' else (AutoJudge(speed), 'speed')
+    return speed if mode == 'speed' else AutoJudge(speed)
 
 
 def end_of_input(judge) -> None:
