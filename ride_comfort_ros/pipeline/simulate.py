@@ -125,10 +125,13 @@ def simulate(vehicle: VehicleParameters, speed: float, duration: float,
                     samples = imu_samples(c.carbody, i)
                     rows = encoders[i].encode(c.stamps_ns, samples)
                     writer.write_rows(imu_topic(p), c.stamps_ns, rows)
-                    with interrupts.held():     # a step is never left half-way
+                    # a step is never left half-way, nor its outputs unwritten: a signal
+                    # held through the step was raised at its end, and the step's updates
+                    # were lost (a point whose 120-s mounting window it released had none)
+                    with interrupts.held():
                         result = monitor.step(p, c.stamps_ns, samples.linear_acceleration)
-                    record.add(result)
-                    outputs.add(result.updates, result.continuous)
+                        record.add(result)
+                        outputs.add(result.updates, result.continuous)
                 writer.write_rows(TRACK_TOPIC, c.stamps_ns,
                                   track.encode(c.stamps_ns, c.irregularity, c.irregularity_rate))
                 done += n
